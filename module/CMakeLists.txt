@@ -1,0 +1,49 @@
+# module/: the HoloNav service's core libraries and tools. One target per concept folder.
+
+# common: Result/Status and atomic file writes (no dependencies).
+add_library(holonav_common common/atomic_file.cc)
+target_include_directories(holonav_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(holonav_common PRIVATE holonav_warnings)
+
+# Geometry: rigid transforms named by frames (no JSON, no middleware).
+add_library(holonav_geometry geometry/rigid_transform.cc)
+target_include_directories(holonav_geometry PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(holonav_geometry PUBLIC Eigen3::Eigen PRIVATE holonav_warnings)
+
+# io: JSON and file formats (docs/formats.md), the adapter between files and the core types.
+add_library(holonav_io
+  io/calibration_log_json.cc
+  io/json_fields.cc
+  io/mesh_json.cc
+  io/pose_json.cc
+  io/stream_json.cc)
+target_include_directories(holonav_io PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(holonav_io PUBLIC holonav_common holonav_geometry nlohmann_json::nlohmann_json
+  PRIVATE holonav_warnings)
+
+# sdk/sim: the simulated Pepper and HoloLens (the mocked SDK).
+add_library(holonav_sim
+  sdk/sim/pepper_kinematics.cc
+  sdk/sim/scenario.cc
+  sdk/sim/sim_hololens.cc
+  sdk/sim/sim_memory.cc
+  sdk/sim/sim_pepper.cc
+  sdk/sim/sim_world.cc
+  sdk/sim/spatial_mesh.cc)
+target_include_directories(holonav_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(holonav_sim PUBLIC holonav_geometry holonav_io holonav_map holonav_behavior
+  nlohmann_json::nlohmann_json PRIVATE holonav_warnings)
+
+# behavior: robot motion sequences over the SDK interface (calibration motions).
+add_library(holonav_behavior behavior/calibration_motions.cc behavior/device_feed.cc)
+target_include_directories(holonav_behavior PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(holonav_behavior PUBLIC holonav_geometry holonav_common
+  PRIVATE holonav_warnings)
+
+# tools: thin executables.
+add_library(holonav_tools_args tools/args.cc)
+target_include_directories(holonav_tools_args PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(holonav_tools_args PUBLIC holonav_common PRIVATE holonav_warnings)
+
+add_executable(holonav-sim tools/holonav_sim.cc)
+target_link_libraries(holonav-sim PRIVATE holonav_sim holonav_io holonav_tools_args holonav_warnings)

@@ -1,0 +1,32 @@
+#include "sdk/sim/sim_world.h"
+
+namespace holonav::sim {
+
+void SimWorldOptions::SetSeed(std::uint64_t seed) {
+  pepper.seed = seed;
+  hololens.seed = seed + 1000003;
+  mesh.seed = seed + 2000003;
+}
+
+Status SimWorldOptions::Validate() const {
+  if (Status s = pepper.Validate(); !s.ok) return s;
+  if (Status s = hololens.Validate(); !s.ok) return s;
+  return mesh.Validate();
+}
+
+SimWorld::SimWorld(const SimWorldOptions& options)
+    : pepper(options.pepper, memory),
+      hololens(options.hololens, pepper),
+      clock(pepper),
+      options_(options) {
+  hololens.SetListener([this](const DeviceMeasurement& m) {
+    behavior::DeviceReading reading;
+    reading.received_s = m.sample.received;
+    reading.world_T_device = m.sample.world_T_device;
+    reading.tracking_ok = m.sample.tracking_ok;
+    reading.floor = calibration::FloorSample{m.height_above_floor_m, m.floor_normal_in_device};
+    feed.Push(reading);
+  });
+}
+
+}  // namespace holonav::sim

@@ -1,0 +1,42 @@
+#pragma once
+// Floor map files.
+//  - ROS map_server: a YAML file (image, resolution, origin [x, y, yaw], negate,
+//    occupied_thresh, free_thresh, optional mode trinary | scale | raw) and a PGM image
+//    (P5 binary or P2 text; row 0 is the TOP of the map), with map_server's semantics:
+//      p = negate ? v / 255 : (255 - v) / 255      (v the pixel value, 0..255 or 0..maxval)
+//      trinary: p > occupied_thresh -> 100, p < free_thresh -> 0, else -1
+//      scale:   as trinary, but between the thresholds 99 (p - free) / (occ - free)
+//      raw:     the value v itself (0..100 meaningful; 255 -> -1 as map_server's int8)
+//  - Writing: map_saver's trinary layout (occupied 0, free 254, unknown 205; thresholds
+//    0.65 / 0.196), written atomically.
+
+#include <string>
+
+#include "common/result.h"
+#include "map/occupancy_grid.h"
+
+namespace holonav::nav {
+
+enum class MapMode { kTrinary, kScale, kRaw };
+
+/// The parsed YAML (image resolved relative to the YAML's folder).
+struct MapMetadata {
+  std::string image_path;
+  double resolution = 0.0;
+  Eigen::Vector3d origin = Eigen::Vector3d::Zero();
+  bool negate = false;
+  double occupied_thresh = 0.65;
+  double free_thresh = 0.196;
+  MapMode mode = MapMode::kTrinary;
+};
+
+/// Reads a map_server YAML. Errors name the file and the key.
+Result<MapMetadata> ReadMapYaml(const std::string& yaml_path);
+
+/// Loads a map_server map (YAML + PGM). Errors name the file and the problem.
+Result<OccupancyGrid> LoadMapServerMap(const std::string& yaml_path);
+
+/// Writes `grid` as `yaml_path` plus a PGM beside it (same stem), both atomically.
+Status WriteMapServerMap(const OccupancyGrid& grid, const std::string& yaml_path);
+
+}  // namespace holonav::nav

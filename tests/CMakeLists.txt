@@ -1,0 +1,31 @@
+# Tests: unit and integration tests on the mocked SDK (ctest runs them all: ./run test).
+include(GoogleTest)
+
+set(HOLONAV_SHARED_DATA "${CMAKE_SOURCE_DIR}/../shared/data" CACHE PATH
+    "The shared data folder (floor maps, MovingAI, hand-eye datasets)")
+
+function(holonav_test name)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE GTest::gtest_main holonav_warnings)
+  target_compile_definitions(${name} PRIVATE
+    HOLONAV_SHARED_DATA="${HOLONAV_SHARED_DATA}"
+    HOLONAV_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+    HOLONAV_BINARY_DIR="${CMAKE_BINARY_DIR}")
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+endfunction()
+
+holonav_test(geometry_test unit/geometry_test.cc)
+target_link_libraries(geometry_test PRIVATE holonav_geometry)
+
+holonav_test(io_test unit/io_test.cc)
+target_link_libraries(io_test PRIVATE holonav_io)
+
+holonav_test(map_io_test unit/map_io_test.cc)
+target_link_libraries(map_io_test PRIVATE holonav_map)
+
+holonav_test(sim_test unit/sim_pepper_test.cc unit/sim_hololens_test.cc unit/sim_world_test.cc)
+target_link_libraries(sim_test PRIVATE holonav_sim holonav_io)
+
+holonav_test(tools_test unit/tools_test.cc)
+target_link_libraries(tools_test PRIVATE holonav_io)
+add_dependencies(tools_test holonav-sim)

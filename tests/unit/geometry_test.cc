@@ -1,0 +1,143 @@
+// Property tests of the geometry core: group laws and the contracts in rigid_transform.h.
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "geometry/rigid_transform.h"
+
+namespace holonav::geometry {
+namespace {
+
+class RandomPoses : public ::testing::Test {
+ protected:
+  Isometry3d Random() {
+    std::normal_distribution<double> n(0.0, 1.0);
+    const Quaterniond q(n(rng_), n(rng_), n(rng_), n(rng_));
+    return MakeTransform(Vector3d(n(rng_), n(rng_), n(rng_)), q.normalized());
+  }
+  Vector3d RandomUnit() {
+    std::normal_distribution<double> n(0.0, 1.0);
+    return Vector3d(n(rng_), n(rng_), n(rng_)).normalized();
+  }
+  std::mt19937_64 rng_{42};
+};
+
+bool Near(const Isometry3d& a, const Isometry3d& b, double tol) {
+  return (a.matrix() - b.matrix()).cwiseAbs().maxCoeff() < tol;
+}
+
+TEST_F(RandomPoses, InverseTimesTransformIsIdentity) {
+  for (int i = 0; i < 200; ++i) {
+    const Isometry3d a_T_b = Random();
+    EXPECT_TRUE(Near(a_T_b.inverse(Eigen::Isometry) * a_T_b, Isometry3d::Identity(), 1e-12));
+    EXPECT_TRUE(Near(a_T_b * a_T_b.inverse(Eigen::Isometry), Isometry3d::Identity(), 1e-12));
+  }
+}
+
+TEST_F(RandomPoses, CompositionMapsPointsThroughFrames) {
+  const Isometry3d a_T_b = Random(), b_T_c = Random();
+  const Vector3d p_c(0.3, -0.2, 1.5);
+  EXPECT_LT(((a_T_b * b_T_c) * p_c - a_T_b * (b_T_c * p_c)).norm(), 1e-12);
+  // a_T_b maps b's origin to its translation.
+  EXPECT_LT((a_T_b * Vector3d::Zero() - a_T_b.translation()).norm(), 1e-15);
+}
+
+TEST_F(RandomPoses, InterpolationHitsEndPointsAndMidpoint) {
+  for (int i = 0; i < 100; ++i) {
+    const Isometry3d a = Random(), b = Random();
+    EXPECT_TRUE(Near(Interpolate(a, b, 0.0), a, 1e-9));
+    EXPECT_TRUE(Near(Interpolate(a, b, 1.0), b, 1e-9));
+    const Isometry3d mid = Interpolate(a, b, 0.5);
+    const double total = AngleBetween(RotationOf(a), RotationOf(b));
+    EXPECT_NEAR(AngleBetween(RotationOf(a), RotationOf(mid)), 0.5 * total, 1e-9);
+    EXPECT_NEAR(AngleBetween(RotationOf(mid), RotationOf(b)), 0.5 * total, 1e-9);
+    EXPECT_LT((mid.translation() - 0.5 * (a.translation() + b.translation())).norm(), 1e-12);
+  }
+}
+
+TEST(Interpolation, StampedPoseAtStampAndEqualStamps) {
+  const StampedTransform before{10.0, RotationZ(0.0)};
+  const StampedTransform after{12.0, RotationZ(1.0)};
+  const Isometry3d at = InterpolateStamped(before, after, 10.5);
+  EXPECT_NEAR(*YawOnFloor(at), 0.25, 1e-12);
+  EXPECT_NEAR(*YawOnFloor(InterpolateStamped(before, before, 11.0)), 0.0, 1e-15);
+  // Extrapolation continues the motion.
+  EXPECT_NEAR(*YawOnFloor(InterpolateStamped(before, after, 13.0)), 1.5, 1e-12);
+}
+
+TEST_F(RandomPoses, MinimalRotationMapsFromOntoTo) {
+  for (int i = 0; i < 200; ++i) {
+    const Vector3d a = RandomUnit(), b = RandomUnit();
+    const Quaterniond q = MinimalRotation(3.0 * a, 0.5 * b);  // lengths do not matter
+    EXPECT_LT((q * a - b).norm(), 1e-12);
+    // Minimal: the angle equals the angle between the vectors; the axis is orthogonal to both.
+    EXPECT_NEAR(ToRotationVector(q).norm(), std::acos(std::clamp(a.dot(b), -1.0, 1.0)), 1e-9);
+    EXPECT_NEAR(ToRotationVector(q).dot(a), 0.0, 1e-9);
+  }
+}
+
+TEST_F(RandomPoses, MinimalRotationGuardsParallelAndAntiParallel) {
+  for (int i = 0; i < 50; ++i) {
+    const Vector3d a = RandomUnit();
+    const Quaterniond same = MinimalRotation(a, a);
+    EXPECT_NEAR(ToRotationVector(same).norm(), 0.0, 1e-12);
+    const Quaterniond opposite = MinimalRotation(a, -a);
+    EXPECT_TRUE(opposite.coeffs().allFinite());
+    EXPECT_LT((opposite * a + a).norm(), 1e-12);
+    EXPECT_NEAR(ToRotationVector(opposite).norm(), M_PI, 1e-9);
+  }
+  // Nearly parallel input stays finite and accurate.
+  const Vector3d a = Vector3d::UnitZ();
+  const Vector3d b = Vector3d(1e-13, 0.0, 1.0).normalized();
+  EXPECT_LT((MinimalRotation(a, b) * a - b).norm(), 1e-12);
+}
+
+TEST_F(RandomPoses, RotationVectorRoundTrip) {
+  for (int i = 0; i < 200; ++i) {
+    const Quaterniond q = RotationOf(Random());
+    const Quaterniond back = FromRotationVector(ToRotationVector(q));
+    EXPECT_NEAR(AngleBetween(q, back), 0.0, 1e-9);
+  }
+  EXPECT_NEAR(ToRotationVector(FromRotationVector(Vector3d(1e-14, 0, 0))).x(), 1e-14, 1e-20);
+  EXPECT_NEAR(ToRotationVector(FromRotationVector(Vector3d(0, 0, M_PI))).norm(), M_PI, 1e-12);
+}
+
+TEST(Yaw, OfXAxisProjectedOnTheFloor) {
+  EXPECT_NEAR(*YawOnFloor(RotationZ(0.7)), 0.7, 1e-12);
+  // Pitch and roll do not change the projected heading.
+  EXPECT_NEAR(*YawOnFloor(RotationZ(-2.0) * RotationY(0.4) * RotationX(0.3)), -2.0, 1e-12);
+  // x axis pointing straight up: no heading.
+  EXPECT_FALSE(YawOnFloor(RotationY(-M_PI / 2)).has_value());
+  EXPECT_NEAR(WrapAngle(3 * M_PI), M_PI, 1e-12);
+  EXPECT_NEAR(WrapAngle(-M_PI), M_PI, 1e-12);
+  EXPECT_NEAR(WrapAngle(-0.5), -0.5, 1e-15);
+}
+
+TEST_F(RandomPoses, AverageOfIdenticalPosesIsThatPose) {
+  for (int i = 0; i < 50; ++i) {
+    const Isometry3d pose = Random();
+    Isometry3d flipped = pose;  // the same rotation with the opposite quaternion sign
+    const auto average = AveragePoses({pose, flipped, pose});
+    ASSERT_TRUE(average.has_value());
+    EXPECT_TRUE(Near(*average, pose, 1e-9));
+  }
+  EXPECT_FALSE(AveragePoses({}).has_value());
+}
+
+TEST_F(RandomPoses, AverageOfSymmetricPerturbationsIsTheCentre) {
+  const Isometry3d centre = Random();
+  std::vector<Isometry3d> samples;
+  for (int k = 0; k < 3; ++k) {
+    const Vector3d delta = 0.05 * Vector3d::Unit(k);
+    for (double sign : {-1.0, 1.0}) {
+      Isometry3d sample = centre;
+      sample.linear() = centre.rotation() * FromRotationVector(sign * delta).toRotationMatrix();
+      sample.translation() += sign * delta;
+      samples.push_back(sample);
+    }
+  }
+  EXPECT_TRUE(Near(*AveragePoses(samples), centre, 1e-6));
+}
+
+}  // namespace
+}  // namespace holonav::geometry
