@@ -5,6 +5,7 @@
 #include <cmath>
 #include <fstream>
 #include <limits>
+#include <sstream>
 
 #include "common/atomic_file.h"
 #include "geometry/rigid_transform.h"
@@ -211,6 +212,60 @@ TEST(AtomicFile, ReplacesWholeAndKeepsModeAndOldFileOnFailure) {
   EXPECT_FALSE(failed.ok);
   EXPECT_NE(failed.message.find("no/such/dir"), std::string::npos);
   EXPECT_FALSE(common::ReadFile(dir + "/missing.json").ok());
+}
+
+}  // namespace
+}  // namespace holonav::io
+
+namespace holonav::io {
+namespace {
+
+/// The ```json blocks of docs/formats.md, in order.
+std::vector<std::string> JsonBlocks() {
+  const std::string doc = *common::ReadFile(std::string(HOLONAV_SOURCE_DIR) + "/docs/formats.md");
+  std::vector<std::string> blocks;
+  std::size_t pos = 0;
+  while ((pos = doc.find("```json\n", pos)) != std::string::npos) {
+    const std::size_t end = doc.find("```", pos + 8);
+    blocks.push_back(doc.substr(pos + 8, end - pos - 8));
+    pos = end + 3;
+  }
+  return blocks;
+}
+
+TEST(FormatsDoc, EveryExampleParsesWithTheRealReaders) {
+  const std::vector<std::string> blocks = JsonBlocks();
+  ASSERT_GE(blocks.size(), 6u);
+  int logs = 0, poses = 0, stream_lines = 0, meshes = 0;
+  for (const std::string& block : blocks) {
+    if (block.find("\"type\"") != std::string::npos) {
+      std::istringstream lines(block);
+      std::string line;
+      while (std::getline(lines, line)) {
+        auto record = ParseStreamLine(line);
+        EXPECT_TRUE(record.ok()) << record.error();
+        ++stream_lines;
+      }
+      continue;
+    }
+    auto j = ParseJson(block, "docs/formats.md");
+    ASSERT_TRUE(j.ok()) << j.error();
+    if (j->value("format", "") == kCalibrationLogFormat) {
+      auto log = CalibrationLogFromJson(*j);
+      EXPECT_TRUE(log.ok()) << log.error();
+      ++logs;
+    } else if (j->contains("position")) {
+      EXPECT_TRUE(PoseFromJson(*j, "pose").ok());
+      ++poses;
+    } else if (j->contains("vertices")) {
+      EXPECT_TRUE(MeshFromJson(*j).ok());
+      ++meshes;
+    }
+  }
+  EXPECT_EQ(logs, 1);
+  EXPECT_EQ(poses, 1);
+  EXPECT_EQ(stream_lines, 2);
+  EXPECT_EQ(meshes, 1);
 }
 
 }  // namespace
