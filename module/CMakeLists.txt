@@ -10,15 +10,26 @@ add_library(holonav_geometry geometry/rigid_transform.cc)
 target_include_directories(holonav_geometry PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(holonav_geometry PUBLIC Eigen3::Eigen PRIVATE holonav_warnings)
 
+# calibration: the off-line head <-> device calibration (Eigen, Ceres; no JSON, no SDK).
+add_library(holonav_calibration
+  calibration/calibrate.cc
+  calibration/hand_eye_streams.cc
+  calibration/motion_pair.cc
+  calibration/observability.cc)
+target_include_directories(holonav_calibration PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(holonav_calibration PUBLIC holonav_geometry holonav_common Ceres::ceres
+  PRIVATE holonav_warnings)
+
 # io: JSON and file formats (docs/formats.md), the adapter between files and the core types.
 add_library(holonav_io
+  io/calibration_json.cc
   io/calibration_log_json.cc
   io/json_fields.cc
   io/mesh_json.cc
   io/pose_json.cc
   io/stream_json.cc)
 target_include_directories(holonav_io PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(holonav_io PUBLIC holonav_common holonav_geometry nlohmann_json::nlohmann_json
+target_link_libraries(holonav_io PUBLIC holonav_common holonav_geometry holonav_calibration nlohmann_json::nlohmann_json
   PRIVATE holonav_warnings)
 
 # sdk/sim: the simulated Pepper and HoloLens (the mocked SDK).
@@ -47,3 +58,7 @@ target_link_libraries(holonav_tools_args PUBLIC holonav_common PRIVATE holonav_w
 
 add_executable(holonav-sim tools/holonav_sim.cc)
 target_link_libraries(holonav-sim PRIVATE holonav_sim holonav_io holonav_tools_args holonav_warnings)
+
+add_executable(holonav-calib tools/holonav_calib.cc)
+target_link_libraries(holonav-calib PRIVATE holonav_calibration holonav_io holonav_tools_args
+  holonav_warnings)

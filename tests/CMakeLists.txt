@@ -28,4 +28,22 @@ target_link_libraries(sim_test PRIVATE holonav_sim holonav_io)
 
 holonav_test(tools_test unit/tools_test.cc)
 target_link_libraries(tools_test PRIVATE holonav_io)
-add_dependencies(tools_test holonav-sim)
+add_dependencies(tools_test holonav-sim holonav-calib)
+
+if(HOLONAV_BUILD_BENCHMARKS)
+  add_subdirectory(bench)
+endif()
+
+# The hand-eye datasets are zips in shared/data; unpack them into the build tree (CMake does it
+# itself: no unzip needed).
+set(HOLONAV_HANDEYE_DIR "${CMAKE_BINARY_DIR}/data/handeye")
+file(GLOB _handeye_zips "${HOLONAV_SHARED_DATA}/handeye/*.zip")
+foreach(_zip ${_handeye_zips})
+  get_filename_component(_name ${_zip} NAME_WE)
+  if(NOT EXISTS "${HOLONAV_HANDEYE_DIR}/${_name}")
+    file(ARCHIVE_EXTRACT INPUT ${_zip} DESTINATION "${HOLONAV_HANDEYE_DIR}/${_name}")
+  endif()
+endforeach()
+
+holonav_test(calibration_test unit/calibration_test.cc)
+target_link_libraries(calibration_test PRIVATE holonav_calibration holonav_sim holonav_behavior)

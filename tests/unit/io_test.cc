@@ -9,6 +9,7 @@
 
 #include "common/atomic_file.h"
 #include "geometry/rigid_transform.h"
+#include "io/calibration_json.h"
 #include "io/calibration_log_json.h"
 #include "io/json_fields.h"
 #include "io/mesh_json.h"
@@ -236,7 +237,7 @@ std::vector<std::string> JsonBlocks() {
 TEST(FormatsDoc, EveryExampleParsesWithTheRealReaders) {
   const std::vector<std::string> blocks = JsonBlocks();
   ASSERT_GE(blocks.size(), 6u);
-  int logs = 0, poses = 0, stream_lines = 0, meshes = 0;
+  int logs = 0, poses = 0, stream_lines = 0, meshes = 0, calibrations = 0;
   for (const std::string& block : blocks) {
     if (block.find("\"type\"") != std::string::npos) {
       std::istringstream lines(block);
@@ -250,7 +251,10 @@ TEST(FormatsDoc, EveryExampleParsesWithTheRealReaders) {
     }
     auto j = ParseJson(block, "docs/formats.md");
     ASSERT_TRUE(j.ok()) << j.error();
-    if (j->value("format", "") == kCalibrationLogFormat) {
+    if (j->value("format", "") == "holonav.calibration.v1") {
+      EXPECT_TRUE(HeadTDeviceFromCalibrationJson(*j).ok());
+      ++calibrations;
+    } else if (j->value("format", "") == kCalibrationLogFormat) {
       auto log = CalibrationLogFromJson(*j);
       EXPECT_TRUE(log.ok()) << log.error();
       ++logs;
@@ -266,6 +270,7 @@ TEST(FormatsDoc, EveryExampleParsesWithTheRealReaders) {
   EXPECT_EQ(poses, 1);
   EXPECT_EQ(stream_lines, 2);
   EXPECT_EQ(meshes, 1);
+  EXPECT_EQ(calibrations, 1);
 }
 
 }  // namespace

@@ -6,9 +6,11 @@
 #include <sstream>
 
 #include "common/atomic_file.h"
+#include "io/calibration_json.h"
 #include "io/calibration_log_json.h"
 #include "io/json_fields.h"
 #include "io/mesh_json.h"
+#include "io/pose_json.h"
 #include "io/stream_json.h"
 
 namespace holonav {
@@ -19,9 +21,10 @@ struct CommandResult {
   std::string output;  // stdout and stderr
 };
 
-CommandResult Sim(const std::string& args) {
+/// Runs build/module/<tool> with `args`; stdout and stderr together.
+CommandResult Tool(const std::string& tool, const std::string& args) {
   const std::string command =
-      std::string(HOLONAV_BINARY_DIR) + "/module/holonav-sim " + args + " 2>&1";
+      std::string(HOLONAV_BINARY_DIR) + "/module/" + tool + " " + args + " 2>&1";
   FILE* pipe = ::popen(command.c_str(), "r");
   std::string output;
   char buffer[4096];
@@ -29,6 +32,9 @@ CommandResult Sim(const std::string& args) {
   const int status = ::pclose(pipe);
   return {WEXITSTATUS(status), output};
 }
+
+CommandResult Sim(const std::string& args) { return Tool("holonav-sim", args); }
+CommandResult Calib(const std::string& args) { return Tool("holonav-calib", args); }
 
 std::string Tmp(const std::string& name) { return ::testing::TempDir() + "/" + name; }
 
@@ -122,6 +128,97 @@ TEST(HolonavSim, BadFilesExitOneNamingTheProblem) {
             Tmp("t.json"));
   EXPECT_EQ(run.status, 1);
   EXPECT_NE(run.output.find("cannot write"), std::string::npos);
+}
+
+TEST(HolonavCalib, SolvesASimulatedLogAndWritesCalibrationJson) {
+  ASSERT_EQ(Sim("calib-log --method two-rotation --seed 5 --out " + Tmp("c-log.json") +
+                " --truth " + Tmp("c-truth.json"))
+                .status,
+            0);
+  const CommandResult run =
+      Calib("--method auto --input " + Tmp("c-log.json") + " --output " + Tmp("calibration.json"));
+  ASSERT_EQ(run.status, 0) << run.output;
+  EXPECT_NE(run.output.find("HoloNav calibration (two-rotation)"), std::string::npos);
+  EXPECT_NE(run.output.find(" mm "), std::string::npos);
+  auto j = io::ParseJson(*common::ReadFile(Tmp("calibration.json")), "calibration");
+  ASSERT_TRUE(j.ok());
+  EXPECT_EQ((*j)["format"], "holonav.calibration.v1");
+  EXPECT_EQ((*j)["status"], "ok");
+  EXPECT_EQ((*j)["stddev"]["translation_m"].size(), 3u);
+  auto X = io::HeadTDeviceFromCalibrationJson(*j);
+  ASSERT_TRUE(X.ok()) << X.error();
+  auto truth = io::ParseJson(*common::ReadFile(Tmp("c-truth.json")), "truth");
+  auto X_true = io::PoseFromJson((*truth)["head_T_device"], "truth");
+  EXPECT_LT((X->translation() - X_true->translation()).norm(), 0.002);
+}
+
+TEST(HolonavCalib, DegenerateDataExitsTwoAndKeepsTheOldFile) {
+  ASSERT_EQ(Sim("calib-log --method two-rotation --seed 6 --out " + Tmp("d-log.json") +
+                " --truth " + Tmp("d-truth.json"))
+                .status,
+            0);
+  // Keep only the yaw transitions: every rotation axis is vertical, and no floor samples.
+  auto log =
+      io::CalibrationLogFromJson(*io::ParseJson(*common::ReadFile(Tmp("d-log.json")), "log"));
+  ASSERT_TRUE(log.ok());
+  log->transitions.resize(2);
+  for (auto& s : log->stations) s.floor.reset();
+  ASSERT_TRUE(
+      common::WriteFileAtomically(Tmp("yaw-only.json"), io::CalibrationLogToJson(*log).dump()).ok);
+  ASSERT_TRUE(common::WriteFileAtomically(Tmp("keep.json"), "previous calibration\n").ok);
+  const CommandResult run =
+      Calib("--method auto --input " + Tmp("yaw-only.json") + " --output " + Tmp("keep.json"));
+  EXPECT_EQ(run.status, 2) << run.output;
+  EXPECT_NE(run.output.find("z translation unobservable: all rotation axes are parallel"),
+            std::string::npos)
+      << run.output;
+  EXPECT_EQ(*common::ReadFile(Tmp("keep.json")), "previous calibration\n");
+}
+
+TEST(HolonavCalib, BadInputExitsOneNamingTheField) {
+  std::ofstream(Tmp("bad-log.json")) << R"({"format": "holonav.calibration-log.v1", "stations": [
+      {"stamp": 0, "odom_T_head": {"position": {"x": 0, "y": 0, "z": 1}}}]})";
+  CommandResult run = Calib("--input " + Tmp("bad-log.json") + " --output " + Tmp("out.json"));
+  EXPECT_EQ(run.status, 1);
+  EXPECT_NE(run.output.find("stations[0].odom_T_head.orientation: missing"), std::string::npos)
+      << run.output;
+  std::ofstream(Tmp("nan-log.json"))
+      << R"({"format": "holonav.calibration-log.v1", "stations": [{"stamp": NaN}]})";
+  run = Calib("--input " + Tmp("nan-log.json") + " --output " + Tmp("out.json"));
+  EXPECT_EQ(run.status, 1);
+  EXPECT_NE(run.output.find("invalid JSON"), std::string::npos);
+  std::ofstream(Tmp("old-format.json")) << R"({"format": "something.v0", "stations": []})";
+  run = Calib("--input " + Tmp("old-format.json") + " --output " + Tmp("out.json"));
+  EXPECT_EQ(run.status, 1);
+  EXPECT_NE(run.output.find("unknown format"), std::string::npos);
+  std::ofstream(Tmp("few.json")) << R"({"format": "holonav.calibration-log.v1", "stations": []})";
+  run = Calib("--input " + Tmp("few.json") + " --output " + Tmp("out.json"));
+  EXPECT_EQ(run.status, 1);
+  EXPECT_NE(run.output.find("stations: 0 station(s)"), std::string::npos) << run.output;
+  run = Calib("--method sideways --input " + Tmp("few.json") + " --output " + Tmp("out.json"));
+  EXPECT_EQ(run.status, 1);
+  EXPECT_NE(run.output.find("--method must be"), std::string::npos);
+  run = Calib("--input " + Tmp("few.json"));
+  EXPECT_EQ(run.status, 1);
+  EXPECT_NE(run.output.find("--output is required"), std::string::npos);
+  run = Calib("--hand /nonexistent.csv --eye /nonexistent2.csv --output " + Tmp("out.json"));
+  EXPECT_EQ(run.status, 1);
+  EXPECT_NE(run.output.find("cannot open /nonexistent.csv"), std::string::npos);
+}
+
+TEST(HolonavCalib, SolvesTheRealRobotArmDataset) {
+  const std::string dir =
+      std::string(HOLONAV_BINARY_DIR) +
+      "/data/handeye/robot_arm_w_color_camera_real/robot_arm/robot_arm_complete_bag_color_and_ir_";
+  const CommandResult run = Calib("--hand " + dir + "base_link_sr300_hinge.csv --eye " + dir +
+                                  "target_ir.csv --output " + Tmp("arm.json"));
+  ASSERT_EQ(run.status, 0) << run.output;
+  EXPECT_NE(run.output.find("time offset"), std::string::npos);
+  auto j = io::ParseJson(*common::ReadFile(Tmp("arm.json")), "arm");
+  ASSERT_TRUE(j.ok());
+  EXPECT_GT((*j)["input"]["pairs_used"].get<int>(), 100);
+  // A camera on a hinge a few cm from the flange; the residual is real-data noise (~10 mrad).
+  EXPECT_LT((*j)["residual_rms"]["rotation_rad"].get<double>(), 0.02);
 }
 
 }  // namespace

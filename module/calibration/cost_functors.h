@@ -1,0 +1,263 @@
+#pragma once
+// Ceres cost functors of the off-line calibration (method.md §2), one per equation. The
+// unknown is X = head_T_device: a unit quaternion q_X (Eigen storage order x, y, z, w, on
+// ceres::EigenQuaternionManifold) and a translation t_X (metres, head frame). Every residual
+// is divided by the standard deviation of its term, so the summed squares are a chi-square.
+
+#include <ceres/ceres.h>
+
+#include <Eigen/Geometry>
+
+namespace holonav::calibration {
+
+/// Rotation part of AX = XB (its axis part is eq. 7, k_A = R_X k_B):
+///     R_A R_X = R_X R_B
+/// residual = Log((R_X R_B)^-1 R_A R_X) / sigma, a rotation vector (3). Small-angle form
+/// 2 vec(q) is exact to third order in the (small) error angle.
+class RotationConsistencyCost {
+ public:
+  RotationConsistencyCost(const Eigen::Quaterniond& q_A, const Eigen::Quaterniond& q_B,
+                          double sigma_rad)
+      : q_A_(q_A), q_B_(q_B), inv_sigma_(1.0 / sigma_rad) {}
+
+  template <typename T>
+  bool operator()(const T* q_X_ptr, T* residual) const {
+    const Eigen::Map<const Eigen::Quaternion<T>> q_X(q_X_ptr);
+    Eigen::Quaternion<T> error = (q_X * q_B_.cast<T>()).conjugate() * q_A_.cast<T>() * q_X;
+    if (error.w() < T(0)) error.coeffs() = -error.coeffs();
+    for (int i = 0; i < 3; ++i) residual[i] = T(2.0 * inv_sigma_) * error.vec()[i];
+    return true;
+  }
+
+  static ceres::CostFunction* Create(const Eigen::Quaterniond& q_A, const Eigen::Quaterniond& q_B,
+                                     double sigma_rad) {
+    return new ceres::AutoDiffCostFunction<RotationConsistencyCost, 3, 4>(
+        new RotationConsistencyCost(q_A, q_B, sigma_rad));
+  }
+
+ private:
+  Eigen::Quaterniond q_A_, q_B_;
+  double inv_sigma_;
+};
+
+/// Eq. (8): the device at station 2 seen from head@1 through the robot and through the device:
+///     R_A t_X + t_A = R_X t_B + t_X
+/// residual = (R_A t_X + t_A - R_X t_B - t_X) / sigma (3, metres / metres).
+class TranslationConsistencyCost {
+ public:
+  TranslationConsistencyCost(const Eigen::Isometry3d& A, const Eigen::Isometry3d& B, double sigma_m)
+      : R_A_(A.rotation()),
+        t_A_(A.translation()),
+        t_B_(B.translation()),
+        inv_sigma_(1.0 / sigma_m) {}
+
+  template <typename T>
+  bool operator()(const T* q_X_ptr, const T* t_X_ptr, T* residual) const {
+    const Eigen::Map<const Eigen::Quaternion<T>> q_X(q_X_ptr);
+    const Eigen::Map<const Eigen::Matrix<T, 3, 1>> t_X(t_X_ptr);
+    const Eigen::Matrix<T, 3, 1> e =
+        R_A_.cast<T>() * t_X + t_A_.cast<T>() - q_X * t_B_.cast<T>() - t_X;
+    for (int i = 0; i < 3; ++i) residual[i] = T(inv_sigma_) * e[i];
+    return true;
+  }
+
+  static ceres::CostFunction* Create(const Eigen::Isometry3d& A, const Eigen::Isometry3d& B,
+                                     double sigma_m) {
+    return new ceres::AutoDiffCostFunction<TranslationConsistencyCost, 3, 4, 3>(
+        new TranslationConsistencyCost(A, B, sigma_m));
+  }
+
+ private:
+  Eigen::Matrix3d R_A_;
+  Eigen::Vector3d t_A_, t_B_;
+  double inv_sigma_;
+};
+
+/// Eq. (18), per rotation transition:
+///     f1 = |k_A x R_X k_B|
+/// residual = (k_A x R_X k_B) / sigma (3; its norm is f1, the sine of the axis misalignment).
+class AxisAlignmentCost {
+ public:
+  AxisAlignmentCost(const Eigen::Vector3d& k_A, const Eigen::Vector3d& k_B, double sigma_rad)
+      : k_A_(k_A), k_B_(k_B), inv_sigma_(1.0 / sigma_rad) {}
+
+  template <typename T>
+  bool operator()(const T* q_X_ptr, T* residual) const {
+    const Eigen::Map<const Eigen::Quaternion<T>> q_X(q_X_ptr);
+    const Eigen::Matrix<T, 3, 1> e = k_A_.cast<T>().cross(q_X * k_B_.cast<T>());
+    for (int i = 0; i < 3; ++i) residual[i] = T(inv_sigma_) * e[i];
+    return true;
+  }
+
+  static ceres::CostFunction* Create(const Eigen::Vector3d& k_A, const Eigen::Vector3d& k_B,
+                                     double sigma_rad) {
+    return new ceres::AutoDiffCostFunction<AxisAlignmentCost, 3, 4>(
+        new AxisAlignmentCost(k_A, k_B, sigma_rad));
+  }
+
+ private:
+  Eigen::Vector3d k_A_, k_B_;
+  double inv_sigma_;
+};
+
+/// Eq. (19), per height sample (eq. 11: the foot is on the floor, the device h above it):
+///     f2 = n_head . (t_X - p_foot_head) - h,   n_head = R_X n_device
+/// residual = f2 / sigma (1).
+class FloorHeightCost {
+ public:
+  FloorHeightCost(const Eigen::Vector3d& normal_in_device, const Eigen::Vector3d& p_foot_head,
+                  double height_m, double sigma_m)
+      : n_device_(normal_in_device),
+        p_foot_head_(p_foot_head),
+        height_(height_m),
+        inv_sigma_(1.0 / sigma_m) {}
+
+  template <typename T>
+  bool operator()(const T* q_X_ptr, const T* t_X_ptr, T* residual) const {
+    const Eigen::Map<const Eigen::Quaternion<T>> q_X(q_X_ptr);
+    const Eigen::Map<const Eigen::Matrix<T, 3, 1>> t_X(t_X_ptr);
+    const Eigen::Matrix<T, 3, 1> n_head = q_X * n_device_.cast<T>();
+    residual[0] = T(inv_sigma_) * (n_head.dot(t_X - p_foot_head_.cast<T>()) - T(height_));
+    return true;
+  }
+
+  static ceres::CostFunction* Create(const Eigen::Vector3d& normal_in_device,
+                                     const Eigen::Vector3d& p_foot_head, double height_m,
+                                     double sigma_m) {
+    return new ceres::AutoDiffCostFunction<FloorHeightCost, 1, 4, 3>(
+        new FloorHeightCost(normal_in_device, p_foot_head, height_m, sigma_m));
+  }
+
+ private:
+  Eigen::Vector3d n_device_, p_foot_head_;
+  double height_;
+  double inv_sigma_;
+};
+
+/// Eq. (20), per transition: the angle between the two sides of eq. (8), insensitive to a
+/// scale mismatch between odometry and SLAM:
+///     f3 = |(R_A t_X + t_A) x (R_X t_B + t_X)| / (|R_A t_X + t_A| |R_X t_B + t_X|)
+/// residual = the cross product over the norms, / sigma (3; its norm is f3).
+class SideAngleCost {
+ public:
+  SideAngleCost(const Eigen::Isometry3d& A, const Eigen::Isometry3d& B, double sigma_rad)
+      : R_A_(A.rotation()),
+        t_A_(A.translation()),
+        t_B_(B.translation()),
+        inv_sigma_(1.0 / sigma_rad) {}
+
+  template <typename T>
+  bool operator()(const T* q_X_ptr, const T* t_X_ptr, T* residual) const {
+    const Eigen::Map<const Eigen::Quaternion<T>> q_X(q_X_ptr);
+    const Eigen::Map<const Eigen::Matrix<T, 3, 1>> t_X(t_X_ptr);
+    const Eigen::Matrix<T, 3, 1> robot_side = R_A_.cast<T>() * t_X + t_A_.cast<T>();
+    const Eigen::Matrix<T, 3, 1> device_side = q_X * t_B_.cast<T>() + t_X;
+    const Eigen::Matrix<T, 3, 1> e =
+        robot_side.cross(device_side) / (robot_side.norm() * device_side.norm());
+    for (int i = 0; i < 3; ++i) residual[i] = T(inv_sigma_) * e[i];
+    return true;
+  }
+
+  static ceres::CostFunction* Create(const Eigen::Isometry3d& A, const Eigen::Isometry3d& B,
+                                     double sigma_rad) {
+    return new ceres::AutoDiffCostFunction<SideAngleCost, 3, 4, 3>(
+        new SideAngleCost(A, B, sigma_rad));
+  }
+
+ private:
+  Eigen::Matrix3d R_A_;
+  Eigen::Vector3d t_A_, t_B_;
+  double inv_sigma_;
+};
+
+}  // namespace holonav::calibration
+
+namespace holonav::calibration {
+
+/// Every station of a calibration whose base did not move shares one odometry frame, so with
+/// Y = world_T_odom (constant, unknown) each station satisfies
+///     world_T_device_i = Y · odom_T_head_i · X          (B_i = Y A_i X)
+/// and every transition (i, j) is AX = XB with A = A_i^-1 A_j, B = B_i^-1 B_j. Each station
+/// enters once, so its noise is counted once (this is the maximum-likelihood form of AX = XB
+/// for independent station noise). residual = [Log(E) / sigma_rad, t_E / sigma_m] (6) with
+/// E = (Y A_i X)^-1 B_i in the device frame.
+class StationConsistencyCost {
+ public:
+  StationConsistencyCost(const Eigen::Isometry3d& odom_T_head,
+                         const Eigen::Isometry3d& world_T_device, double sigma_rad, double sigma_m)
+      : q_A_(odom_T_head.rotation()),
+        t_A_(odom_T_head.translation()),
+        q_B_(world_T_device.rotation()),
+        t_B_(world_T_device.translation()),
+        inv_sigma_rad_(1.0 / sigma_rad),
+        inv_sigma_m_(1.0 / sigma_m) {}
+
+  template <typename T>
+  bool operator()(const T* q_Y_ptr, const T* t_Y_ptr, const T* q_X_ptr, const T* t_X_ptr,
+                  T* residual) const {
+    const Eigen::Map<const Eigen::Quaternion<T>> q_Y(q_Y_ptr), q_X(q_X_ptr);
+    const Eigen::Map<const Eigen::Matrix<T, 3, 1>> t_Y(t_Y_ptr), t_X(t_X_ptr);
+    // Predicted world_T_device = Y A X.
+    const Eigen::Quaternion<T> q_pred = q_Y * q_A_.cast<T>() * q_X;
+    const Eigen::Matrix<T, 3, 1> t_pred = q_Y * (q_A_.cast<T>() * t_X + t_A_.cast<T>()) + t_Y;
+    // E = pred^-1 B.
+    Eigen::Quaternion<T> q_E = q_pred.conjugate() * q_B_.cast<T>();
+    const Eigen::Matrix<T, 3, 1> t_E = q_pred.conjugate() * (t_B_.cast<T>() - t_pred);
+    if (q_E.w() < T(0)) q_E.coeffs() = -q_E.coeffs();
+    for (int i = 0; i < 3; ++i) {
+      residual[i] = T(2.0 * inv_sigma_rad_) * q_E.vec()[i];
+      residual[3 + i] = T(inv_sigma_m_) * t_E[i];
+    }
+    return true;
+  }
+
+  static ceres::CostFunction* Create(const Eigen::Isometry3d& odom_T_head,
+                                     const Eigen::Isometry3d& world_T_device, double sigma_rad,
+                                     double sigma_m) {
+    return new ceres::AutoDiffCostFunction<StationConsistencyCost, 6, 4, 3, 4, 3>(
+        new StationConsistencyCost(odom_T_head, world_T_device, sigma_rad, sigma_m));
+  }
+
+ private:
+  Eigen::Quaterniond q_A_;
+  Eigen::Vector3d t_A_;
+  Eigen::Quaterniond q_B_;
+  Eigen::Vector3d t_B_;
+  double inv_sigma_rad_, inv_sigma_m_;
+};
+
+}  // namespace holonav::calibration
+
+namespace holonav::calibration {
+
+/// The floor normal seen by the device must be the head's vertical from the joint encoders
+/// (method.md §3, step 1-2, used off-line): the foot stands on a level floor, so
+///     R_X n_device = R_head_foot e_z
+/// residual = ((R_head_foot e_z) x (R_X n_device)) / sigma (3; its norm is the sine of the tilt
+/// between the two). It fixes the two rotations of X about horizontal axes.
+class FloorNormalCost {
+ public:
+  FloorNormalCost(const Eigen::Vector3d& normal_in_device, const Eigen::Vector3d& up_in_head,
+                  double sigma_rad)
+      : n_device_(normal_in_device), up_head_(up_in_head), inv_sigma_(1.0 / sigma_rad) {}
+
+  template <typename T>
+  bool operator()(const T* q_X_ptr, T* residual) const {
+    const Eigen::Map<const Eigen::Quaternion<T>> q_X(q_X_ptr);
+    const Eigen::Matrix<T, 3, 1> e = up_head_.cast<T>().cross(q_X * n_device_.cast<T>());
+    for (int i = 0; i < 3; ++i) residual[i] = T(inv_sigma_) * e[i];
+    return true;
+  }
+
+  static ceres::CostFunction* Create(const Eigen::Vector3d& normal_in_device,
+                                     const Eigen::Vector3d& up_in_head, double sigma_rad) {
+    return new ceres::AutoDiffCostFunction<FloorNormalCost, 3, 4>(
+        new FloorNormalCost(normal_in_device, up_in_head, sigma_rad));
+  }
+
+ private:
+  Eigen::Vector3d n_device_, up_head_;
+  double inv_sigma_;
+};
+
+}  // namespace holonav::calibration

@@ -1,0 +1,64 @@
+#include "io/calibration_json.h"
+
+#include <ctime>
+
+#include "io/json_fields.h"
+#include "io/pose_json.h"
+
+namespace holonav::io {
+
+namespace {
+json Finite3(const Eigen::Vector3d& v) {
+  json out = json::array();
+  for (int i = 0; i < 3; ++i) out.push_back(std::isfinite(v[i]) ? json(v[i]) : json(nullptr));
+  return out;
+}
+}  // namespace
+
+json CalibrationResultToJson(const calibration::CalibrationResult& result, const json& input,
+                             const std::string& created) {
+  json residuals = json::object();
+  for (const auto& [name, value] : result.residual_rms) residuals[name] = value;
+  return {{"format", kCalibrationFormat},
+          {"method", calibration::MethodName(result.method)},
+          {"head_T_device", PoseToJson(result.head_T_device)},
+          {"stddev",
+           {{"translation_m", Finite3(result.stddev_translation_m)},
+            {"rotation_rad", Finite3(result.stddev_rotation_rad)}}},
+          {"residual_rms", residuals},
+          {"outlier_transitions", result.outliers},
+          {"status", "ok"},
+          {"warnings", result.warnings},
+          {"solver",
+           {{"initial_cost", result.initial_cost},
+            {"final_cost", result.final_cost},
+            {"iterations", result.iterations},
+            {"linear_head_T_device", PoseToJson(result.linear_head_T_device)}}},
+          {"input", input},
+          {"created", created}};
+}
+
+Result<Eigen::Isometry3d> HeadTDeviceFromCalibrationJson(const json& j) {
+  auto format = String(j, "format", "");
+  if (!format) return Error{format.error()};
+  if (*format != kCalibrationFormat) {
+    return Error{"format: unknown format \"" + *format + "\" (expected " + kCalibrationFormat +
+                 ")"};
+  }
+  auto status = String(j, "status", "");
+  if (!status) return Error{status.error()};
+  if (*status != "ok") return Error{"status: \"" + *status + "\", not \"ok\""};
+  if (!j.contains("head_T_device")) return Error{"head_T_device: missing"};
+  return PoseFromJson(j["head_T_device"], "head_T_device");
+}
+
+std::string NowIso8601() {
+  const std::time_t now = std::time(nullptr);
+  std::tm utc{};
+  gmtime_r(&now, &utc);
+  char buffer[32];
+  std::strftime(buffer, sizeof buffer, "%Y-%m-%dT%H:%M:%SZ", &utc);
+  return buffer;
+}
+
+}  // namespace holonav::io

@@ -1,0 +1,337 @@
+// holonav-bench-calibration: the off-line calibration against the simulator's truth, side by
+// side with OpenCV's calibrateHandEye on the same logs (issue: off-line calibration).
+//   holonav-bench-calibration [--seeds N] [--markdown]
+// 1. two-rotation logs (HeadYaw +-0.7, HeadPitch 0 / -0.35): error of HoloNav and of each
+//    OpenCV method (TSAI, PARK, HORAUD, ANDREFF, DANIILIDIS) fed the same stations.
+// 2. horizontal logs (2 spins, 2 drives, 5 floor samples): HoloNav and OpenCV.
+// 3. the paper's Table 1 protocol: 5 repetitions per method, mean and std.
+// Errors: translation |t - t_true| in mm, rotation angle of R^-1 R_true in mrad; median and
+// 95th percentile over the seeds.
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <map>
+#include <opencv2/calib3d.hpp>
+#include <string>
+#include <vector>
+
+#include "behavior/calibration_motions.h"
+#include "calibration/calibrate.h"
+#include "calibration/hand_eye_streams.h"
+#include "geometry/rigid_transform.h"
+#include "sdk/sim/sim_world.h"
+
+namespace holonav {
+namespace {
+
+using Eigen::Isometry3d;
+using Eigen::Vector3d;
+
+struct Error2 {
+  double translation_mm = NAN;
+  double rotation_mrad = NAN;
+};
+
+Error2 MountError(const Isometry3d& estimate, const Isometry3d& truth) {
+  return {
+      (estimate.translation() - truth.translation()).norm() * 1000.0,
+      geometry::AngleBetween(geometry::RotationOf(estimate), geometry::RotationOf(truth)) * 1000.0};
+}
+
+double Percentile(std::vector<double> v, double p) {
+  v.erase(std::remove_if(v.begin(), v.end(), [](double x) { return std::isnan(x); }), v.end());
+  if (v.empty()) return NAN;
+  std::sort(v.begin(), v.end());
+  const double pos = p * (v.size() - 1);
+  const std::size_t i = static_cast<std::size_t>(pos);
+  const double f = pos - i;
+  return i + 1 < v.size() ? v[i] * (1 - f) + v[i + 1] * f : v[i];
+}
+
+struct Log {
+  calibration::CalibrationLog log;
+  Isometry3d truth;
+};
+
+/// A what-if change to the standard motions or noise, to show what limits a figure.
+struct Variant {
+  double nod_rad = -0.35;        ///< two-rotation: HeadPitch of the nod
+  double drift_fraction = 0.01;  ///< HoloLens drift per metre
+};
+
+Log Simulate(const std::string& method, std::uint64_t seed, const Variant& variant = {}) {
+  sim::SimWorldOptions options;
+  options.SetSeed(seed);
+  options.hololens.drift_fraction = variant.drift_fraction;
+  sim::SimWorld world(options);
+  behavior::CalibrationMotionOptions motion_options;
+  motion_options.head_pitch_rad = variant.nod_rad;
+  behavior::CalibrationMotions motions(world.pepper, world.clock, world.feed, motion_options);
+  auto log = method == "two-rotation" ? motions.RunTwoRotation(nullptr, nullptr)
+                                      : motions.RunHorizontal(nullptr, nullptr);
+  if (!log) {
+    std::fprintf(stderr, "simulation failed (seed %llu): %s\n",
+                 static_cast<unsigned long long>(seed), log.error().c_str());
+    std::exit(1);
+  }
+  return {*log, world.hololens.Options().head_T_device};
+}
+
+cv::Mat ToCv(const Eigen::Matrix3d& R) {
+  cv::Mat m(3, 3, CV_64F);
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) m.at<double>(r, c) = R(r, c);
+  return m;
+}
+cv::Mat ToCv(const Vector3d& t) { return (cv::Mat_<double>(3, 1) << t.x(), t.y(), t.z()); }
+
+/// OpenCV's calibrateHandEye on the log's stations: gripper = head in odom, target = the
+/// HoloLens world seen from the device (target2cam = device_T_world); cam2gripper = head_T_device.
+/// OpenCV forms its motions from the station poses itself (all pairs), so it is given the
+/// distinct stations (a station whose head pose repeats an earlier one within 0.05 rad and
+/// 5 mm is left out: OpenCV fails on zero motions); every transition of the log is still one
+/// of its motions. Returns a NaN transform when OpenCV throws.
+Isometry3d OpenCvHandEye(const calibration::CalibrationLog& log,
+                         cv::HandEyeCalibrationMethod method) {
+  std::vector<cv::Mat> R_gripper2base, t_gripper2base, R_target2cam, t_target2cam;
+  std::vector<Isometry3d> used;
+  for (const auto& s : log.stations) {
+    bool repeated = false;
+    for (const Isometry3d& u : used) {
+      repeated |= geometry::AngleBetween(geometry::RotationOf(u),
+                                         geometry::RotationOf(s.odom_T_head)) < 0.05 &&
+                  (u.translation() - s.odom_T_head.translation()).norm() < 0.005;
+    }
+    if (repeated) continue;
+    used.push_back(s.odom_T_head);
+    R_gripper2base.push_back(ToCv(Eigen::Matrix3d(s.odom_T_head.rotation())));
+    t_gripper2base.push_back(ToCv(Vector3d(s.odom_T_head.translation())));
+    const Isometry3d device_T_world = s.world_T_device.inverse(Eigen::Isometry);
+    R_target2cam.push_back(ToCv(Eigen::Matrix3d(device_T_world.rotation())));
+    t_target2cam.push_back(ToCv(Vector3d(device_T_world.translation())));
+  }
+  cv::Mat R, t;
+  try {
+    cv::calibrateHandEye(R_gripper2base, t_gripper2base, R_target2cam, t_target2cam, R, t, method);
+  } catch (const cv::Exception&) {
+    Isometry3d failed;
+    failed.matrix().setConstant(NAN);
+    return failed;
+  }
+  Isometry3d X = Isometry3d::Identity();
+  for (int r = 0; r < 3; ++r) {
+    for (int c = 0; c < 3; ++c) X.linear()(r, c) = R.at<double>(r, c);
+    X.translation()[r] = t.at<double>(r);
+  }
+  // Re-orthonormalise (OpenCV's output is orthonormal to ~1e-12 already).
+  X.linear() = Eigen::Quaterniond(X.rotation()).normalized().toRotationMatrix();
+  return X;
+}
+
+const std::vector<std::pair<std::string, cv::HandEyeCalibrationMethod>> kOpenCvMethods = {
+    {"OpenCV TSAI", cv::CALIB_HAND_EYE_TSAI},
+    {"OpenCV PARK", cv::CALIB_HAND_EYE_PARK},
+    {"OpenCV HORAUD", cv::CALIB_HAND_EYE_HORAUD},
+    {"OpenCV ANDREFF", cv::CALIB_HAND_EYE_ANDREFF},
+    {"OpenCV DANIILIDIS", cv::CALIB_HAND_EYE_DANIILIDIS}};
+
+struct Row {
+  std::vector<double> translation_mm, rotation_mrad, micros;
+  int failures = 0;
+};
+
+void PrintTable(const char* title, const std::vector<std::string>& order,
+                std::map<std::string, Row>& rows, int seeds) {
+  std::printf("\n%s (%d seeds)\n\n", title, seeds);
+  std::printf(
+      "| solver | translation median (mm) | translation p95 (mm) | rotation median (mrad) | "
+      "rotation p95 (mrad) | time median (us) | failed |\n");
+  std::printf("|---|---|---|---|---|---|---|\n");
+  for (const std::string& name : order) {
+    Row& r = rows[name];
+    std::printf("| %s | %.3f | %.3f | %.3f | %.3f | %.0f | %d |\n", name.c_str(),
+                Percentile(r.translation_mm, 0.5), Percentile(r.translation_mm, 0.95),
+                Percentile(r.rotation_mrad, 0.5), Percentile(r.rotation_mrad, 0.95),
+                Percentile(r.micros, 0.5), r.failures);
+  }
+}
+
+double Micros(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - start)
+      .count();
+}
+
+void RunAccuracy(const std::string& method, int seeds, const Variant& variant = {},
+                 const std::string& what_if = "") {
+  std::map<std::string, Row> rows;
+  std::vector<std::string> order = {"HoloNav (linear only)", "HoloNav"};
+  for (const auto& [name, unused] : kOpenCvMethods) order.push_back(name);
+  for (int seed = 1; seed <= seeds; ++seed) {
+    const Log log = Simulate(method, 1000 + seed, variant);
+    auto start = std::chrono::steady_clock::now();
+    const calibration::CalibrationOutcome outcome = calibration::Calibrate(
+        log.log, method == "two-rotation" ? calibration::Method::kTwoRotation
+                                          : calibration::Method::kHorizontal);
+    const double micros = Micros(start);
+    if (!outcome.ok()) {
+      rows["HoloNav"].failures++;
+      rows["HoloNav (linear only)"].failures++;
+      std::fprintf(stderr, "HoloNav failed on seed %d: %s\n", seed, outcome.message.c_str());
+    } else {
+      const Error2 e = MountError(outcome.result->head_T_device, log.truth);
+      rows["HoloNav"].translation_mm.push_back(e.translation_mm);
+      rows["HoloNav"].rotation_mrad.push_back(e.rotation_mrad);
+      rows["HoloNav"].micros.push_back(micros);
+      const Error2 l = MountError(outcome.result->linear_head_T_device, log.truth);
+      rows["HoloNav (linear only)"].translation_mm.push_back(l.translation_mm);
+      rows["HoloNav (linear only)"].rotation_mrad.push_back(l.rotation_mrad);
+    }
+    for (const auto& [name, cv_method] : kOpenCvMethods) {
+      start = std::chrono::steady_clock::now();
+      const Isometry3d X = OpenCvHandEye(log.log, cv_method);
+      const double us = Micros(start);
+      const Error2 e = MountError(X, log.truth);
+      if (!X.matrix().allFinite()) {
+        rows[name].failures++;
+        continue;
+      }
+      rows[name].translation_mm.push_back(e.translation_mm);
+      rows[name].rotation_mrad.push_back(e.rotation_mrad);
+      rows[name].micros.push_back(us);
+    }
+  }
+  PrintTable((method + " calibration logs, error against the true mount" + what_if).c_str(), order,
+             rows, seeds);
+}
+
+/// The paper's Table 1: 5 repetitions, mean and std of x, y, z, angle and axis.
+void RunTableOne() {
+  struct PaperRow {
+    const char* name;
+    double x, y, z, angle, ax, ay, az;
+  };
+  const PaperRow paper[] = {
+      {"paper two-rotation mean", 0.083285, 0.031271, 0.129084, 1.66594, 0.511814, -0.49433,
+       -0.70262},
+      {"paper two-rotation std", 0.000531, 0.000906, 0.00169, 0.000391, 0.000877, 0.000786,
+       0.000232},
+      {"paper horizontal mean", 0.101651, 0.031098, 0.11713, 1.642449, 0.52515, -0.47133, -0.70838},
+      {"paper horizontal std", 0.004845, 0.002489, 0.002671, 0.010782, 0.015054, 0.00668,
+       0.007034}};
+  std::printf(
+      "\nThe paper's Table 1 protocol: 5 repetitions per method (seeds 1-5), same layout\n");
+  std::printf("(simulated truth: the paper's two-rotation mean)\n\n");
+  std::printf(
+      "| method | x (m) | y (m) | z (m) | angle (rad) | axis |\n|---|---|---|---|---|---|\n");
+  for (const std::string method : {"two-rotation", "horizontal"}) {
+    std::vector<Eigen::Matrix<double, 7, 1>> values;
+    for (int seed = 1; seed <= 5; ++seed) {
+      const Log log = Simulate(method, seed);
+      const auto outcome = calibration::Calibrate(log.log, method == "two-rotation"
+                                                               ? calibration::Method::kTwoRotation
+                                                               : calibration::Method::kHorizontal);
+      if (!outcome.ok()) continue;
+      const Isometry3d& X = outcome.result->head_T_device;
+      const Vector3d rv = geometry::ToRotationVector(geometry::RotationOf(X));
+      Eigen::Matrix<double, 7, 1> v;
+      v << X.translation(), rv.norm(), rv.normalized();
+      values.push_back(v);
+    }
+    Eigen::Matrix<double, 7, 1> mean = Eigen::Matrix<double, 7, 1>::Zero(), var = mean;
+    for (const auto& v : values) mean += v / values.size();
+    for (const auto& v : values) var += (v - mean).cwiseAbs2() / (values.size() - 1);
+    const Eigen::Matrix<double, 7, 1> sd = var.cwiseSqrt();
+    std::printf("| HoloNav %s, mean | %.6f | %.6f | %.6f | %.6f | (%.6f, %.6f, %.6f) |\n",
+                method.c_str(), mean[0], mean[1], mean[2], mean[3], mean[4], mean[5], mean[6]);
+    std::printf("| HoloNav %s, std | %.6f | %.6f | %.6f | %.6f | (%.6f, %.6f, %.6f) |\n",
+                method.c_str(), sd[0], sd[1], sd[2], sd[3], sd[4], sd[5], sd[6]);
+    for (const PaperRow& p : paper) {
+      if (std::string(p.name).find(method) == std::string::npos) continue;
+      std::printf("| %s | %.6f | %.6f | %.6f | %.6f | (%.6f, %.6f, %.6f) |\n", p.name, p.x, p.y,
+                  p.z, p.angle, p.ax, p.ay, p.az);
+    }
+  }
+}
+
+/// The continuous-stream path on the real hand-eye datasets (shared/data/handeye).
+void RunHandEyeDatasets() {
+  struct Dataset {
+    const char* name;
+    const char* hand;
+    const char* eye;
+  };
+  const std::string root = std::string(HOLONAV_BINARY_DIR) + "/data/handeye/";
+  const Dataset datasets[] = {
+      {"robot_arm_w_color_camera_real",
+       "robot_arm_w_color_camera_real/robot_arm/"
+       "robot_arm_complete_bag_color_and_ir_base_link_sr300_hinge.csv",
+       "robot_arm_w_color_camera_real/robot_arm/robot_arm_complete_bag_color_and_ir_target_ir.csv"},
+      {"robot_arm_w_color_camera_sim",
+       "robot_arm_w_color_camera_sim/robot_arm_w_color_camera_sim/robot_arm_sim_hand.csv",
+       "robot_arm_w_color_camera_sim/robot_arm_w_color_camera_sim/robot_arm_sim_camera.csv"},
+      {"prime_sense_color_w_vicon_1",
+       "prime_sense_color_w_vicon_1/prime_sense_1/2017-04-09-18-13-10_vicon_prime_sense.csv",
+       "prime_sense_color_w_vicon_1/prime_sense_1/2017-04-09-18-13-10_W_camera_rgb_image_raw.csv"}};
+  std::printf("\nContinuous streams: the real hand-eye datasets (holonav-calib --hand --eye)\n\n");
+  std::printf(
+      "| dataset | time offset (s) | pairs used / rejected | eye read as | t (mm) | rotation | "
+      "residual RMS | time (ms) |\n");
+  std::printf("|---|---|---|---|---|---|---|---|\n");
+  for (const Dataset& d : datasets) {
+    auto hand = calibration::ReadPoseStreamCsv(root + d.hand);
+    auto eye = calibration::ReadPoseStreamCsv(root + d.eye);
+    if (!hand || !eye) {
+      std::printf("| %s | cannot read: %s |\n", d.name,
+                  (hand ? eye.error() : hand.error()).c_str());
+      continue;
+    }
+    const auto start = std::chrono::steady_clock::now();
+    const calibration::StreamCalibration r =
+        calibration::CalibrateFromStreams(hand->poses, eye->poses);
+    const double ms = Micros(start) / 1000.0;
+    if (!r.calibration.ok()) {
+      std::printf("| %s | %.4f | - | - | refused: %s | | | %.0f |\n", d.name, r.time_offset_s,
+                  r.calibration.message.c_str(), ms);
+      continue;
+    }
+    const calibration::CalibrationResult& c = *r.calibration.result;
+    const Vector3d t = c.head_T_device.translation() * 1000.0;
+    const Vector3d rv = geometry::ToRotationVector(geometry::RotationOf(c.head_T_device));
+    std::printf(
+        "| %s | %.4f | %zu / %zu | %s | (%.1f, %.1f, %.1f) +- (%.1f, %.1f, %.1f) | %.2f deg about "
+        "(%.3f, %.3f, %.3f) | %.1f mrad, %.1f mm | %.0f |\n",
+        d.name, r.time_offset_s, r.pairs_used, r.pairs_rejected,
+        r.eye_convention == calibration::EyeConvention::kTargetInEye ? "target in eye"
+                                                                     : "eye in world",
+        t.x(), t.y(), t.z(), 1000 * c.stddev_translation_m.x(), 1000 * c.stddev_translation_m.y(),
+        1000 * c.stddev_translation_m.z(), rv.norm() * 180 / M_PI, rv.normalized().x(),
+        rv.normalized().y(), rv.normalized().z(), 1000 * c.residual_rms.at("rotation_rad"),
+        1000 * c.residual_rms.at("translation_m"), ms);
+  }
+}
+
+}  // namespace
+}  // namespace holonav
+
+int main(int argc, char** argv) {
+  int seeds = 50;
+  for (int i = 1; i + 1 < argc; ++i) {
+    if (std::strcmp(argv[i], "--seeds") == 0) seeds = std::max(5, std::atoi(argv[i + 1]));
+  }
+  std::printf("## Off-line calibration (holonav-bench-calibration --seeds %d)\n", seeds);
+  holonav::RunAccuracy("two-rotation", seeds);
+  holonav::RunAccuracy("horizontal", seeds);
+  holonav::RunTableOne();
+  holonav::RunHandEyeDatasets();
+  std::printf("\n### What limits the figures (diagnostics, not the standard motions)\n");
+  holonav::Variant deeper_nod;
+  deeper_nod.nod_rad = -0.6;
+  holonav::RunAccuracy("two-rotation", seeds, deeper_nod, ", what if: nod to HeadPitch -0.6 rad");
+  holonav::Variant no_drift;
+  no_drift.drift_fraction = 0.0;
+  holonav::RunAccuracy("horizontal", seeds, no_drift, ", what if: no HoloLens drift");
+  return 0;
+}
