@@ -20,6 +20,15 @@ target_include_directories(holonav_calibration PUBLIC ${CMAKE_CURRENT_SOURCE_DIR
 target_link_libraries(holonav_calibration PUBLIC holonav_geometry holonav_common Ceres::ceres
   PRIVATE holonav_warnings)
 
+# localization: the on-line foot localization (Eigen only; no JSON, no SDK).
+add_library(holonav_localization
+  localization/floor_correction.cc
+  localization/localizer.cc
+  localization/time_alignment.cc)
+target_include_directories(holonav_localization PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(holonav_localization PUBLIC holonav_geometry holonav_common
+  PRIVATE holonav_warnings)
+
 # io: JSON and file formats (docs/formats.md), the adapter between files and the core types.
 add_library(holonav_io
   io/calibration_json.cc
@@ -61,4 +70,8 @@ target_link_libraries(holonav-sim PRIVATE holonav_sim holonav_io holonav_tools_a
 
 add_executable(holonav-calib tools/holonav_calib.cc)
 target_link_libraries(holonav-calib PRIVATE holonav_calibration holonav_io holonav_tools_args
+  holonav_warnings)
+
+add_executable(holonav-localize tools/holonav_localize.cc)
+target_link_libraries(holonav-localize PRIVATE holonav_localization holonav_io holonav_tools_args
   holonav_warnings)

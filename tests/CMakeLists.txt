@@ -28,7 +28,7 @@ target_link_libraries(sim_test PRIVATE holonav_sim holonav_io)
 
 holonav_test(tools_test unit/tools_test.cc)
 target_link_libraries(tools_test PRIVATE holonav_io)
-add_dependencies(tools_test holonav-sim holonav-calib)
+add_dependencies(tools_test holonav-sim holonav-calib holonav-localize)
 
 if(HOLONAV_BUILD_BENCHMARKS)
   add_subdirectory(bench)
@@ -47,3 +47,6 @@ endforeach()
 
 holonav_test(calibration_test unit/calibration_test.cc)
 target_link_libraries(calibration_test PRIVATE holonav_calibration holonav_sim holonav_behavior)
+
+holonav_test(localization_test unit/localization_test.cc)
+target_link_libraries(localization_test PRIVATE holonav_localization holonav_sim)

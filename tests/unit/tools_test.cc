@@ -1,6 +1,7 @@
 // The holonav-sim command line: outputs parse, bad input is a clear error and a non-zero exit.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <sstream>
@@ -35,6 +36,7 @@ CommandResult Tool(const std::string& tool, const std::string& args) {
 
 CommandResult Sim(const std::string& args) { return Tool("holonav-sim", args); }
 CommandResult Calib(const std::string& args) { return Tool("holonav-calib", args); }
+CommandResult Localize(const std::string& args) { return Tool("holonav-localize", args); }
 
 std::string Tmp(const std::string& name) { return ::testing::TempDir() + "/" + name; }
 
@@ -219,6 +221,62 @@ TEST(HolonavCalib, SolvesTheRealRobotArmDataset) {
   EXPECT_GT((*j)["input"]["pairs_used"].get<int>(), 100);
   // A camera on a hinge a few cm from the flange; the residual is real-data noise (~10 mrad).
   EXPECT_LT((*j)["residual_rms"]["rotation_rad"].get<double>(), 0.02);
+}
+
+TEST(HolonavLocalize, ReplaysAStreamAndCountsBadLines) {
+  ASSERT_EQ(Sim("calib-log --method two-rotation --seed 8 --out " + Tmp("l-log.json") +
+                " --truth " + Tmp("l-truth.json"))
+                .status,
+            0);
+  ASSERT_EQ(Calib("--input " + Tmp("l-log.json") + " --output " + Tmp("l-cal.json")).status, 0);
+  ASSERT_EQ(Sim("stream --scenario shake --seconds 8 --seed 8 --out " + Tmp("l.jsonl") +
+                " --truth " + Tmp("l.csv"))
+                .status,
+            0);
+  // Bad lines in the middle: not fatal, counted.
+  std::string stream = *common::ReadFile(Tmp("l.jsonl"));
+  stream.insert(stream.find('\n', stream.size() / 2) + 1, "{not json\n{\"type\": \"radar\"}\n");
+  ASSERT_TRUE(common::WriteFileAtomically(Tmp("l-bad.jsonl"), stream).ok);
+  const CommandResult run = Localize("--calibration " + Tmp("l-cal.json") + " --input " +
+                                     Tmp("l-bad.jsonl") + " --output " + Tmp("poses.csv"));
+  ASSERT_EQ(run.status, 0) << run.output;
+  EXPECT_NE(run.output.find("2 bad (first: line"), std::string::npos) << run.output;
+  EXPECT_NE(run.output.find("encoder lag"), std::string::npos);
+  // Every pose after the lag estimate is within 2 cm of the truth (the foot is at the origin).
+  std::istringstream poses(*common::ReadFile(Tmp("poses.csv")));
+  std::string line;
+  std::getline(poses, line);
+  EXPECT_EQ(line, "stamp,x,y,yaw,state");
+  int rows = 0, checked = 0;
+  while (std::getline(poses, line)) {
+    double t, x, y, yaw;
+    char state[32];
+    ASSERT_EQ(std::sscanf(line.c_str(), "%lf,%lf,%lf,%lf,%31s", &t, &x, &y, &yaw, state), 5)
+        << line;
+    ++rows;
+    if (t > 5.0 && std::string(state) == "ok") {
+      EXPECT_LT(std::hypot(x, y), 0.02) << line;
+      ++checked;
+    }
+  }
+  EXPECT_GT(rows, 400);
+  EXPECT_GT(checked, 150);
+}
+
+TEST(HolonavLocalize, BadArgumentsAndFiles) {
+  CommandResult run = Localize("--input x --output y");
+  EXPECT_EQ(run.status, 2);
+  EXPECT_NE(run.output.find("--calibration is required"), std::string::npos);
+  run = Localize("--calibration c --input x --output y --map-T-world 1,2");
+  EXPECT_EQ(run.status, 2);
+  EXPECT_NE(run.output.find("expected 4 comma-separated numbers"), std::string::npos);
+  run = Localize("--calibration c --input x --output y --pivot knee");
+  EXPECT_EQ(run.status, 2);
+  std::ofstream(Tmp("not-ok.json"))
+      << R"({"format": "holonav.calibration.v1", "status": "failed"})";
+  run = Localize("--calibration " + Tmp("not-ok.json") + " --input x --output y");
+  EXPECT_EQ(run.status, 1);
+  EXPECT_NE(run.output.find("status: \"failed\", not \"ok\""), std::string::npos) << run.output;
 }
 
 }  // namespace

@@ -1,0 +1,216 @@
+#include "localization/localizer.h"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+#include "geometry/rigid_transform.h"
+#include "localization/floor_correction.h"
+
+namespace holonav::localization {
+
+using Eigen::Isometry3d;
+using Eigen::Vector3d;
+
+const char* StateName(LocalizationState state) {
+  switch (state) {
+    case LocalizationState::kInitializing:
+      return "initializing";
+    case LocalizationState::kOk:
+      return "ok";
+    case LocalizationState::kSuspect:
+      return "suspect";
+    case LocalizationState::kLost:
+      return "lost";
+  }
+  return "lost";
+}
+
+Status LocalizerOptions::Validate() const {
+  auto positive = [](double v) { return std::isfinite(v) && v > 0.0; };
+  if (!positive(stale_after_s)) return Status::Failure("localizer stale_after_s must be > 0");
+  if (!positive(jump_position_m)) return Status::Failure("localizer jump_position_m must be > 0");
+  if (!positive(jump_yaw_rad)) return Status::Failure("localizer jump_yaw_rad must be > 0");
+  if (!(suspect_hold_s >= 0.0)) return Status::Failure("localizer suspect_hold_s must be >= 0");
+  if (!positive(robot_buffer_s)) return Status::Failure("localizer robot_buffer_s must be > 0");
+  if (!positive(max_wait_s)) return Status::Failure("localizer max_wait_s must be > 0");
+  if (!positive(reanchor_distance_m))
+    return Status::Failure("localizer reanchor_distance_m must be > 0");
+  if (!(clock.transport_latency_s >= 0.0))
+    return Status::Failure("transport_latency_s must be >= 0");
+  if (!positive(lag.max_lag_s) || lag.max_lag_s > 1.0)
+    return Status::Failure("max_lag_s must be in (0, 1] s");
+  return Status::Ok();
+}
+
+Localizer::Localizer(const Isometry3d& head_T_device, const LocalizerOptions& options)
+    : options_(options),
+      device_T_head_(head_T_device.inverse(Eigen::Isometry)),
+      clock_(options.clock),
+      lag_(options.lag) {}
+
+void Localizer::SetMapTWorld(const Isometry3d& map_T_world, const Vector3d& anchor_in_world) {
+  map_T_world_ = map_T_world;
+  anchor_in_world_ = anchor_in_world;
+}
+
+void Localizer::AddRobotSample(const RobotSample& sample) {
+  ++counters_.robot_in;
+  const auto later = [](const RobotSample& a, double t) { return a.stamp < t; };
+  if (!robot_.empty() && sample.stamp <= robot_.back().stamp) {
+    const auto it = std::lower_bound(robot_.begin(), robot_.end(), sample.stamp, later);
+    if (it != robot_.end() && it->stamp == sample.stamp) {
+      ++counters_.duplicates;
+      return;
+    }
+    ++counters_.out_of_order;  // late but still useful: kept in order
+    robot_.insert(it, sample);
+  } else {
+    robot_.push_back(sample);
+    const Isometry3d odom_T_head = sample.odom_T_foot * sample.head_T_foot.inverse(Eigen::Isometry);
+    lag_.AddEncoders(sample.stamp, geometry::RotationOf(odom_T_head));
+  }
+  while (robot_.size() > 2 &&
+         robot_.front().stamp < robot_.back().stamp - options_.robot_buffer_s) {
+    robot_.pop_front();
+  }
+}
+
+void Localizer::AddDeviceSample(const DeviceSample& sample) {
+  ++counters_.device_in;
+  if (sample.stamp == last_device_stamp_) {
+    ++counters_.duplicates;
+    return;
+  }
+  if (sample.stamp < last_device_stamp_) {
+    ++counters_.out_of_order;  // a stale pose must not move the robot back in time
+    return;
+  }
+  last_device_stamp_ = sample.stamp;
+  last_received_ = sample.received;
+  last_tracking_ok_ = sample.tracking_ok;
+  clock_.Add(sample.stamp, sample.received);
+  if (sample.tracking_ok) {
+    lag_.AddDevice(clock_.ToRobotTime(sample.stamp), geometry::RotationOf(sample.world_T_device));
+  }
+  const Vector3d offset = sample.world_T_device.translation() - anchor_in_world_;
+  distance_from_anchor_ = offset.head<2>().norm();
+  pending_.push_back(sample);
+}
+
+std::optional<RobotSample> Localizer::RobotAt(double t) const {
+  if (robot_.empty() || t < robot_.front().stamp || t > robot_.back().stamp) return std::nullopt;
+  const auto it =
+      std::lower_bound(robot_.begin(), robot_.end(), t,
+                       [](const RobotSample& a, double time) { return a.stamp < time; });
+  if (it == robot_.begin()) return *it;
+  const RobotSample& b = *it;
+  const RobotSample& a = *(it - 1);
+  RobotSample r;
+  r.stamp = t;
+  r.head_T_foot =
+      geometry::InterpolateStamped({a.stamp, a.head_T_foot}, {b.stamp, b.head_T_foot}, t);
+  r.odom_T_foot =
+      geometry::InterpolateStamped({a.stamp, a.odom_T_foot}, {b.stamp, b.odom_T_foot}, t);
+  return r;
+}
+
+std::vector<FootPose> Localizer::TakeReady() {
+  std::vector<FootPose> ready;
+  while (!pending_.empty()) {
+    const DeviceSample& sample = pending_.front();
+    const double t = clock_.ToRobotTime(sample.stamp);
+    const double lag = options_.lag_compensation ? lag_.Lag().value_or(0.0) : 0.0;
+    const double t_joints = t + lag;
+    if (robot_.empty() || robot_.back().stamp < t_joints) {
+      // Wait for the encoders to reach the instant, unless they never will.
+      const double newest = robot_.empty() ? -1e300 : robot_.back().stamp;
+      if (newest - sample.received > options_.max_wait_s) {
+        ++counters_.no_robot_data;
+        pending_.pop_front();
+        continue;
+      }
+      break;
+    }
+    const auto joints = RobotAt(t_joints);
+    const auto odometry = RobotAt(t);
+    if (!joints || !odometry) {  // older than the buffer
+      ++counters_.no_robot_data;
+      pending_.pop_front();
+      continue;
+    }
+    FootPose pose;
+    pose.robot_time = t;
+    pose.device_stamp = sample.stamp;
+    const Isometry3d& world_T_device = sample.world_T_device;
+    Isometry3d device_T_foot = device_T_head_ * joints->head_T_foot;
+    if (options_.floor_correction) {
+      const Vector3d up_in_device = world_T_device.rotation().transpose() * Vector3d::UnitZ();
+      pose.tilt_corrected_rad =
+          FloorCorrectionAngle(device_T_head_, joints->head_T_foot, up_in_device);
+      device_T_foot = FloorCorrectedDeviceTFoot(device_T_head_, joints->head_T_foot, up_in_device,
+                                                options_.tilt_pivot_in_foot);
+    }
+    pose.map_T_foot = map_T_world_ * world_T_device * device_T_foot;
+    pose.x = pose.map_T_foot.translation().x();
+    pose.y = pose.map_T_foot.translation().y();
+    pose.yaw = geometry::YawOnFloor(pose.map_T_foot).value_or(previous_ ? previous_->yaw : 0.0);
+
+    // Health of this pose.
+    if (!sample.tracking_ok) {
+      pose.state = LocalizationState::kLost;
+      pose.reason = "HoloLens tracking lost";
+    } else {
+      if (previous_ && previous_odom_T_foot_ && previous_->state != LocalizationState::kLost) {
+        const Isometry3d device_motion =
+            previous_->map_T_foot.inverse(Eigen::Isometry) * pose.map_T_foot;
+        const Isometry3d odom_motion =
+            previous_odom_T_foot_->inverse(Eigen::Isometry) * odometry->odom_T_foot;
+        const Isometry3d disagreement = odom_motion.inverse(Eigen::Isometry) * device_motion;
+        const double gap = std::max(0.0, t - previous_->robot_time);
+        const double moved = disagreement.translation().head<2>().norm();
+        const double turned = std::abs(geometry::YawOnFloor(disagreement).value_or(0.0));
+        if (moved > options_.jump_position_m + 0.05 * gap ||
+            turned > options_.jump_yaw_rad + 0.05 * gap) {
+          ++counters_.jumps;
+          std::ostringstream reason;
+          reason.precision(2);
+          reason << std::fixed << "jump of " << moved << " m, " << turned * 180.0 / M_PI
+                 << " deg against odometry (relocalisation or anchor switch)";
+          suspect_reason_ = reason.str();
+          suspect_until_ = t + options_.suspect_hold_s;
+        }
+      }
+      if (t < suspect_until_) {
+        pose.state = LocalizationState::kSuspect;
+        pose.reason = suspect_reason_;
+      } else {
+        pose.state = LocalizationState::kOk;
+      }
+    }
+    previous_ = pose;
+    previous_odom_T_foot_ = odometry->odom_T_foot;
+    ++counters_.emitted;
+    ready.push_back(pose);
+    pending_.pop_front();
+  }
+  return ready;
+}
+
+Localizer::Health Localizer::HealthAt(double now) const {
+  if (last_received_ < -1e299)
+    return {LocalizationState::kInitializing, "waiting for the HoloLens"};
+  const double age = now - last_received_;
+  if (age > options_.stale_after_s) {
+    std::ostringstream reason;
+    reason << "stale: no HoloLens pose for " << static_cast<int>(std::lround(age * 1000.0))
+           << " ms";
+    return {LocalizationState::kLost, reason.str()};
+  }
+  if (!last_tracking_ok_) return {LocalizationState::kLost, "HoloLens tracking lost"};
+  if (!previous_) return {LocalizationState::kInitializing, "waiting for robot data"};
+  if (previous_->robot_time < suspect_until_) return {LocalizationState::kSuspect, suspect_reason_};
+  return {LocalizationState::kOk, ""};
+}
+
+}  // namespace holonav::localization

@@ -1,0 +1,209 @@
+// holonav-bench-localization: the paper's Fig. 6 experiment on the simulated robot.
+//   holonav-bench-localization [--seeds N] [--seconds S] [--plot docs/fig6-shake.png]
+// The foot stands still while the head shakes (HeadYaw +-1.0 rad at 1.2 Hz, HeadPitch +-0.5 rad
+// at 1.5 Hz) with the default encoder lag (60 ms) and torso sway. Each seed first calibrates
+// the mount with the two-rotation motions (the whole pipeline), then localizes the foot with:
+// no correction, floor correction (method.md §3), floor correction + lag compensation.
+// Errors against the simulator's true foot at each device pose's instant: max and RMS of the
+// position (cm) and heading (deg); the first 5 s are the lag estimator's warm-up and excluded
+// for every mode alike.
+
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <map>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <string>
+#include <vector>
+
+#include "behavior/calibration_motions.h"
+#include "calibration/calibrate.h"
+#include "geometry/rigid_transform.h"
+#include "localization/localizer.h"
+#include "sdk/sim/sim_world.h"
+
+namespace holonav {
+namespace {
+
+using Eigen::Isometry3d;
+
+struct Mode {
+  const char* name;
+  bool floor;
+  bool lag;
+  bool hip_pivot;
+};
+const Mode kModes[] = {
+    {"no correction", false, false, false},
+    {"floor correction (paper, about the head)", true, false, false},
+    {"floor + lag compensation (about the head)", true, true, false},
+    {"floor + lag compensation, about Pepper's hip (HoloNav)", true, true, true}};
+
+struct Trace {
+  std::vector<double> t, position_cm, heading_deg;
+  std::optional<double> lag_s;
+};
+
+/// One seed: calibrate, then shake and localize in the three modes at once (same data).
+std::vector<Trace> RunShake(std::uint64_t seed, double seconds, double warmup) {
+  sim::SimWorldOptions options;
+  options.SetSeed(seed);
+  sim::SimWorld world(options);
+  behavior::CalibrationMotions motions(world.pepper, world.clock, world.feed, {});
+  auto log = motions.RunTwoRotation(nullptr, nullptr);
+  const auto calibration = log ? calibration::Calibrate(*log, calibration::Method::kTwoRotation)
+                               : calibration::CalibrationOutcome::Failure(
+                                     calibration::FailureKind::kSolverFailed, log.error());
+  if (!calibration.ok()) {
+    std::fprintf(stderr, "calibration failed on seed %llu: %s\n",
+                 static_cast<unsigned long long>(seed), calibration.message.c_str());
+    std::exit(1);
+  }
+  std::vector<localization::Localizer> localizers;
+  for (const Mode& m : kModes) {
+    localization::LocalizerOptions o;
+    o.floor_correction = m.floor;
+    o.lag_compensation = m.lag;
+    if (m.hip_pivot) o.tilt_pivot_in_foot = localization::kPepperHipPivotInFoot;
+    localizers.emplace_back(calibration.result->head_T_device, o);
+    localizers.back().SetMapTWorld(world.hololens.Options().MapTWorld());
+  }
+  std::map<double, Isometry3d> truth;  // device stamp -> true map_T_foot at that instant
+  const double t0 = world.pepper.Now();
+  world.hololens.SetListener([&](const sim::DeviceMeasurement& m) {
+    truth[m.sample.stamp] = m.true_map_T_foot;
+    for (auto& l : localizers) l.AddDeviceSample(m.sample);
+  });
+  double next_robot = 0.0;
+  world.pepper.AddStepListener([&](double now) {
+    if (now + 1e-9 < next_robot) return;
+    next_robot = now + 0.01;
+    localization::RobotSample r{now, world.pepper.MeasuredHeadTFoot(), world.pepper.OdomTFoot()};
+    for (auto& l : localizers) l.AddRobotSample(r);
+  });
+  world.pepper.AddStepListener([&](double now) {
+    const double t = now - t0;
+    world.pepper.setAngles({"HeadYaw", "HeadPitch"},
+                           {std::sin(2 * M_PI * 1.2 * t), 0.5 * std::sin(2 * M_PI * 1.5 * t)}, 1.0);
+  });
+  std::vector<Trace> traces(std::size(kModes));
+  for (int step = 0; world.pepper.Now() - t0 < seconds; ++step) {
+    world.pepper.Step();
+    for (std::size_t k = 0; k < localizers.size(); ++k) {
+      for (const auto& pose : localizers[k].TakeReady()) {
+        const double t = pose.robot_time - t0;
+        if (t < warmup) continue;
+        const Isometry3d& true_map_T_foot = truth.at(pose.device_stamp);
+        traces[k].t.push_back(t);
+        traces[k].position_cm.push_back(
+            (pose.map_T_foot.translation() - true_map_T_foot.translation()).head<2>().norm() *
+            100.0);
+        traces[k].heading_deg.push_back(
+            std::abs(geometry::WrapAngle(pose.yaw - *geometry::YawOnFloor(true_map_T_foot))) *
+            180.0 / M_PI);
+      }
+    }
+  }
+  for (std::size_t k = 0; k < localizers.size(); ++k) traces[k].lag_s = localizers[k].EncoderLag();
+
+  return traces;
+}
+
+double Max(const std::vector<double>& v) {
+  return v.empty() ? NAN : *std::max_element(v.begin(), v.end());
+}
+double Rms(const std::vector<double>& v) {
+  double s = 0;
+  for (double x : v) s += x * x;
+  return v.empty() ? NAN : std::sqrt(s / v.size());
+}
+
+/// Fig. 6 style: position error over time for each mode, one seed.
+void Plot(const std::vector<Trace>& traces, const std::string& path, double seconds) {
+  const int width = 1000, height = 520, left = 70, right = 20, top = 40, bottom = 60;
+  cv::Mat image(height, width, CV_8UC3, cv::Scalar(255, 255, 255));
+  double y_max = 0.0;
+  for (const Trace& t : traces) y_max = std::max(y_max, Max(t.position_cm));
+  y_max = std::ceil(y_max / 10.0) * 10.0;
+  const double x0 = traces[0].t.empty() ? 0.0 : traces[0].t.front();
+  auto px = [&](double t) {
+    return left + static_cast<int>((t - x0) / (seconds - x0) * (width - left - right));
+  };
+  auto py = [&](double v) {
+    return height - bottom - static_cast<int>(v / y_max * (height - top - bottom));
+  };
+  for (double v = 0; v <= y_max + 1e-9; v += y_max / 5) {
+    cv::line(image, {left, py(v)}, {width - right, py(v)}, cv::Scalar(220, 220, 220), 1);
+    cv::putText(image, std::to_string(static_cast<int>(v)), {10, py(v) + 5},
+                cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(0, 0, 0), 1);
+  }
+  for (double t = std::ceil(x0); t <= seconds; t += 2.0) {
+    cv::putText(image, std::to_string(static_cast<int>(t)), {px(t) - 5, height - bottom + 20},
+                cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(0, 0, 0), 1);
+  }
+  cv::rectangle(image, {left, top}, {width - right, height - bottom}, cv::Scalar(0, 0, 0), 1);
+  cv::putText(image, "foot position error (cm) while the head shakes; time (s)", {left, 25},
+              cv::FONT_HERSHEY_SIMPLEX, 0.6, cv::Scalar(0, 0, 0), 1);
+  const cv::Scalar colours[] = {cv::Scalar(40, 40, 220), cv::Scalar(220, 120, 30),
+                                cv::Scalar(160, 160, 40), cv::Scalar(40, 160, 40)};
+  for (std::size_t k = 0; k < traces.size(); ++k) {
+    for (std::size_t i = 1; i < traces[k].t.size(); ++i) {
+      cv::line(image, {px(traces[k].t[i - 1]), py(traces[k].position_cm[i - 1])},
+               {px(traces[k].t[i]), py(traces[k].position_cm[i])}, colours[k], 1, cv::LINE_AA);
+    }
+    cv::putText(image, kModes[k].name, {width - right - 520, top + 25 + 22 * static_cast<int>(k)},
+                cv::FONT_HERSHEY_SIMPLEX, 0.55, colours[k], 2);
+  }
+  cv::imwrite(path, image, {cv::IMWRITE_PNG_COMPRESSION, 9});
+}
+
+}  // namespace
+}  // namespace holonav
+
+int main(int argc, char** argv) {
+  int seeds = 10;
+  double seconds = 25.0;  // 5 s warm-up + the paper's 20 s
+  std::string plot;
+  for (int i = 1; i + 1 < argc; ++i) {
+    if (std::strcmp(argv[i], "--seeds") == 0) seeds = std::max(1, std::atoi(argv[i + 1]));
+    if (std::strcmp(argv[i], "--seconds") == 0) seconds = std::max(6.0, std::atof(argv[i + 1]));
+    if (std::strcmp(argv[i], "--plot") == 0) plot = argv[i + 1];
+  }
+  const double warmup = 5.0;
+  std::printf(
+      "## On-line localization: Fig. 6 (holonav-bench-localization --seeds %d --seconds %.0f)\n\n",
+      seeds, seconds);
+  std::printf("Foot still, head shaken %.0f s after a %.0f s warm-up; errors over all seeds.\n\n",
+              seconds - warmup, warmup);
+  std::printf(
+      "| mode | position max (cm) | position RMS (cm) | heading max (deg) | heading RMS (deg) |\n");
+  std::printf("|---|---|---|---|---|\n");
+  std::vector<holonav::Trace> all(std::size(holonav::kModes));
+  std::vector<double> lags;
+  for (int seed = 1; seed <= seeds; ++seed) {
+    const auto traces = holonav::RunShake(seed, seconds, warmup);
+    if (seed == 1 && !plot.empty()) holonav::Plot(traces, plot, seconds);
+    for (std::size_t k = 0; k < traces.size(); ++k) {
+      all[k].position_cm.insert(all[k].position_cm.end(), traces[k].position_cm.begin(),
+                                traces[k].position_cm.end());
+      all[k].heading_deg.insert(all[k].heading_deg.end(), traces[k].heading_deg.begin(),
+                                traces[k].heading_deg.end());
+    }
+    if (traces.back().lag_s) lags.push_back(*traces.back().lag_s);
+  }
+  for (std::size_t k = 0; k < all.size(); ++k) {
+    std::printf("| %s | %.2f | %.2f | %.2f | %.2f |\n", holonav::kModes[k].name,
+                holonav::Max(all[k].position_cm), holonav::Rms(all[k].position_cm),
+                holonav::Max(all[k].heading_deg), holonav::Rms(all[k].heading_deg));
+  }
+  std::sort(lags.begin(), lags.end());
+  if (!lags.empty()) {
+    std::printf(
+        "\nEncoder lag estimated (true 60 ms, against the clock mapping): median %.1f ms, range "
+        "%.1f-%.1f ms\n",
+        1000 * lags[lags.size() / 2], 1000 * lags.front(), 1000 * lags.back());
+  }
+  if (!plot.empty()) std::printf("\nPlot of seed 1: %s\n", plot.c_str());
+  return 0;
+}

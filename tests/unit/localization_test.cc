@@ -1,0 +1,305 @@
+// The on-line localization (method.md §1, §3): exactness without noise, the floor correction's
+// bound, time alignment, health and bad input.
+#include <gtest/gtest.h>
+
+#include <map>
+#include <random>
+
+#include "geometry/rigid_transform.h"
+#include "localization/floor_correction.h"
+#include "localization/localizer.h"
+#include "sdk/sim/sim_world.h"
+
+namespace holonav::localization {
+namespace {
+
+using Eigen::Isometry3d;
+using Eigen::Vector3d;
+
+sim::SimWorldOptions Noiseless() {
+  sim::SimWorldOptions o;
+  o.pepper.encoder_lag_s = 0.0;
+  o.pepper.encoder_noise_rad = 0.0;
+  o.pepper.encoder_bits = 24;
+  o.pepper.sway_gain_s2 = 0.0;
+  o.pepper.odom_slip_linear = o.pepper.odom_slip_angular = 0.0;
+  o.hololens.latency_jitter_s = 0.0;
+  o.hololens.position_noise_m = o.hololens.rotation_noise_rad = 0.0;
+  o.hololens.drift_fraction = o.hololens.yaw_drift_rad_per_m = 0.0;
+  o.hololens.map_T_world_planar = Vector3d(1.5, -0.5, 0.7);
+  return o;
+}
+
+/// Runs a world with a localizer attached; `motion` is called every step; returns each pose with
+/// the true foot at its instant.
+struct Replay {
+  std::vector<FootPose> poses;
+  std::vector<Isometry3d> truth;
+  std::vector<Isometry3d> true_world_T_device;
+};
+
+Replay Simulate(const sim::SimWorldOptions& options, Localizer& localizer, double seconds,
+                const std::function<void(sim::SimWorld&, double)>& motion) {
+  sim::SimWorld world(options);
+  world.pepper.wakeUp();
+  std::map<double, std::pair<Isometry3d, Isometry3d>> truth;
+  world.hololens.SetListener([&](const sim::DeviceMeasurement& m) {
+    truth[m.sample.stamp] = {m.true_map_T_foot, m.true_world_T_device};
+    localizer.AddDeviceSample(m.sample);
+  });
+  double next = 0.0;
+  world.pepper.AddStepListener([&](double now) {
+    if (now + 1e-9 < next) return;
+    next = now + 0.01;
+    localizer.AddRobotSample({now, world.pepper.MeasuredHeadTFoot(), world.pepper.OdomTFoot()});
+  });
+  world.pepper.AddStepListener([&](double now) { motion(world, now); });
+  Replay run;
+  while (world.pepper.Now() < seconds) {
+    world.pepper.Step();
+    for (const FootPose& p : localizer.TakeReady()) {
+      run.poses.push_back(p);
+      run.truth.push_back(truth.at(p.device_stamp).first);
+      run.true_world_T_device.push_back(truth.at(p.device_stamp).second);
+    }
+  }
+  return run;
+}
+
+void SlowHeadTurn(sim::SimWorld& world, double now) {
+  world.pepper.setAngles({"HeadYaw", "HeadPitch"},
+                         {0.5 * std::sin(0.5 * now), 0.2 * std::sin(0.3 * now)}, 0.5);
+}
+
+TEST(Localizer, PerfectCalibrationAndNoNoiseGiveTheExactFoot) {
+  const sim::SimWorldOptions options = Noiseless();
+  for (bool floor : {false, true}) {
+    LocalizerOptions o;
+    o.floor_correction = floor;
+    Localizer localizer(options.hololens.head_T_device, o);
+    localizer.SetMapTWorld(options.hololens.MapTWorld());
+    const Replay run = Simulate(options, localizer, 3.0, SlowHeadTurn);
+    ASSERT_GT(run.poses.size(), 150u);
+    for (std::size_t i = 0; i < run.poses.size(); ++i) {
+      // The servo starts from rest with a velocity step that 10 ms linear interpolation cannot
+      // follow; after 0.1 s the slow motion is interpolated exactly to ~1e-6.
+      if (run.poses[i].robot_time < 0.1) continue;
+      EXPECT_LT((run.poses[i].map_T_foot.translation() - run.truth[i].translation()).norm(), 1e-5)
+          << i;
+      EXPECT_NEAR(geometry::WrapAngle(run.poses[i].yaw - *geometry::YawOnFloor(run.truth[i])), 0.0,
+                  1e-5);
+      EXPECT_EQ(run.poses[i].state, LocalizationState::kOk);
+      if (floor) {
+        EXPECT_LT(run.poses[i].tilt_corrected_rad, 1e-5);
+      }
+    }
+  }
+}
+
+TEST(Localizer, DrivingWithoutNoiseStaysExact) {
+  const sim::SimWorldOptions options = Noiseless();
+  Localizer localizer(options.hololens.head_T_device);
+  localizer.SetMapTWorld(options.hololens.MapTWorld());
+  const Replay run = Simulate(options, localizer, 4.0,
+                              [](sim::SimWorld& w, double) { w.pepper.move(0.3, 0.1, 0.4); });
+  ASSERT_GT(run.poses.size(), 200u);
+  EXPECT_GT(run.truth.back().translation().norm(), 0.5);
+  for (std::size_t i = 0; i < run.poses.size(); ++i) {
+    EXPECT_LT((run.poses[i].map_T_foot.translation() - run.truth[i].translation()).norm(), 1e-4)
+        << i;
+  }
+}
+
+TEST(FloorCorrection, RemovesTiltErrorDownToTheHorizontalOffsetTimesTheYawError) {
+  const sim::SimWorldOptions options = Noiseless();
+  // A rotation error of the mount about the head origin (R_device_head wrong, the head's
+  // position in the device frame right: the error §3 analyses), 0.036 rad.
+  const Isometry3d wrong_mount =
+      geometry::MakeTransform(Vector3d::Zero(),
+                              geometry::FromRotationVector(Vector3d(0.03, -0.02, 0.01))) *
+      options.hololens.head_T_device;
+  for (bool floor : {false, true}) {
+    LocalizerOptions o;
+    o.floor_correction = floor;
+    Localizer localizer(wrong_mount, o);
+    localizer.SetMapTWorld(options.hololens.MapTWorld());
+    const Replay run = Simulate(options, localizer, 2.0, SlowHeadTurn);
+    double worst_uncorrected = 0.0;
+    for (std::size_t i = 0; i < run.poses.size(); ++i) {
+      const double error =
+          (run.poses[i].map_T_foot.translation() - run.truth[i].translation()).head<2>().norm();
+      if (!floor) {
+        worst_uncorrected = std::max(worst_uncorrected, error);
+        continue;
+      }
+      // §3: after the correction the error is R_add R_err m - m: |m| times the yaw error left,
+      // m the horizontal part of the device-to-foot vector.
+      const Vector3d b = run.truth[i].translation() -
+                         (options.hololens.MapTWorld() * run.true_world_T_device[i]).translation();
+      const double m = b.head<2>().norm();
+      const double yaw_error =
+          std::abs(geometry::WrapAngle(run.poses[i].yaw - *geometry::YawOnFloor(run.truth[i])));
+      EXPECT_LE(error, m * yaw_error * 1.05 + 1e-5) << i;
+      EXPECT_GT(run.poses[i].tilt_corrected_rad, 0.01);
+    }
+    if (!floor) {
+      EXPECT_GT(worst_uncorrected, 0.02);  // the tilt error over ~1.1 m
+    }
+  }
+}
+
+TEST(FloorCorrection, GuardedWhenTheNormalsAgreeOrOppose) {
+  const Isometry3d device_T_head = geometry::RotationX(0.3) * geometry::Translation(0.1, 0.0, 0.0);
+  const Isometry3d head_T_foot = geometry::Translation(0.0, 0.0, -1.0);
+  const Vector3d predicted = device_T_head.rotation() * head_T_foot.rotation() * Vector3d::UnitZ();
+  const Isometry3d same = FloorCorrectedDeviceTFoot(device_T_head, head_T_foot, predicted);
+  EXPECT_TRUE(same.matrix().allFinite());
+  EXPECT_LT((same.matrix() - (device_T_head * head_T_foot).matrix()).norm(), 1e-12);
+  EXPECT_EQ(FloorCorrectionAngle(device_T_head, head_T_foot, predicted), 0.0);
+  EXPECT_TRUE(
+      FloorCorrectedDeviceTFoot(device_T_head, head_T_foot, -predicted).matrix().allFinite());
+  // A pivot at the head gives the paper's formula.
+  const Vector3d up = geometry::RotationY(0.05).rotation() * predicted;
+  const Vector3d head_in_foot = head_T_foot.inverse(Eigen::Isometry).translation();
+  EXPECT_LT((FloorCorrectedDeviceTFoot(device_T_head, head_T_foot, up, head_in_foot).matrix() -
+             FloorCorrectedDeviceTFoot(device_T_head, head_T_foot, up).matrix())
+                .norm(),
+            1e-12);
+}
+
+TEST(TimeAlignment, KnownClockOffsetWithin2msDespiteJitterAndLatePackets) {
+  std::mt19937_64 rng(3);
+  std::normal_distribution<double> jitter(0.0, 0.005);
+  std::bernoulli_distribution late(0.05);
+  ClockOffsetEstimator estimator;  // nominal latency 30 ms
+  const double offset = 1234.567;
+  for (int i = 0; i < 600; ++i) {
+    const double t = 0.0166 * i;
+    const double latency = std::max(0.001, 0.030 + jitter(rng)) + (late(rng) ? 0.2 : 0.0);
+    estimator.Add(t + offset, t + latency);
+  }
+  ASSERT_TRUE(estimator.Offset().has_value());
+  EXPECT_NEAR(*estimator.Offset(), offset, 0.002);
+  EXPECT_NEAR(estimator.ToRobotTime(offset + 5.0), 5.0, 0.002);
+}
+
+TEST(TimeAlignment, KnownEncoderLagWithin5ms) {
+  for (double lag : {0.04, 0.08}) {
+    sim::SimWorldOptions options;
+    options.SetSeed(4);
+    options.pepper.encoder_lag_s = lag;
+    Localizer localizer(options.hololens.head_T_device);
+    const Replay run = Simulate(options, localizer, 6.0, [](sim::SimWorld& w, double t) {
+      w.pepper.setAngles({"HeadYaw", "HeadPitch"},
+                         {std::sin(2 * M_PI * 1.2 * t), 0.5 * std::sin(2 * M_PI * 1.5 * t)}, 1.0);
+    });
+    ASSERT_TRUE(localizer.EncoderLag().has_value());
+    EXPECT_NEAR(*localizer.EncoderLag(), lag, 0.005);
+    ASSERT_TRUE(localizer.ClockOffset().has_value());
+    EXPECT_NEAR(*localizer.ClockOffset(), options.hololens.clock_offset_s, 0.002);
+  }
+}
+
+TEST(Health, StaleLostAndJumpChangeTheState) {
+  sim::SimWorldOptions options;
+  options.SetSeed(5);
+  options.hololens.losses = {{2.0, 2.5}};
+  options.hololens.jumps = {{3.5, 0.4, 0.0, 0.0}};
+  Localizer localizer(options.hololens.head_T_device);
+  EXPECT_EQ(localizer.HealthAt(0.0).state, LocalizationState::kInitializing);
+  const Replay run = Simulate(options, localizer, 5.0, [](sim::SimWorld&, double) {});
+  bool lost = false, suspect = false;
+  for (std::size_t i = 0; i < run.poses.size(); ++i) {
+    const FootPose& p = run.poses[i];
+    // The clock mapping is within 2 ms once a few stamps arrived.
+    if (p.robot_time > 0.5) {
+      EXPECT_NEAR(p.robot_time, p.device_stamp - options.hololens.clock_offset_s, 0.002);
+    }
+    if (p.robot_time >= 2.01 && p.robot_time < 2.49) {  // margins: steps land on either side of 2.0
+      EXPECT_EQ(p.state, LocalizationState::kLost) << p.robot_time;
+      EXPECT_EQ(p.reason, "HoloLens tracking lost");
+      lost = true;
+    }
+    if (p.robot_time > 3.52 && p.robot_time < 4.4) {
+      EXPECT_EQ(p.state, LocalizationState::kSuspect) << p.robot_time;
+      EXPECT_NE(p.reason.find("jump of 0.40 m"), std::string::npos) << p.reason;
+      suspect = true;
+    }
+    if (p.robot_time > 1.0 && p.robot_time < 1.9) {
+      EXPECT_EQ(p.state, LocalizationState::kOk) << p.robot_time;
+    }
+    if (p.robot_time > 4.6) {
+      EXPECT_EQ(p.state, LocalizationState::kOk) << p.robot_time;
+    }
+  }
+  EXPECT_TRUE(lost);
+  EXPECT_TRUE(suspect);
+  EXPECT_EQ(localizer.Counters().jumps, 1u);
+  // The device goes silent: stale within 200 ms.
+  const double last = run.poses.back().robot_time + 0.03;
+  EXPECT_EQ(localizer.HealthAt(last + 0.1).state, LocalizationState::kOk);
+  const auto stale = localizer.HealthAt(last + 0.25);
+  EXPECT_EQ(stale.state, LocalizationState::kLost);
+  EXPECT_NE(stale.reason.find("stale: no HoloLens pose for"), std::string::npos);
+}
+
+TEST(Localizer, OutOfOrderAndDuplicateStampsAreHandled) {
+  Localizer localizer(Isometry3d::Identity());
+  auto device = [](double stamp, double received) {
+    DeviceSample d;
+    d.stamp = stamp;
+    d.received = received;
+    d.world_T_device = geometry::Translation(stamp * 0.1, 0.0, 1.0);
+    return d;
+  };
+  for (int i = 0; i <= 100; ++i) {
+    localizer.AddRobotSample({0.01 * i, geometry::Translation(0, 0, -1.0), Isometry3d::Identity()});
+  }
+  localizer.AddRobotSample(
+      {0.5, geometry::Translation(0, 0, -1.0), Isometry3d::Identity()});  // duplicate
+  localizer.AddRobotSample(
+      {0.505, geometry::Translation(0, 0, -1.0), Isometry3d::Identity()});  // late: kept
+  localizer.AddDeviceSample(device(100.20, 0.23));
+  localizer.AddDeviceSample(device(100.20, 0.24));  // duplicate
+  localizer.AddDeviceSample(device(100.10, 0.25));  // out of order
+  localizer.AddDeviceSample(device(100.30, 0.33));
+  const auto poses = localizer.TakeReady();
+  ASSERT_EQ(poses.size(), 2u);
+  EXPECT_LT(poses[0].device_stamp, poses[1].device_stamp);
+  EXPECT_EQ(localizer.Counters().duplicates, 2u);
+  EXPECT_EQ(localizer.Counters().out_of_order, 2u);
+}
+
+TEST(Localizer, WaitsForRobotDataInsteadOfUsingTheLatest) {
+  Localizer localizer(Isometry3d::Identity());
+  localizer.AddRobotSample({0.0, geometry::Translation(0, 0, -1.0), Isometry3d::Identity()});
+  DeviceSample d;
+  d.stamp = 10.05;  // maps to robot time 0.05 (received 0.08, nominal latency 0.03)
+  d.received = 0.08;
+  d.world_T_device = geometry::Translation(0.0, 0.0, 1.0);
+  localizer.AddDeviceSample(d);
+  EXPECT_TRUE(localizer.TakeReady().empty());  // robot data reaches only t = 0
+  localizer.AddRobotSample({0.1, geometry::Translation(0.2, 0, -1.0), Isometry3d::Identity()});
+  const auto poses = localizer.TakeReady();
+  ASSERT_EQ(poses.size(), 1u);
+  EXPECT_NEAR(poses[0].robot_time, 0.05, 1e-9);
+  EXPECT_NEAR(poses[0].x, 0.1, 1e-9);  // interpolated halfway, not the latest (0.2)
+}
+
+TEST(Localizer, ReportsTheDistanceFromTheAnchor) {
+  LocalizerOptions o;
+  Localizer localizer(Isometry3d::Identity(), o);
+  localizer.SetMapTWorld(Isometry3d::Identity(), Vector3d(1.0, 1.0, 0.0));
+  DeviceSample d;
+  d.stamp = 1.0;
+  d.received = 1.0;
+  d.world_T_device = geometry::Translation(4.0, 5.0, 1.3);
+  localizer.AddDeviceSample(d);
+  EXPECT_NEAR(localizer.DistanceFromAnchor(), 5.0, 1e-12);
+  EXPECT_TRUE(localizer.NeedsReanchor());
+  o.reanchor_distance_m = -1.0;
+  EXPECT_FALSE(o.Validate().ok);
+}
+
+}  // namespace
+}  // namespace holonav::localization
