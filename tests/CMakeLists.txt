@@ -28,7 +28,7 @@ target_link_libraries(sim_test PRIVATE holonav_sim holonav_io)
 
 holonav_test(tools_test unit/tools_test.cc)
 target_link_libraries(tools_test PRIVATE holonav_io)
-add_dependencies(tools_test holonav-sim holonav-calib holonav-localize)
+add_dependencies(tools_test holonav-sim holonav-calib holonav-localize holonav-plan)
 
 if(HOLONAV_BUILD_BENCHMARKS)
   add_subdirectory(bench)
@@ -50,3 +50,6 @@ target_link_libraries(calibration_test PRIVATE holonav_calibration holonav_sim h
 
 holonav_test(localization_test unit/localization_test.cc)
 target_link_libraries(localization_test PRIVATE holonav_localization holonav_sim)
+
+holonav_test(nav_test unit/nav_test.cc)
+target_link_libraries(nav_test PRIVATE holonav_planning holonav_dwa holonav_sim)

@@ -282,4 +282,91 @@ Status WriteMapServerMap(const OccupancyGrid& grid, const std::string& yaml_path
   return common::WriteFileAtomically(yaml_path, yaml.str());
 }
 
+Result<OccupancyGrid> LoadMovingAiMap(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) return Error{"cannot open " + path};
+  std::string word;
+  int height = -1, width = -1;
+  std::string type;
+  while (in >> word) {
+    if (word == "type") {
+      in >> type;
+    } else if (word == "height") {
+      in >> height;
+    } else if (word == "width") {
+      in >> width;
+    } else if (word == "map") {
+      break;
+    } else {
+      return Error{path + ": unexpected header word \"" + word + "\" (type, height, width, map)"};
+    }
+  }
+  if (word != "map") return Error{path + ": no \"map\" line"};
+  if (height <= 0 || width <= 0 || height > 100000 || width > 100000) {
+    return Error{path + ": bad height/width (" + std::to_string(height) + " x " +
+                 std::to_string(width) + ")"};
+  }
+  OccupancyGrid grid;
+  grid.width = width;
+  grid.height = height;
+  grid.resolution = 1.0;
+  grid.data.assign(static_cast<std::size_t>(width) * height, kOccupied);
+  std::string row;
+  std::getline(in, row);  // the rest of the "map" line
+  for (int r = 0; r < height; ++r) {
+    if (!std::getline(in, row)) {
+      return Error{path + ": truncated: " + std::to_string(r) + " of " + std::to_string(height) +
+                   " rows"};
+    }
+    if (!row.empty() && row.back() == '\r') row.pop_back();
+    if (static_cast<int>(row.size()) < width) {
+      return Error{path + ": row " + std::to_string(r) + " has " + std::to_string(row.size()) +
+                   " characters, expected " + std::to_string(width)};
+    }
+    for (int c = 0; c < width; ++c) {
+      const char ch = row[c];
+      std::int8_t v;
+      if (ch == '.' || ch == 'G' || ch == 'S') {
+        v = kFree;
+      } else if (ch == '@' || ch == 'O' || ch == 'T' || ch == 'W') {
+        v = kOccupied;
+      } else {
+        return Error{path + ": row " + std::to_string(r) + " column " + std::to_string(c) +
+                     ": unknown terrain '" + std::string(1, ch) + "'"};
+      }
+      grid.At({c, height - 1 - r}) = v;
+    }
+  }
+  return grid;
+}
+
+Cell MovingAiToCell(const OccupancyGrid& grid, int x, int y) { return {x, grid.height - 1 - y}; }
+
+Eigen::Vector2d CellToMovingAi(const OccupancyGrid& grid, const Eigen::Vector2d& cell_xy) {
+  return {cell_xy.x(), grid.height - 1 - cell_xy.y()};
+}
+
+Result<std::vector<MovingAiProblem>> LoadMovingAiScenarios(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) return Error{"cannot open " + path};
+  std::string line;
+  std::vector<MovingAiProblem> problems;
+  int number = 0;
+  while (std::getline(in, line)) {
+    ++number;
+    if (line.rfind("version", 0) == 0 || line.find_first_not_of(" \t\r") == std::string::npos)
+      continue;
+    std::istringstream fields(line);
+    MovingAiProblem p;
+    std::string map_name;
+    int w, h;
+    if (!(fields >> p.bucket >> map_name >> w >> h >> p.start_x >> p.start_y >> p.goal_x >>
+          p.goal_y >> p.optimal_length)) {
+      return Error{path + ":" + std::to_string(number) + ": expected 9 tab-separated fields"};
+    }
+    problems.push_back(p);
+  }
+  return problems;
+}
+
 }  // namespace holonav::nav

@@ -11,6 +11,7 @@
 //    0.65 / 0.196), written atomically.
 
 #include <string>
+#include <vector>
 
 #include "common/result.h"
 #include "map/occupancy_grid.h"
@@ -38,5 +39,21 @@ Result<OccupancyGrid> LoadMapServerMap(const std::string& yaml_path);
 
 /// Writes `grid` as `yaml_path` plus a PGM beside it (same stem), both atomically.
 Status WriteMapServerMap(const OccupancyGrid& grid, const std::string& yaml_path);
+
+/// Loads a MovingAI `.map` (type octile, height, width, map, then rows; '.', 'G', 'S' passable,
+/// '@', 'O', 'T', 'W' blocked). The grid has resolution 1 and origin 0, so one metre is one
+/// cell; MovingAI's (x, y) with y = row from the TOP maps to grid cell (x, height - 1 - y):
+/// use MovingAiToCell / CellToMovingAi at the edges.
+Result<OccupancyGrid> LoadMovingAiMap(const std::string& path);
+Cell MovingAiToCell(const OccupancyGrid& grid, int x, int y);
+Eigen::Vector2d CellToMovingAi(const OccupancyGrid& grid, const Eigen::Vector2d& cell_xy);
+
+/// One MovingAI scenario line.
+struct MovingAiProblem {
+  int bucket = 0;
+  int start_x = 0, start_y = 0, goal_x = 0, goal_y = 0;  ///< MovingAI coordinates
+  double optimal_length = 0.0;
+};
+Result<std::vector<MovingAiProblem>> LoadMovingAiScenarios(const std::string& path);
 
 }  // namespace holonav::nav

@@ -11,3 +11,11 @@ target_link_libraries(holonav-bench-localization PRIVATE holonav_localization ho
 add_executable(holonav-bench-cycle cycle_bench.cc)
 target_link_libraries(holonav-bench-cycle PRIVATE holonav_localization holonav_io benchmark::benchmark
   holonav_warnings)
+
+add_executable(holonav-bench-nav nav_bench.cc)
+target_link_libraries(holonav-bench-nav PRIVATE holonav_planning holonav_dwa holonav_warnings)
+target_compile_definitions(holonav-bench-nav PRIVATE HOLONAV_SHARED_DATA="${HOLONAV_SHARED_DATA}")
+
+add_executable(holonav-bench-alignment alignment_bench.cc)
+target_link_libraries(holonav-bench-alignment PRIVATE holonav_alignment holonav_sim holonav_warnings)
+target_compile_definitions(holonav-bench-alignment PRIVATE HOLONAV_SHARED_DATA="${HOLONAV_SHARED_DATA}")

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <sstream>
 
 #include "common/atomic_file.h"
@@ -37,6 +38,15 @@ CommandResult Tool(const std::string& tool, const std::string& args) {
 CommandResult Sim(const std::string& args) { return Tool("holonav-sim", args); }
 CommandResult Calib(const std::string& args) { return Tool("holonav-calib", args); }
 CommandResult Localize(const std::string& args) { return Tool("holonav-localize", args); }
+CommandResult PlanTool(const std::string& args) {
+  const std::string command =
+      std::string(HOLONAV_BINARY_DIR) + "/nav/holonav-plan " + args + " 2>&1";
+  FILE* pipe = ::popen(command.c_str(), "r");
+  std::string output;
+  char buffer[4096];
+  while (std::size_t n = std::fread(buffer, 1, sizeof buffer, pipe)) output.append(buffer, n);
+  return {WEXITSTATUS(::pclose(pipe)), output};
+}
 
 std::string Tmp(const std::string& name) { return ::testing::TempDir() + "/" + name; }
 
@@ -277,6 +287,48 @@ TEST(HolonavLocalize, BadArgumentsAndFiles) {
   run = Localize("--calibration " + Tmp("not-ok.json") + " --input x --output y");
   EXPECT_EQ(run.status, 1);
   EXPECT_NE(run.output.find("status: \"failed\", not \"ok\""), std::string::npos) << run.output;
+}
+
+TEST(HolonavPlan, PrintsJsonOnMapServerAndMovingAiMaps) {
+  const std::string data = HOLONAV_SHARED_DATA;
+  CommandResult run = PlanTool(
+      "--map " + data + "/maps/willow-2010-02-18-0.10.yaml --start 33,29 --goal 25,18 --json");
+  ASSERT_EQ(run.status, 0) << run.output;
+  auto j = io::ParseJson(run.output, "plan");
+  ASSERT_TRUE(j.ok()) << run.output;
+  EXPECT_TRUE((*j)["found"].get<bool>());
+  EXPECT_GT((*j)["length"].get<double>(), 13.0);  // at least the straight line
+  EXPECT_EQ((*j)["path"][0], nlohmann::json({33.0, 29.0}));
+  // MovingAI: cells, y from the top; the scenario's optimum is 2.82843 (the smoothed path is
+  // never longer).
+  run = PlanTool("--map " + data + "/movingai/den520d.map --start 100,163 --goal 98,165 --json");
+  ASSERT_EQ(run.status, 0) << run.output;
+  j = io::ParseJson(run.output, "plan");
+  EXPECT_NEAR((*j)["length"].get<double>(), 2.828427, 1e-5);
+  EXPECT_EQ((*j)["path"].back(), nlohmann::json({98.0, 165.0}));
+  run = PlanTool("--map " + data +
+                 "/maps/willow-2010-02-18-0.10.yaml --start 0,0 --goal 25,18 --json");
+  ASSERT_EQ(run.status, 0);
+  j = io::ParseJson(run.output, "plan");
+  EXPECT_FALSE((*j)["found"].get<bool>());
+  EXPECT_NE((*j)["reason"].get<std::string>().find("start"), std::string::npos);
+  run = PlanTool(
+      "--map " + data +
+      "/maps/tb3_sandbox.yaml --start -1.5,-0.5 --goal 1.5,0.5 --planner ompl-rrtconnect --json");
+  ASSERT_EQ(run.status, 0) << run.output;
+  EXPECT_TRUE((*io::ParseJson(run.output, "plan"))["found"].get<bool>()) << run.output;
+}
+
+TEST(HolonavPlan, BadArgumentsAndFiles) {
+  CommandResult run = PlanTool("--map x.yaml --start 1 --goal 2,3");
+  EXPECT_EQ(run.status, 2);
+  EXPECT_NE(run.output.find("--start: expected 2 comma-separated numbers"), std::string::npos);
+  run = PlanTool("--map x.yaml --start 1,2 --goal 2,3 --planner ompl-astar");
+  EXPECT_EQ(run.status, 2);
+  EXPECT_NE(run.output.find("unknown --planner"), std::string::npos);
+  run = PlanTool("--map /nonexistent.yaml --start 1,2 --goal 2,3");
+  EXPECT_EQ(run.status, 1);
+  EXPECT_NE(run.output.find("cannot open /nonexistent.yaml"), std::string::npos);
 }
 
 }  // namespace

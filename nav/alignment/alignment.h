@@ -1,0 +1,89 @@
+#pragma once
+// Anchor alignment (method.md §4): map_T_world from the HoloLens spatial mesh and the 2D floor
+// map. The paper renders the mesh from the top and registers the render onto the floor map from
+// a guess the user gives; here:
+//   1. render: the mesh between floor + 0.1 m and floor + 2.0 m (walls and furniture, not the
+//      floor), clipped to that height band and projected orthographically onto the floor at the
+//      map's resolution (OpenCV rasterisation); the rendered pixels become 2D wall points in the
+//      world frame;
+//   2. the map's walls are the boundary of its free space (the cells a depth camera sees); their
+//      Euclidean distance transform is the chamfer field (metres, bilinear);
+//   3. coarse search in SE(2) around the guess (+-search_radius_m, +-search_yaw_rad) on a
+//      pyramid: a coarse grid of poses scored on a subsample of points with a truncated chamfer
+//      distance, the best candidates refined on finer grids;
+//   4. Gauss-Newton on the inlier points (chamfer distance < inlier_distance_m), with the
+//      covariance of (x, y, yaw) from the normal equations scaled by the residual variance.
+// A result is refused (the previous alignment stays in force) when too few points match, when
+// the residual is too large, or when the best match lies on the edge of the search window (the
+// guess is further off than the search reaches). Everything in metres and radians.
+
+#include <Eigen/Geometry>
+#include <string>
+#include <vector>
+
+#include "common/result.h"
+#include "geometry/triangle_mesh.h"
+#include "map/occupancy_grid.h"
+
+namespace holonav::nav {
+
+struct AlignmentOptions {
+  double band_low_m = 0.1;  ///< above the floor
+  double band_high_m = 2.0;
+  double search_radius_m = 1.2;     ///< coarse search half-width around the guess
+  double search_yaw_rad = 0.40;     ///< ~23 degrees
+  double truncation_m = 0.5;        ///< chamfer distances are capped here in the coarse search
+  double inlier_distance_m = 0.10;  ///< a point within this of a map wall matches
+  double min_inlier_ratio = 0.5;    ///< below this the result is refused
+  double max_residual_m = 0.05;     ///< inlier RMS above this is refused
+  std::size_t coarse_points = 600;  ///< points scored in the coarse search
+  std::size_t max_points = 6000;    ///< points used in the refinement (evenly subsampled)
+  /// Only mesh within this horizontal distance of `local_centre_in_world` (re-anchoring);
+  /// <= 0: the whole mesh.
+  double local_radius_m = 0.0;
+  Eigen::Vector2d local_centre_in_world = Eigen::Vector2d::Zero();
+  Status Validate() const;
+};
+
+struct AlignmentResult {
+  bool accepted = false;
+  std::string reason;  ///< why it was refused (empty when accepted)
+  Eigen::Isometry3d map_T_world = Eigen::Isometry3d::Identity();  ///< z from the floor plane
+  double x = 0.0, y = 0.0, yaw = 0.0;                             ///< the SE(2) part
+  double inlier_ratio = 0.0;
+  double residual_rms_m = 0.0;                              ///< of the inliers
+  Eigen::Vector3d stddev = Eigen::Vector3d::Constant(NAN);  ///< x (m), y (m), yaw (rad)
+  std::size_t points = 0;                                   ///< rendered wall points used
+  double time_ms = 0.0;
+};
+
+/// The walls of the mesh as 2D points in the world frame (step 1). `floor_plane` is
+/// (a, b, c, d) with a unit normal pointing up, world frame.
+std::vector<Eigen::Vector2d> RenderWallPoints(const geometry::TriangleMesh& mesh,
+                                              const Eigen::Vector4d& floor_plane,
+                                              double resolution_m, const AlignmentOptions& options);
+
+/// A chamfer field of a floor map (step 2), kept for many alignments.
+class ChamferField {
+ public:
+  explicit ChamferField(const OccupancyGrid& map);
+  /// Distance (m) from map point (x, y) to the nearest wall, bilinear; `gradient` optional.
+  double Distance(double x, double y, Eigen::Vector2d* gradient = nullptr) const;
+  const OccupancyGrid& Map() const { return map_; }
+
+ private:
+  OccupancyGrid map_;
+  std::vector<float> distance_;  ///< per cell, metres
+};
+
+/// Aligns; `guess` is map_T_world in SE(2) (x, y, yaw).
+AlignmentResult Align(const geometry::TriangleMesh& mesh, const Eigen::Vector4d& floor_plane,
+                      const ChamferField& field, const Eigen::Vector3d& guess,
+                      const AlignmentOptions& options = {});
+
+/// The points-only core of Align (steps 3-4), for callers that render once.
+AlignmentResult AlignPoints(const std::vector<Eigen::Vector2d>& world_points,
+                            const ChamferField& field, const Eigen::Vector3d& guess,
+                            const AlignmentOptions& options);
+
+}  // namespace holonav::nav

@@ -1,0 +1,73 @@
+#pragma once
+// A 2D costmap on a floor map (costmap_2d / Nav2 conventions): cost per cell, uint8.
+//   254 lethal (an obstacle cell), 253 inscribed (the robot's centre here touches an obstacle),
+//   252 exp(-k (d - r_inscribed)) for d up to the inflation radius, 0 beyond; 255 unknown when
+//   unknown space is not an obstacle.
+// Layers: the static map, plus obstacles added at run time (e.g. from the web page); both feed
+// one inflation pass by a Euclidean distance transform (OpenCV), not a per-cell search.
+
+#include <cstdint>
+#include <vector>
+
+#include "common/result.h"
+#include "map/occupancy_grid.h"
+
+namespace holonav::nav {
+
+inline constexpr std::uint8_t kFreeCost = 0;
+inline constexpr std::uint8_t kInscribedCost = 253;
+inline constexpr std::uint8_t kLethalCost = 254;
+inline constexpr std::uint8_t kUnknownCost = 255;
+
+struct CostmapOptions {
+  double inscribed_radius_m = 0.25;  ///< Pepper's base (the robot fits in a 0.25 m circle)
+  double inflation_radius_m = 0.55;  ///< costs fall to 0 beyond this (Nav2's default)
+  double cost_scaling_factor = 3.0;  ///< k in 252 exp(-k (d - r_inscribed)), 1/m
+  int occupied_threshold = 65;       ///< map values >= this are obstacles (percent)
+  bool unknown_is_obstacle = true;   ///< scanned maps (willow) draw walls in 'unknown' grey
+  Status Validate() const;
+};
+
+class Costmap {
+ public:
+  Costmap(const OccupancyGrid& map, const CostmapOptions& options);
+
+  int Width() const { return width_; }
+  int Height() const { return height_; }
+  double Resolution() const { return map_.resolution; }
+  const OccupancyGrid& Map() const { return map_; }
+  const CostmapOptions& Options() const { return options_; }
+
+  bool Contains(const Cell& c) const {
+    return c.x >= 0 && c.y >= 0 && c.x < width_ && c.y < height_;
+  }
+  std::uint8_t Cost(const Cell& c) const { return cost_[Index(c)]; }
+  const std::uint8_t* Data() const { return cost_.data(); }
+  /// Cost at a map point; lethal outside the map.
+  std::uint8_t CostAt(double x, double y) const;
+  /// The robot's centre may be here: inside the map and cheaper than inscribed.
+  bool Traversable(const Cell& c) const { return Contains(c) && Cost(c) < kInscribedCost; }
+  /// Distance (m) from a cell to the nearest obstacle, as the inflation saw it.
+  double ObstacleDistance(const Cell& c) const { return distance_m_[Index(c)]; }
+
+  /// Run-time obstacle layer: a disc on the map (metres); Reinflate() applies it.
+  void AddObstacleDisc(double x, double y, double radius_m);
+  void ClearObstacles();
+  /// Recomputes the costs from the static and run-time layers.
+  void Reinflate();
+  std::size_t Index(const Cell& c) const { return static_cast<std::size_t>(c.y) * width_ + c.x; }
+
+ private:
+  OccupancyGrid map_;
+  CostmapOptions options_;
+  int width_, height_;
+  std::vector<std::uint8_t> static_obstacle_;  ///< 1 where the map is an obstacle
+  std::vector<std::uint8_t> runtime_obstacle_;
+  std::vector<std::uint8_t> cost_;
+  std::vector<float> distance_m_;
+};
+
+/// The Nav2 inflation cost for an obstacle distance d (m).
+std::uint8_t InflationCost(double distance_m, const CostmapOptions& options);
+
+}  // namespace holonav::nav

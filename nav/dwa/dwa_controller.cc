@@ -1,0 +1,206 @@
+#include "dwa/dwa_controller.h"
+
+#include <cmath>
+#include <limits>
+
+namespace holonav::nav {
+
+namespace {
+
+double Wrap(double a) {
+  a = std::remainder(a, 2.0 * M_PI);
+  return a <= -M_PI ? a + 2.0 * M_PI : a;
+}
+
+double SegmentDistance(const Eigen::Vector2d& p, const Eigen::Vector2d& a,
+                       const Eigen::Vector2d& b) {
+  const Eigen::Vector2d ab = b - a;
+  const double l2 = ab.squaredNorm();
+  const double s = l2 > 0.0 ? std::clamp((p - a).dot(ab) / l2, 0.0, 1.0) : 0.0;
+  return (a + s * ab - p).norm();
+}
+
+}  // namespace
+
+Status DwaOptions::Validate() const {
+  if (vx_samples < 2 || vy_samples < 1 || wz_samples < 2)
+    return Status::Failure("DWA needs >= 2 samples per axis");
+  if (!(sim_time_s > 0 && sim_step_s > 0 && sim_step_s <= sim_time_s))
+    return Status::Failure("DWA sim times must be > 0");
+  if (!(control_period_s > 0)) return Status::Failure("DWA control_period_s must be > 0");
+  if (!(max_speed > 0 && max_wz > 0 && linear_accel > 0 && angular_accel > 0)) {
+    return Status::Failure("DWA velocity and acceleration limits must be > 0");
+  }
+  if (!(goal_tolerance_m > 0 && goal_tolerance_rad > 0))
+    return Status::Failure("DWA goal tolerances must be > 0");
+  return Status::Ok();
+}
+
+DwaController::DwaController(const Costmap& costmap, const DwaOptions& options)
+    : costmap_(costmap), options_(options), axis_aligned_(costmap.Map().origin.z() == 0.0) {}
+
+void DwaController::SetPath(const std::vector<Eigen::Vector2d>& path, double goal_yaw) {
+  path_ = path;
+  goal_yaw_ = goal_yaw;
+  progress_ = 0;
+}
+
+std::uint8_t DwaController::CostAt(double x, double y) const {
+  if (!axis_aligned_) return costmap_.CostAt(x, y);
+  const OccupancyGrid& map = costmap_.Map();
+  const double u = (x - map.origin.x()) / map.resolution;
+  const double v = (y - map.origin.y()) / map.resolution;
+  if (!(u >= 0.0 && v >= 0.0 && u < map.width && v < map.height)) return kLethalCost;
+  return costmap_.Data()[static_cast<std::size_t>(v) * map.width + static_cast<std::size_t>(u)];
+}
+
+double DwaController::DistanceToPath(const Eigen::Vector2d& p, std::size_t from,
+                                     std::size_t to) const {
+  double best = std::numeric_limits<double>::infinity();
+  for (std::size_t i = from; i + 1 <= to && i + 1 < path_.size(); ++i) {
+    best = std::min(best, SegmentDistance(p, path_[i], path_[i + 1]));
+  }
+  return path_.size() == 1 ? (p - path_[0]).norm() : best;
+}
+
+DwaCommand DwaController::Compute(const Eigen::Vector3d& pose, const Eigen::Vector3d& velocity,
+                                  bool localization_ok) {
+  DwaCommand command;
+  if (!localization_ok) {
+    command.status = DwaCommand::Status::kStopped;
+    command.reason = "localization is not ok: stopped";
+    return command;
+  }
+  if (path_.empty()) {
+    command.status = DwaCommand::Status::kStopped;
+    command.reason = "no path";
+    return command;
+  }
+  const Eigen::Vector2d position = pose.head<2>();
+  const Eigen::Vector2d& goal = path_.back();
+  const double goal_distance = (goal - position).norm();
+  if (goal_distance <= options_.goal_tolerance_m &&
+      std::abs(Wrap(goal_yaw_ - pose.z())) <= options_.goal_tolerance_rad) {
+    command.status = DwaCommand::Status::kGoalReached;
+    command.reason = "goal reached";
+    return command;
+  }
+  // Progress along the path: the nearest segment, searched forward from the last one.
+  double nearest = std::numeric_limits<double>::infinity();
+  for (std::size_t i = progress_; i + 1 < path_.size() && i < progress_ + 20; ++i) {
+    const double d = SegmentDistance(position, path_[i], path_[i + 1]);
+    if (d < nearest - 1e-9) {
+      nearest = d;
+      progress_ = i;
+    }
+  }
+  // The local goal: lookahead_m along the path from the projection of the robot.
+  Eigen::Vector2d carrot = goal;
+  std::size_t carrot_segment = path_.size() > 1 ? path_.size() - 2 : 0;
+  {
+    double remaining = options_.lookahead_m;
+    Eigen::Vector2d from = position;
+    if (path_.size() > 1) {
+      const Eigen::Vector2d a = path_[progress_], b = path_[progress_ + 1];
+      const double l2 = (b - a).squaredNorm();
+      from =
+          l2 > 0
+              ? Eigen::Vector2d(a + std::clamp((position - a).dot(b - a) / l2, 0.0, 1.0) * (b - a))
+              : a;
+    }
+    for (std::size_t i = progress_; i + 1 < path_.size(); ++i) {
+      const double segment = (path_[i + 1] - from).norm();
+      if (segment >= remaining) {
+        carrot = from + (path_[i + 1] - from).normalized() * remaining;
+        carrot_segment = i;
+        break;
+      }
+      remaining -= segment;
+      from = path_[i + 1];
+    }
+  }
+  const bool near_goal = goal_distance < options_.lookahead_m;
+  const double wanted_heading =
+      near_goal ? goal_yaw_ : std::atan2(carrot.y() - position.y(), carrot.x() - position.x());
+
+  // The dynamic window.
+  const double T = options_.control_period_s;
+  const double dv = options_.linear_accel * T;
+  const double dw = options_.angular_accel * T;
+  // Never faster than the base can still stop before the goal.
+  const double stop_speed = std::sqrt(2.0 * options_.linear_accel * std::max(0.0, goal_distance));
+  const double speed_cap = std::min(options_.max_speed, stop_speed + dv);
+  const double vx_lo = std::max(options_.min_vx, velocity.x() - dv),
+               vx_hi = std::min(speed_cap, velocity.x() + dv);
+  const double vy_lo = std::max(-options_.max_vy, velocity.y() - dv),
+               vy_hi = std::min(options_.max_vy, velocity.y() + dv);
+  const double wz_lo = std::max(-options_.max_wz, velocity.z() - dw),
+               wz_hi = std::min(options_.max_wz, velocity.z() + dw);
+  const int steps = static_cast<int>(std::round(options_.sim_time_s / options_.sim_step_s));
+  const double dt = options_.sim_step_s;
+  // Headings along the roll-out depend on wz only: precompute their cos/sin.
+  std::vector<double> cos_table(static_cast<std::size_t>(options_.wz_samples) * steps);
+  std::vector<double> sin_table(cos_table.size());
+  auto sample = [](double lo, double hi, int i, int n) {
+    return n == 1 ? 0.5 * (lo + hi) : lo + (hi - lo) * i / (n - 1);
+  };
+  for (int k = 0; k < options_.wz_samples; ++k) {
+    const double wz = sample(wz_lo, wz_hi, k, options_.wz_samples);
+    for (int s = 0; s < steps; ++s) {
+      const double yaw = pose.z() + wz * (s + 0.5) * dt;
+      cos_table[k * steps + s] = std::cos(yaw);
+      sin_table[k * steps + s] = std::sin(yaw);
+    }
+  }
+  double best_score = std::numeric_limits<double>::infinity();
+  const std::size_t path_to = std::min(path_.size() - 1, carrot_segment + 1);
+  for (int i = 0; i < options_.vx_samples; ++i) {
+    const double vx = sample(vx_lo, vx_hi, i, options_.vx_samples);
+    for (int j = 0; j < options_.vy_samples; ++j) {
+      const double vy = sample(vy_lo, vy_hi, j, options_.vy_samples);
+      if (std::hypot(vx, vy) > options_.max_speed + 1e-9) continue;
+      for (int k = 0; k < options_.wz_samples; ++k) {
+        const double wz = sample(wz_lo, wz_hi, k, options_.wz_samples);
+        ++command.evaluated;
+        double x = pose.x(), y = pose.y();
+        std::uint8_t worst = 0;
+        bool collides = false;
+        for (int s = 0; s < steps; ++s) {
+          const double c = cos_table[k * steps + s], sn = sin_table[k * steps + s];
+          x += (c * vx - sn * vy) * dt;
+          y += (sn * vx + c * vy) * dt;
+          const std::uint8_t cost = CostAt(x, y);
+          if (cost >= kInscribedCost) {
+            collides = true;
+            break;
+          }
+          worst = std::max(worst, cost);
+        }
+        if (collides) continue;
+        const Eigen::Vector2d end(x, y);
+        const double yaw_end = pose.z() + wz * options_.sim_time_s;
+        const double score = options_.path_weight * DistanceToPath(end, progress_, path_to) +
+                             options_.goal_weight * (end - carrot).norm() +
+                             options_.obstacle_weight * worst / 252.0 +
+                             options_.heading_weight * std::abs(Wrap(wanted_heading - yaw_end));
+        if (score < best_score) {
+          best_score = score;
+          command.vx = vx;
+          command.vy = vy;
+          command.wz = wz;
+        }
+      }
+    }
+  }
+  if (!std::isfinite(best_score)) {
+    command = DwaCommand{};
+    command.status = DwaCommand::Status::kBlocked;
+    command.reason = "blocked: every reachable motion hits an obstacle within 1.5 s; replan";
+    command.evaluated = options_.vx_samples * options_.vy_samples * options_.wz_samples;
+    return command;
+  }
+  command.status = DwaCommand::Status::kMoving;
+  return command;
+}
+
+}  // namespace holonav::nav

@@ -1,0 +1,88 @@
+// holonav-bench-alignment: anchor alignment on the simulated HoloLens mesh (issue: alignment).
+//   holonav-bench-alignment [--trials N]
+// Per map (willow, depot) and trial: a random true map_T_world, the simulated spatial mesh of
+// the map's walls (noise 1 cm, 20 % holes; docs/simulation.md) in that world frame, and a guess
+// off by up to 1.0 m (uniform in a disc) and 20 degrees. Success: accepted and within 5 cm and
+// 0.5 degrees of the truth.
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <random>
+#include <vector>
+
+#include "alignment/alignment.h"
+#include "geometry/rigid_transform.h"
+#include "map/map_io.h"
+#include "sdk/sim/spatial_mesh.h"
+
+namespace {
+
+double Percentile(std::vector<double> v, double p) {
+  if (v.empty()) return NAN;
+  std::sort(v.begin(), v.end());
+  const double pos = p * (v.size() - 1);
+  const std::size_t i = static_cast<std::size_t>(pos);
+  return i + 1 < v.size() ? v[i] + (pos - i) * (v[i + 1] - v[i]) : v[i];
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  using namespace holonav;
+  int trials = 100;
+  for (int i = 1; i + 1 < argc; ++i) {
+    if (std::strcmp(argv[i], "--trials") == 0) trials = std::max(1, std::atoi(argv[i + 1]));
+  }
+  std::printf("## Anchor alignment (holonav-bench-alignment --trials %d)\n\n", trials);
+  std::printf(
+      "| map | trials | success (<= 5 cm, 0.5 deg) | refused | accepted wrongly | position error "
+      "median / p95 (cm) | yaw error median / p95 (deg) | time median / p95 (ms) |\n");
+  std::printf("|---|---|---|---|---|---|---|---|\n");
+  for (const char* name : {"willow-2010-02-18-0.10", "depot"}) {
+    auto grid = nav::LoadMapServerMap(std::string(HOLONAV_SHARED_DATA) + "/maps/" + name + ".yaml");
+    if (!grid) {
+      std::printf("| %s | cannot load: %s |\n", name, grid.error().c_str());
+      continue;
+    }
+    const nav::ChamferField field(*grid);
+    std::mt19937_64 rng(7);
+    std::uniform_real_distribution<double> unit(0.0, 1.0);
+    std::vector<double> position_errors, yaw_errors, times;
+    int success = 0, refused = 0, wrong = 0;
+    for (int t = 0; t < trials; ++t) {
+      const Eigen::Vector3d truth(10.0 * (unit(rng) - 0.5), 10.0 * (unit(rng) - 0.5),
+                                  2.0 * M_PI * unit(rng));
+      Eigen::Isometry3d map_T_world = geometry::FromPlanar(truth.x(), truth.y(), truth.z());
+      map_T_world.translation().z() = 1.2;
+      sim::SpatialMeshOptions mesh_options;
+      mesh_options.seed = 1000 + t;
+      const auto mesh =
+          sim::MakeSpatialMesh(*grid, map_T_world.inverse(Eigen::Isometry), mesh_options);
+      const double r = 1.0 * std::sqrt(unit(rng)), a = 2.0 * M_PI * unit(rng);
+      const Eigen::Vector3d guess =
+          truth + Eigen::Vector3d(r * std::cos(a), r * std::sin(a),
+                                  (2.0 * unit(rng) - 1.0) * 20.0 * M_PI / 180.0);
+      const nav::AlignmentResult result =
+          nav::Align(mesh, Eigen::Vector4d(0, 0, 1, 1.2), field, guess);
+      times.push_back(result.time_ms);
+      const double position_error = std::hypot(result.x - truth.x(), result.y - truth.y());
+      const double yaw_error = std::abs(std::remainder(result.yaw - truth.z(), 2.0 * M_PI));
+      const bool close = position_error <= 0.05 && yaw_error <= 0.5 * M_PI / 180.0;
+      if (!result.accepted) {
+        ++refused;
+        continue;
+      }
+      position_errors.push_back(100.0 * position_error);
+      yaw_errors.push_back(yaw_error * 180.0 / M_PI);
+      close ? ++success : ++wrong;
+    }
+    std::printf("| %s | %d | %.0f %% | %d | %d | %.2f / %.2f | %.3f / %.3f | %.0f / %.0f |\n", name,
+                trials, 100.0 * success / trials, refused, wrong, Percentile(position_errors, 0.5),
+                Percentile(position_errors, 0.95), Percentile(yaw_errors, 0.5),
+                Percentile(yaw_errors, 0.95), Percentile(times, 0.5), Percentile(times, 0.95));
+    std::fflush(stdout);
+  }
+  return 0;
+}

@@ -1,0 +1,297 @@
+// Navigation: MovingAI maps, inflation against the Nav2 formula, planner optimality and
+// validity, expected failures as statuses, OMPL planners, and DWA on the simulated Pepper.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <fstream>
+#include <random>
+
+#include "costmap/costmap.h"
+#include "dwa/dwa_controller.h"
+#include "geometry/rigid_transform.h"
+#include "map/map_io.h"
+#include "planning/grid_planner.h"
+#include "planning/ompl_planner.h"
+#include "sdk/sim/sim_memory.h"
+#include "sdk/sim/sim_pepper.h"
+
+namespace holonav::nav {
+namespace {
+
+const std::string kData = HOLONAV_SHARED_DATA;
+
+/// A grid from rows of text ('#' blocked, '.' free), row 0 of the text at the TOP.
+OccupancyGrid Grid(const std::vector<std::string>& rows, double resolution = 1.0) {
+  OccupancyGrid g;
+  g.height = static_cast<int>(rows.size());
+  g.width = static_cast<int>(rows[0].size());
+  g.resolution = resolution;
+  g.data.assign(static_cast<std::size_t>(g.width) * g.height, kFree);
+  for (int r = 0; r < g.height; ++r) {
+    for (int c = 0; c < g.width; ++c)
+      g.At({c, g.height - 1 - r}) = rows[r][c] == '#' ? kOccupied : kFree;
+  }
+  return g;
+}
+
+CostmapOptions NoInflation() {
+  CostmapOptions o;
+  o.inscribed_radius_m = 0.0;
+  o.inflation_radius_m = 0.0;
+  return o;
+}
+
+TEST(MovingAi, LoadsMapsAndScenarios) {
+  auto grid = LoadMovingAiMap(kData + "/movingai/arena.map");
+  ASSERT_TRUE(grid.ok()) << grid.error();
+  EXPECT_EQ(grid->width, 49);
+  EXPECT_EQ(grid->height, 49);
+  auto problems = LoadMovingAiScenarios(kData + "/movingai/arena.map.scen");
+  ASSERT_TRUE(problems.ok()) << problems.error();
+  EXPECT_EQ(problems->size(), 160u);
+  const std::string bad = ::testing::TempDir() + "/bad.map";
+  std::ofstream(bad) << "type octile\nheight 3\nwidth 4\nmap\n....\n.X..\n";
+  auto error = LoadMovingAiMap(bad);
+  ASSERT_FALSE(error.ok());
+  EXPECT_NE(error.error().find("unknown terrain 'X'"), std::string::npos) << error.error();
+  std::ofstream(bad) << "type octile\nheight 3\nwidth 4\nmap\n....\n....\n";
+  EXPECT_NE(LoadMovingAiMap(bad).error().find("truncated: 2 of 3 rows"), std::string::npos);
+}
+
+TEST(Costmap, InflationFollowsTheNav2Formula) {
+  std::vector<std::string> rows(41, std::string(41, '.'));
+  rows[20][20] = '#';
+  CostmapOptions o;  // 0.25 inscribed, 0.55 inflation, k = 3
+  const Costmap costmap(Grid(rows, 0.05), o);
+  EXPECT_EQ(costmap.Cost({20, 20}), kLethalCost);
+  for (int dx = 1; dx <= 15; ++dx) {
+    for (int dy = 0; dy <= dx; ++dy) {
+      const double d = std::hypot(dx, dy) * 0.05;
+      std::uint8_t expected = d <= 0.25 ? kInscribedCost
+                              : d > 0.55
+                                  ? 0
+                                  : static_cast<std::uint8_t>(252.0 * std::exp(-3.0 * (d - 0.25)));
+      EXPECT_EQ(costmap.Cost({20 + dx, 20 + dy}), expected) << dx << "," << dy;
+    }
+  }
+  EXPECT_EQ(InflationCost(0.30, o), static_cast<std::uint8_t>(252.0 * std::exp(-3.0 * 0.05)));
+}
+
+TEST(Costmap, RuntimeObstaclesInflateToo) {
+  Costmap costmap(Grid(std::vector<std::string>(40, std::string(40, '.')), 0.1), CostmapOptions{});
+  EXPECT_EQ(costmap.CostAt(2.0, 2.0), 0);
+  costmap.AddObstacleDisc(2.0, 2.0, 0.2);
+  costmap.Reinflate();
+  EXPECT_EQ(costmap.CostAt(2.0, 2.0), kLethalCost);
+  // Cell centres: the disc's top cell is at y = 2.15; (2.0, 2.3) is 0.2 m from it, (2.0, 2.5) 0.4
+  // m.
+  EXPECT_EQ(costmap.CostAt(2.0, 2.3), kInscribedCost);
+  EXPECT_EQ(costmap.CostAt(2.0, 2.5), InflationCost(0.4, CostmapOptions{}));
+  costmap.ClearObstacles();
+  costmap.Reinflate();
+  EXPECT_EQ(costmap.CostAt(2.0, 2.0), 0);
+}
+
+TEST(GridPlanner, OptimalOnSmallGridsWithKnownAnswers) {
+  const Costmap open(Grid(std::vector<std::string>(5, ".....")), NoInflation());
+  GridPlanner planner(open, {0.0, 1.0, false});
+  Plan plan = planner.PlanCells({0, 0}, {4, 4});
+  ASSERT_TRUE(plan.found());
+  EXPECT_NEAR(plan.raw_length, 4.0 * std::sqrt(2.0), 1e-12);
+  plan = planner.PlanCells({0, 0}, {4, 1});
+  EXPECT_NEAR(plan.raw_length, 3.0 + std::sqrt(2.0), 1e-12);
+  // A wall with one gap: around it.
+  const Costmap wall(Grid({".....", "####.", ".....", ".####", "....."}), NoInflation());
+  GridPlanner around(wall, {0.0, 1.0, false});
+  plan = around.PlanCells({0, 4}, {0, 0});  // bottom-left to top-left, through both gaps
+  ASSERT_TRUE(plan.found());
+  // Right along the top row to the gap at column 4, down, left along the middle row, down the
+  // gap at column 0: no corner cutting rules out every diagonal at the gaps: 4+1+1+4+1+1 = 12.
+  EXPECT_NEAR(plan.raw_length, 12.0, 1e-12) << plan.raw_length;
+  EXPECT_EQ(GridPlanner(wall, {0.0, 0.0, false}).PlanCells({0, 4}, {0, 0}).raw_length,
+            plan.raw_length);  // Dijkstra
+}
+
+TEST(GridPlanner, NoPathThroughAOneCellWallOrABlockedDiagonal) {
+  const Costmap wall(Grid({"..#..", "..#..", "..#..", "..#..", "..#.."}), NoInflation());
+  GridPlanner planner(wall);
+  Plan plan = planner.PlanCells({0, 2}, {4, 2});
+  EXPECT_EQ(plan.status, PlanStatus::kNoPath);
+  EXPECT_FALSE(plan.reason.empty());
+  // Two blocked cells touching at a corner: the diagonal between them is not a passage.
+  const Costmap diagonal(Grid({"..#..", "..#..", ".#...", ".#...", ".#..."}), NoInflation());
+  GridPlanner p2(diagonal);
+  EXPECT_EQ(p2.PlanCells({0, 4}, {4, 4}).status, PlanStatus::kNoPath);
+}
+
+TEST(Segment, ExactTraversalRefusesBlockedCornersAndCellsItClips) {
+  // Text row 0 is the top (grid y = 3): blocked cells at grid (1, 2) and (2, 1), which touch at
+  // the corner point (2, 2).
+  const Costmap costmap(Grid({"....", ".#..", "..#.", "...."}), NoInflation());
+  // From free (1, 1) to free (2, 2) exactly through that corner: the blocked diagonal. Refused.
+  EXPECT_FALSE(SegmentTraversable(costmap, {1.5, 1.5}, {2.5, 2.5}));
+  // The same diagonal between free cells elsewhere is fine.
+  EXPECT_TRUE(SegmentTraversable(costmap, {2.5, 2.5}, {3.5, 3.5}));
+  // Into a blocked cell.
+  EXPECT_FALSE(SegmentTraversable(costmap, {0.5, 2.5}, {1.5, 2.5}));
+  // Clipping the blocked cell (1, 2) by a corner sliver (x in [1.83, 2), y just above 2):
+  // refused. Sampling every quarter cell would miss it.
+  EXPECT_FALSE(SegmentTraversable(costmap, {0.5, 1.9}, {2.5, 2.05}));
+  // Along free cells only.
+  EXPECT_TRUE(SegmentTraversable(costmap, {0.5, 3.5}, {3.5, 3.5}));
+  EXPECT_TRUE(SegmentTraversable(costmap, {3.5, 0.5}, {3.5, 3.5}));
+  EXPECT_TRUE(SegmentTraversable(costmap, {0.2, 0.2}, {3.8, 0.9}));
+  // The cost cap: a segment may be refused for crossing costlier cells than allowed.
+  EXPECT_TRUE(SegmentTraversable(costmap, {0.5, 3.5}, {3.5, 3.5}, 0));
+}
+
+TEST(GridPlanner, ExpectedFailuresAreStatuses) {
+  const Costmap costmap(Grid({".....", ".#...", "....."}), NoInflation());
+  GridPlanner planner(costmap);
+  EXPECT_EQ(planner.PlanCells({1, 1}, {4, 0}).status, PlanStatus::kStartOccupied);
+  EXPECT_EQ(planner.PlanCells({0, 0}, {1, 1}).status, PlanStatus::kGoalOccupied);
+  EXPECT_EQ(planner.PlanPath({-1.0, 0.5}, {4.5, 0.5}).status, PlanStatus::kStartOutsideMap);
+  EXPECT_EQ(planner.PlanPath({0.5, 0.5}, {40.5, 0.5}).status, PlanStatus::kGoalOutsideMap);
+  EXPECT_TRUE(planner.PlanPath({0.5, 0.5}, {4.5, 2.5}).found());
+}
+
+TEST(GridPlanner, ArenaScenariosAreOptimalAndSmoothingNeverLengthens) {
+  auto grid = LoadMovingAiMap(kData + "/movingai/arena.map");
+  auto problems = LoadMovingAiScenarios(kData + "/movingai/arena.map.scen");
+  ASSERT_TRUE(grid.ok() && problems.ok());
+  const Costmap costmap(*grid, NoInflation());
+  GridPlanner planner(costmap, {0.0, 1.0, true});
+  for (const MovingAiProblem& p : *problems) {
+    const Plan plan = planner.PlanCells(MovingAiToCell(*grid, p.start_x, p.start_y),
+                                        MovingAiToCell(*grid, p.goal_x, p.goal_y));
+    ASSERT_TRUE(plan.found());
+    // The scenario files print the optimum to 5-6 significant digits.
+    EXPECT_NEAR(plan.raw_length, p.optimal_length, 5e-5 * std::max(1.0, p.optimal_length))
+        << p.bucket;
+    EXPECT_LE(plan.length, plan.raw_length + 1e-9);
+    for (std::size_t i = 1; i < plan.path.size(); ++i)
+      EXPECT_TRUE(SegmentTraversable(costmap, plan.path[i - 1], plan.path[i]));
+  }
+}
+
+TEST(OmplPlanner, EveryPlannerFindsAValidPath) {
+  auto grid = LoadMapServerMap(kData + "/maps/tb3_sandbox.yaml");
+  ASSERT_TRUE(grid.ok()) << grid.error();
+  CostmapOptions o;
+  o.inscribed_radius_m = 0.1;
+  o.inflation_radius_m = 0.3;
+  const Costmap costmap(*grid, o);
+  GridPlanner grid_planner(costmap);
+  const Eigen::Vector2d start(-1.5, -0.5), goal(1.5, 0.5);
+  const Plan reference = grid_planner.PlanPath(start, goal);
+  ASSERT_TRUE(reference.found()) << reference.reason;
+  for (auto type :
+       {OmplPlannerType::kRRTConnect, OmplPlannerType::kRRTStar, OmplPlannerType::kInformedRRTStar,
+        OmplPlannerType::kPRMStar, OmplPlannerType::kBITStar}) {
+    OmplPlanOptions options;
+    options.time_limit_s = 0.5;
+    options.length_threshold_m = 1.2 * reference.length;
+    const Plan plan = PlanWithOmpl(costmap, type, start, goal, options);
+    ASSERT_TRUE(plan.found()) << OmplPlannerName(type) << ": " << plan.reason;
+    EXPECT_LE(plan.length, plan.raw_length + 1e-9);
+    for (std::size_t i = 1; i < plan.path.size(); ++i) {
+      EXPECT_TRUE(SegmentTraversable(costmap, plan.path[i - 1], plan.path[i]))
+          << OmplPlannerName(type);
+    }
+  }
+  EXPECT_EQ(PlanWithOmpl(costmap, OmplPlannerType::kRRTConnect, {-100, 0}, goal).status,
+            PlanStatus::kStartOutsideMap);
+  EXPECT_EQ(OmplPlannerFromName("ompl-bitstar"), OmplPlannerType::kBITStar);
+  EXPECT_FALSE(OmplPlannerFromName("ompl-astar").has_value());
+}
+
+/// Drives the simulated Pepper with DWA on `costmap` (true pose as localization), replanning
+/// when blocked. Returns the final pose.
+struct DriveResult {
+  bool reached = false;
+  int collisions = 0;
+  Eigen::Vector3d pose;
+  double seconds = 0.0;
+};
+
+DriveResult Drive(const Costmap& costmap, const Eigen::Vector3d& start, const Eigen::Vector2d& goal,
+                  double goal_yaw) {
+  sim::SimPepperOptions options;
+  options.initial_map_pose = start;
+  options.is_occupied = [&costmap](double x, double y) {
+    return costmap.Map().IsOccupiedAt(x, y, 65) || costmap.CostAt(x, y) == kLethalCost;
+  };
+  sim::SimMemory memory;
+  sim::SimPepper pepper(options, memory);
+  pepper.wakeUp();
+  GridPlanner planner(costmap);
+  DwaController dwa(costmap);
+  auto pose_now = [&] {
+    const Eigen::Isometry3d map_T_foot = pepper.TrueMapTFoot();
+    return Eigen::Vector3d(map_T_foot.translation().x(), map_T_foot.translation().y(),
+                           *geometry::YawOnFloor(map_T_foot));
+  };
+  Plan plan = planner.PlanPath(start.head<2>(), goal);
+  EXPECT_TRUE(plan.found()) << plan.reason;
+  dwa.SetPath(plan.path, goal_yaw);
+  DriveResult result;
+  for (int cycle = 0; cycle < 1500; ++cycle) {
+    const auto v = pepper.getRobotVelocity();
+    const DwaCommand command = dwa.Compute(pose_now(), {v[0], v[1], v[2]}, true);
+    if (command.status == DwaCommand::Status::kGoalReached) {
+      result.reached = true;
+      break;
+    }
+    if (command.status == DwaCommand::Status::kBlocked) {
+      plan = planner.PlanPath(pose_now().head<2>(), goal);
+      if (plan.found()) dwa.SetPath(plan.path, goal_yaw);
+    }
+    pepper.move(command.vx, command.vy, command.wz);
+    pepper.Advance(0.1);
+  }
+  pepper.stopMove();
+  pepper.Advance(1.0);
+  result.collisions = pepper.CollisionCount();
+  result.pose = pose_now();
+  result.seconds = pepper.Now();
+  return result;
+}
+
+TEST(Dwa, DrivesPepperFromACorridorIntoAWillowRoom) {
+  auto grid = LoadMapServerMap(kData + "/maps/willow-2010-02-18-0.10.yaml");
+  ASSERT_TRUE(grid.ok());
+  const Costmap costmap(*grid, CostmapOptions{});
+  const Eigen::Vector2d goal(25.0, 18.0);
+  const DriveResult r = Drive(costmap, {33.0, 29.0, -2.0}, goal, M_PI / 2);
+  EXPECT_TRUE(r.reached);
+  EXPECT_EQ(r.collisions, 0);
+  EXPECT_LT((r.pose.head<2>() - goal).norm(), 0.10 + 0.02);  // 0.10 m, plus braking after "reached"
+  EXPECT_LT(std::abs(geometry::WrapAngle(r.pose.z() - M_PI / 2)), 0.1 + 0.02);
+}
+
+TEST(Dwa, StopsAtOnceWhenLocalizationIsLost) {
+  const Costmap costmap(Grid(std::vector<std::string>(50, std::string(50, '.')), 0.1),
+                        CostmapOptions{});
+  DwaController dwa(costmap);
+  dwa.SetPath({{1.0, 1.0}, {4.0, 1.0}}, 0.0);
+  const DwaCommand moving = dwa.Compute({1.0, 1.0, 0.0}, {0.2, 0.0, 0.0}, true);
+  EXPECT_EQ(moving.status, DwaCommand::Status::kMoving);
+  EXPECT_GT(moving.vx, 0.1);
+  const DwaCommand stopped = dwa.Compute({1.0, 1.0, 0.0}, {0.2, 0.0, 0.0}, false);
+  EXPECT_EQ(stopped.status, DwaCommand::Status::kStopped);
+  EXPECT_EQ(stopped.vx, 0.0);
+  EXPECT_EQ(stopped.wz, 0.0);
+}
+
+TEST(Dwa, ReportsBlockedWhenEveryMotionCollides) {
+  std::vector<std::string> rows(30, std::string(30, '.'));
+  for (int r = 0; r < 30; ++r) rows[r][17] = '#';  // a wall 0.2 m ahead
+  const Costmap costmap(Grid(rows, 0.1), CostmapOptions{});
+  DwaController dwa(costmap);
+  dwa.SetPath({{1.3, 1.5}, {2.5, 1.5}}, 0.0);
+  const DwaCommand c = dwa.Compute({1.3, 1.5, 0.0}, {0.35, 0.0, 0.0}, true);  // too fast to stop
+  EXPECT_EQ(c.status, DwaCommand::Status::kBlocked) << c.reason;
+}
+
+}  // namespace
+}  // namespace holonav::nav
