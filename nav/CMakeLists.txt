@@ -29,7 +29,13 @@ target_include_directories(holonav_dwa PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(holonav_dwa PUBLIC holonav_costmap PRIVATE holonav_warnings)
 
 # alignment: HoloLens spatial mesh onto the floor map (render + chamfer registration).
-add_library(holonav_alignment alignment/alignment.cc)
+add_library(holonav_alignment alignment/alignment.cc alignment/render.cc alignment/map_capture.cc
+  alignment/reanchoring.cc)
 target_include_directories(holonav_alignment PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(holonav_alignment PUBLIC holonav_map holonav_geometry PRIVATE opencv_imgproc opencv_core
   holonav_warnings)
+
+add_executable(holonav-align tools/holonav_align.cc)
+target_link_libraries(holonav-align PRIVATE holonav_alignment holonav_io holonav_tools_args holonav_warnings)
+add_executable(holonav-map tools/holonav_map.cc)
+target_link_libraries(holonav-map PRIVATE holonav_alignment holonav_io holonav_tools_args holonav_warnings)

@@ -53,3 +53,15 @@ target_link_libraries(localization_test PRIVATE holonav_localization holonav_sim
 
 holonav_test(nav_test unit/nav_test.cc)
 target_link_libraries(nav_test PRIVATE holonav_planning holonav_dwa holonav_sim)
+
+holonav_test(alignment_test unit/alignment_test.cc)
+target_link_libraries(alignment_test PRIVATE holonav_alignment holonav_sim)
+
+# The willow drive with drift and re-anchoring (a test and a benchmark share it).
+add_library(holonav_test_support support/willow_drive.cc)
+target_include_directories(holonav_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(holonav_test_support PUBLIC holonav_alignment holonav_planning holonav_dwa holonav_localization
+  holonav_sim PRIVATE holonav_warnings)
+
+holonav_test(reanchoring_test unit/reanchoring_test.cc)
+target_link_libraries(reanchoring_test PRIVATE holonav_test_support)

@@ -7,6 +7,8 @@
 #include <opencv2/imgproc.hpp>
 #include <sstream>
 
+#include "alignment/render.h"
+
 namespace holonav::nav {
 
 using Eigen::Vector2d;
@@ -32,27 +34,6 @@ namespace {
 double Millis(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
       .count();
-}
-
-/// Sutherland-Hodgman: keeps the part of `polygon` where height(p) is on the kept side of `limit`.
-std::vector<Vector3d> ClipByHeight(const std::vector<Vector3d>& polygon,
-                                   const Eigen::Vector4d& plane, double limit, bool keep_above) {
-  std::vector<Vector3d> out;
-  auto height = [&](const Vector3d& p) { return plane.head<3>().dot(p) + plane[3]; };
-  auto inside = [&](const Vector3d& p) {
-    return keep_above ? height(p) >= limit : height(p) <= limit;
-  };
-  for (std::size_t i = 0; i < polygon.size(); ++i) {
-    const Vector3d& a = polygon[i];
-    const Vector3d& b = polygon[(i + 1) % polygon.size()];
-    const bool ia = inside(a), ib = inside(b);
-    if (ia) out.push_back(a);
-    if (ia != ib) {
-      const double ha = height(a), hb = height(b);
-      out.push_back(a + (b - a) * ((limit - ha) / (hb - ha)));
-    }
-  }
-  return out;
 }
 
 Eigen::Matrix2d Rot(double yaw) {
@@ -85,74 +66,88 @@ double Score(const std::vector<Vector2d>& points, const ChamferField& field, con
 std::vector<Vector2d> RenderWallPoints(const geometry::TriangleMesh& mesh,
                                        const Eigen::Vector4d& floor_plane, double resolution,
                                        const AlignmentOptions& options) {
-  // Clip every triangle to the height band; keep the projected polygons.
-  std::vector<std::vector<Vector2d>> polygons;
-  Vector2d lo(INFINITY, INFINITY), hi(-INFINITY, -INFINITY);
-  const double r2 = options.local_radius_m * options.local_radius_m;
-  for (const auto& t : mesh.triangles) {
-    std::vector<Vector3d> polygon = {mesh.vertices[t[0]], mesh.vertices[t[1]], mesh.vertices[t[2]]};
-    if (options.local_radius_m > 0.0) {
-      const Vector2d centroid = (polygon[0] + polygon[1] + polygon[2]).head<2>() / 3.0;
-      if ((centroid - options.local_centre_in_world).squaredNorm() > r2) continue;
+  // Points on the projected outlines (a wall projects to a line: sampling it keeps the points
+  // on the wall, where a raster would shift them by up to a pixel), plus the raster's interior
+  // for horizontal surfaces in the band; then one point per pixel, the mean of its samples.
+  const auto region = MeshRegion(mesh, resolution);
+  if (!region) return {};
+  struct Cellsum {
+    Vector2d sum = Vector2d::Zero();
+    int n = 0;
+  };
+  std::vector<Cellsum> cells(static_cast<std::size_t>(region->width) * region->height);
+  auto add = [&](const Vector2d& p) {
+    const Vector2d u = (p - region->origin) / resolution;
+    const int i = static_cast<int>(std::floor(u.x())), j = static_cast<int>(std::floor(u.y()));
+    if (i < 0 || j < 0 || i >= region->width || j >= region->height) return;
+    Cellsum& c = cells[static_cast<std::size_t>(j) * region->width + i];
+    c.sum += p;
+    ++c.n;
+  };
+  for (const auto& polygon :
+       BandPolygons(mesh, floor_plane, options.band_low_m, options.band_high_m,
+                    options.local_radius_m, options.local_centre_in_world)) {
+    for (std::size_t k = 0; k < polygon.size(); ++k) {
+      const Vector2d& a = polygon[k];
+      const Vector2d& b = polygon[(k + 1) % polygon.size()];
+      const int n = std::max(1, static_cast<int>(std::ceil((b - a).norm() / (0.5 * resolution))));
+      for (int s = 0; s < n; ++s) add(a + (b - a) * (static_cast<double>(s) / n));
     }
-    polygon = ClipByHeight(polygon, floor_plane, options.band_low_m, true);
-    if (polygon.size() < 2) continue;
-    polygon = ClipByHeight(polygon, floor_plane, options.band_high_m, false);
-    if (polygon.size() < 2) continue;
-    std::vector<Vector2d> projected;
-    for (const Vector3d& p : polygon) {
-      projected.push_back(p.head<2>());
-      lo = lo.cwiseMin(p.head<2>());
-      hi = hi.cwiseMax(p.head<2>());
-    }
-    polygons.push_back(std::move(projected));
   }
-  if (polygons.empty()) return {};
-  const int width = static_cast<int>(std::ceil((hi.x() - lo.x()) / resolution)) + 3;
-  const int height = static_cast<int>(std::ceil((hi.y() - lo.y()) / resolution)) + 3;
-  if (static_cast<long long>(width) * height > 64LL * 1024 * 1024)
-    return {};  // > 64 Mpixel: refuse
-  cv::Mat image = cv::Mat::zeros(height, width, CV_8UC1);
-  const Vector2d origin = lo - Vector2d::Constant(resolution);
-  for (const auto& polygon : polygons) {
-    std::vector<cv::Point> pixels;
-    for (const Vector2d& p : polygon) {
-      const Vector2d u = (p - origin) / resolution;
-      pixels.emplace_back(static_cast<int>(std::floor(u.x())), static_cast<int>(std::floor(u.y())));
-    }
-    cv::fillConvexPoly(image, pixels, 255);
-    cv::polylines(image, pixels, true, 255, 1);  // vertical walls project to lines
-  }
-  std::vector<cv::Point> on;
-  cv::findNonZero(image, on);
+  const Raster raster =
+      RenderBand(mesh, floor_plane, options.band_low_m, options.band_high_m, resolution, *region,
+                 options.local_radius_m, options.local_centre_in_world);
   std::vector<Vector2d> points;
-  points.reserve(on.size());
-  for (const cv::Point& p : on)
-    points.push_back(origin + resolution * Vector2d(p.x + 0.5, p.y + 0.5));
+  for (int j = 0; j < region->height; ++j) {
+    for (int i = 0; i < region->width; ++i) {
+      const Cellsum& c = cells[static_cast<std::size_t>(j) * region->width + i];
+      if (c.n > 0) {
+        points.push_back(c.sum / c.n);
+      } else if (raster.image.at<std::uint8_t>(j, i)) {
+        // Interior of a horizontal surface: the pixel's centre, unless an outline is next to it.
+        bool outline_near = false;
+        for (int dj = -1; dj <= 1; ++dj) {
+          for (int di = -1; di <= 1; ++di) {
+            const int ii = i + di, jj = j + dj;
+            if (ii >= 0 && jj >= 0 && ii < region->width && jj < region->height) {
+              outline_near |= cells[static_cast<std::size_t>(jj) * region->width + ii].n > 0;
+            }
+          }
+        }
+        if (!outline_near) points.push_back(raster.Centre(i, j));
+      }
+    }
+  }
   return points;
 }
 
 ChamferField::ChamferField(const OccupancyGrid& map) : map_(map) {
-  // Walls: non-free cells next to a free cell (the free space's boundary).
-  cv::Mat not_wall(map.height, map.width, CV_8UC1, cv::Scalar(255));
+  // The walls are the boundary of the free space: the cell edges between a free and a non-free
+  // cell. They are represented on the lattice of cell corners, (width + 1) x (height + 1): a
+  // corner is on the boundary when it touches both a free and a non-free cell. Distances on the
+  // corner lattice, interpolated bilinearly, are then 0 along a wall edge and half a cell at the
+  // centre of the cell next to it.
   auto is_free = [&](int x, int y) { return map.Contains({x, y}) && map.At({x, y}) == kFree; };
-  for (int y = 0; y < map.height; ++y) {
-    for (int x = 0; x < map.width; ++x) {
-      if (is_free(x, y)) continue;
-      if (is_free(x + 1, y) || is_free(x - 1, y) || is_free(x, y + 1) || is_free(x, y - 1)) {
-        not_wall.at<std::uint8_t>(y, x) = 0;
+  const int w = map.width + 1, h = map.height + 1;
+  cv::Mat not_boundary(h, w, CV_8UC1, cv::Scalar(255));
+  for (int y = 0; y < h; ++y) {
+    for (int x = 0; x < w; ++x) {
+      int free = 0;
+      for (int dy = -1; dy <= 0; ++dy) {
+        for (int dx = -1; dx <= 0; ++dx) free += is_free(x + dx, y + dy);
       }
+      if (free > 0 && free < 4) not_boundary.at<std::uint8_t>(y, x) = 0;
     }
   }
   cv::Mat distance;
-  cv::distanceTransform(not_wall, distance, cv::DIST_L2, cv::DIST_MASK_PRECISE, CV_32F);
-  distance_.resize(static_cast<std::size_t>(map.width) * map.height);
-  for (int y = 0; y < map.height; ++y) {
-    for (int x = 0; x < map.width; ++x) {
-      // The wall surface is the cell's edge, half a cell from its centre.
-      const float d = distance.at<float>(y, x);
-      distance_[static_cast<std::size_t>(y) * map.width + x] =
-          static_cast<float>(std::max(0.0, (d - 0.5) * map.resolution));
+  cv::distanceTransform(not_boundary, distance, cv::DIST_L2, cv::DIST_MASK_PRECISE, CV_32F);
+  corners_width_ = w;
+  corners_height_ = h;
+  distance_.resize(static_cast<std::size_t>(w) * h);
+  for (int y = 0; y < h; ++y) {
+    for (int x = 0; x < w; ++x) {
+      distance_[static_cast<std::size_t>(y) * w + x] =
+          static_cast<float>(distance.at<float>(y, x) * map.resolution);
     }
   }
 }
@@ -160,16 +155,16 @@ ChamferField::ChamferField(const OccupancyGrid& map) : map_(map) {
 double ChamferField::Distance(double x, double y, Vector2d* gradient) const {
   const double c = std::cos(map_.origin.z()), s = std::sin(map_.origin.z());
   const double dx = x - map_.origin.x(), dy = y - map_.origin.y();
-  const double u = (c * dx + s * dy) / map_.resolution - 0.5;  // cell-centre coordinates
-  const double v = (-s * dx + c * dy) / map_.resolution - 0.5;
+  const double u = (c * dx + s * dy) / map_.resolution;  // corner-lattice coordinates
+  const double v = (-s * dx + c * dy) / map_.resolution;
   const double far = 10.0;
-  if (!(u >= 0.0 && v >= 0.0 && u < map_.width - 1 && v < map_.height - 1)) {
+  if (!(u >= 0.0 && v >= 0.0 && u < corners_width_ - 1 && v < corners_height_ - 1)) {
     if (gradient) gradient->setZero();
     return far;
   }
   const int i = static_cast<int>(u), j = static_cast<int>(v);
   const double fu = u - i, fv = v - j;
-  const std::size_t w = static_cast<std::size_t>(map_.width);
+  const std::size_t w = static_cast<std::size_t>(corners_width_);
   const double d00 = distance_[j * w + i], d10 = distance_[j * w + i + 1];
   const double d01 = distance_[(j + 1) * w + i], d11 = distance_[(j + 1) * w + i + 1];
   if (gradient) {

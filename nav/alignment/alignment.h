@@ -4,8 +4,9 @@
 // a guess the user gives; here:
 //   1. render: the mesh between floor + 0.1 m and floor + 2.0 m (walls and furniture, not the
 //      floor), clipped to that height band and projected orthographically onto the floor at the
-//      map's resolution (OpenCV rasterisation); the rendered pixels become 2D wall points in the
-//      world frame;
+//      map's resolution: one 2D point per pixel, the mean of the outline samples in it (walls
+//      project to lines; sampling keeps sub-pixel positions), or the pixel centre of a filled
+//      surface (OpenCV rasterisation);
 //   2. the map's walls are the boundary of its free space (the cells a depth camera sees); their
 //      Euclidean distance transform is the chamfer field (metres, bilinear);
 //   3. coarse search in SE(2) around the guess (+-search_radius_m, +-search_yaw_rad) on a
@@ -73,7 +74,8 @@ class ChamferField {
 
  private:
   OccupancyGrid map_;
-  std::vector<float> distance_;  ///< per cell, metres
+  int corners_width_ = 0, corners_height_ = 0;
+  std::vector<float> distance_;  ///< per cell corner, metres
 };
 
 /// Aligns; `guess` is map_T_world in SE(2) (x, y, yaw).

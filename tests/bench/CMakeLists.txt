@@ -19,3 +19,7 @@ target_compile_definitions(holonav-bench-nav PRIVATE HOLONAV_SHARED_DATA="${HOLO
 add_executable(holonav-bench-alignment alignment_bench.cc)
 target_link_libraries(holonav-bench-alignment PRIVATE holonav_alignment holonav_sim holonav_warnings)
 target_compile_definitions(holonav-bench-alignment PRIVATE HOLONAV_SHARED_DATA="${HOLONAV_SHARED_DATA}")
+
+add_executable(holonav-bench-reanchoring reanchoring_bench.cc)
+target_link_libraries(holonav-bench-reanchoring PRIVATE holonav_test_support holonav_warnings)
+target_compile_definitions(holonav-bench-reanchoring PRIVATE HOLONAV_SHARED_DATA="${HOLONAV_SHARED_DATA}")

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "alignment/alignment.h"
+#include "alignment/map_capture.h"
 #include "geometry/rigid_transform.h"
 #include "map/map_io.h"
 #include "sdk/sim/spatial_mesh.h"
@@ -83,6 +84,65 @@ int main(int argc, char** argv) {
                 Percentile(position_errors, 0.95), Percentile(yaw_errors, 0.5),
                 Percentile(yaw_errors, 0.95), Percentile(times, 0.5), Percentile(times, 0.95));
     std::fflush(stdout);
+  }
+  // Map capture: the captured map's occupied cells against the true map's walls (the
+  // free-space boundary: non-free cells next to a free cell), in the map frame.
+  std::printf(
+      "\nMap capture (holonav-map capture) against the true floor map: IoU of occupied cells\n\n");
+  std::printf(
+      "| map | resolution (m) | captured occupied | true wall cells | IoU | IoU within one cell "
+      "|\n|---|---|---|---|---|---|\n");
+  for (const char* name : {"willow-2010-02-18-0.10", "depot"}) {
+    auto grid = nav::LoadMapServerMap(std::string(HOLONAV_SHARED_DATA) + "/maps/" + name + ".yaml");
+    if (!grid) continue;
+    Eigen::Isometry3d map_T_world = Eigen::Isometry3d::Identity();
+    map_T_world.translation().z() = 1.2;
+    const auto mesh = sim::MakeSpatialMesh(*grid, map_T_world.inverse(Eigen::Isometry),
+                                           sim::SpatialMeshOptions{});
+    nav::MapCaptureOptions capture_options;
+    capture_options.resolution_m = grid->resolution;
+    auto captured = nav::CaptureMap(mesh, Eigen::Vector4d(0, 0, 1, 1.2), capture_options);
+    if (!captured) continue;
+    auto wall = [&](int x, int y) {
+      auto is_free = [&](int a, int b) {
+        return grid->Contains({a, b}) && grid->At({a, b}) == nav::kFree;
+      };
+      return grid->Contains({x, y}) && !is_free(x, y) &&
+             (is_free(x + 1, y) || is_free(x - 1, y) || is_free(x, y + 1) || is_free(x, y - 1));
+    };
+    std::vector<std::uint8_t> occupied(grid->data.size(), 0);
+    for (int v = 0; v < captured->height; ++v) {
+      for (int u = 0; u < captured->width; ++u) {
+        if (captured->At({u, v}) != nav::kOccupied) continue;
+        const Eigen::Vector2d p = captured->CellCenter({u, v});
+        if (const auto c = grid->CellAt(p.x(), p.y()))
+          occupied[static_cast<std::size_t>(c->y) * grid->width + c->x] = 1;
+      }
+    }
+    std::size_t both = 0, either = 0, walls = 0, captured_cells = 0, near_both = 0, near_either = 0;
+    for (int y = 0; y < grid->height; ++y) {
+      for (int x = 0; x < grid->width; ++x) {
+        const bool a = occupied[static_cast<std::size_t>(y) * grid->width + x], b = wall(x, y);
+        both += a && b;
+        either += a || b;
+        walls += b;
+        captured_cells += a;
+        // Within one cell: a counts if a wall is among its 8 neighbours, and vice versa.
+        bool a_near = false, b_near = false;
+        for (int dy = -1; dy <= 1; ++dy) {
+          for (int dx = -1; dx <= 1; ++dx) {
+            if (!grid->Contains({x + dx, y + dy})) continue;
+            a_near |= wall(x + dx, y + dy);
+            b_near |= occupied[static_cast<std::size_t>(y + dy) * grid->width + x + dx] != 0;
+          }
+        }
+        near_both += (a && a_near) + (b && b_near);
+        near_either += a + b;
+      }
+    }
+    std::printf("| %s | %.2f | %zu | %zu | %.2f | %.2f |\n", name, grid->resolution, captured_cells,
+                walls, static_cast<double>(both) / either,
+                static_cast<double>(near_both) / near_either);
   }
   return 0;
 }

@@ -6,9 +6,10 @@
 //    sampled every 1/32 cell and, at every sample, all cells touching the point (four at a
 //    corner) must be passable: no blocked cell crossed, no blocked corner cut.
 // 2. Real maps (willow, depot, warehouse), Pepper's radius (0.25 m, inflated to 0.55 m),
-//    100 random start/goal pairs on traversable cells (seed 33): grid time and length; for the
-//    first N pairs the grid solves, each OMPL planner's time to reach a path within 5 % of the
-//    grid's length (an optimising planner stops at that length; RRTConnect is simplified).
+//    100 random start/goal pairs on traversable cells (seed 33): grid time and length, both
+//    cost-aware (what HoloNav drives) and shortest (cost weight 0: the objective OMPL minimises);
+//    for the first N pairs, each OMPL planner's time to reach a path within 5 % of the shortest
+//    grid path's length (an optimising planner stops at that length; RRTConnect is simplified).
 // 3. DWA: one control cycle at 20 x 10 x 20 samples on willow.
 
 #include <algorithm>

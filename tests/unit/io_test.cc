@@ -261,6 +261,8 @@ TEST(FormatsDoc, EveryExampleParsesWithTheRealReaders) {
     } else if (j->contains("position")) {
       EXPECT_TRUE(PoseFromJson(*j, "pose").ok());
       ++poses;
+    } else if (j->contains("accepted")) {
+      EXPECT_TRUE(PoseFromJson((*j)["map_T_world"], "map_T_world").ok());
     } else if (j->contains("vertices")) {
       EXPECT_TRUE(MeshFromJson(*j).ok());
       ++meshes;

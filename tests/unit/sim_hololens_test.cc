@@ -114,15 +114,18 @@ TEST(SimHoloLens, DriftGrowsWithTravelNotWithHeadShaking) {
   Rig driving({}, robot);
   driving.pepper.moveTo(10.0, 0.0, 0.0);
   const double drift = driving.hololens.DriftPosition().norm();
-  EXPECT_GT(drift, 0.06);  // about 1 % of 10 m
-  EXPECT_LT(drift, 0.11);
-  EXPECT_NEAR(std::abs(driving.hololens.DriftYaw()), 10.0 * 0.1 * M_PI / 180.0, 0.002);
+  EXPECT_GT(drift, 0.05);  // about 1 % of 10 m (plus what the yaw walk bends)
+  EXPECT_LT(drift, 0.14);
+  // The yaw walks 0.1 deg per sqrt(m): sigma 0.3 deg after 10 m.
+  EXPECT_GT(std::abs(driving.hololens.DriftYaw()), 1e-5);
+  EXPECT_LT(std::abs(driving.hololens.DriftYaw()), 4.0 * 0.1 * M_PI / 180.0 * std::sqrt(10.0));
+  EXPECT_LT(std::abs(shaking.hololens.DriftYaw()), 1e-3);
 }
 
 TEST(SimHoloLens, TrackingLossFreezesThePoseAndJumpsMoveIt) {
   SimHoloLensOptions options = Noiseless();
   options.losses = {{1.0, 1.5}};
-  options.jumps = {{2.0, 0.3, -0.2, 0.1}};
+  options.jumps = {{2.0, 0.3, -0.2, 0.0}};  // a turn would also rotate the travel after it
   Rig rig(options);
   rig.pepper.move(0.2, 0.0, 0.0);
   rig.pepper.Advance(3.0);

@@ -59,9 +59,17 @@ SimHoloLens::SimHoloLens(const SimHoloLensOptions& options, SimPepper& robot)
   std::sort(options_.jumps.begin(), options_.jumps.end(),
             [](const auto& a, const auto& b) { return a.at_s < b.at_s; });
   drift_direction_rad_ = std::uniform_real_distribution<double>(-M_PI, M_PI)(rng_);
-  yaw_drift_sign_ = std::bernoulli_distribution(0.5)(rng_) ? 1.0 : -1.0;
   next_sample_s_ = robot_.Now();
   robot_.AddStepListener([this](double now) { OnStep(now); });
+}
+
+Vector3d SimHoloLens::DriftPosition() const {
+  const Vector3d p = TrueWorldTDevice().translation();
+  return drift_ * p - p;
+}
+
+double SimHoloLens::DriftYaw() const {
+  return std::atan2(drift_.linear()(1, 0), drift_.linear()(0, 0));
 }
 
 Isometry3d SimHoloLens::TrueWorldTDevice() const {
@@ -85,14 +93,22 @@ void SimHoloLens::OnStep(double now) {
   if (travel > 0.0) {
     drift_direction_rad_ +=
         std::sqrt(2.0 * travel / options_.drift_direction_correlation_m) * unit_normal_(rng_);
-    drift_position_ += options_.drift_fraction * travel *
-                       Vector3d(std::cos(drift_direction_rad_), std::sin(drift_direction_rad_), 0);
-    drift_yaw_ += yaw_drift_sign_ * options_.yaw_drift_rad_per_m * travel;
+    const Vector3d step =
+        options_.drift_fraction * travel *
+        Vector3d(std::cos(drift_direction_rad_), std::sin(drift_direction_rad_), 0);
+    const double turn = options_.yaw_drift_rad_per_m * std::sqrt(travel) * unit_normal_(rng_);
+    // Turn about the device's measured position, then shift: E <- T(step) R_about(p, turn) E.
+    const Vector3d p = drift_ * position;
+    drift_ = geometry::Translation(step.x(), step.y(), step.z()) *
+             geometry::Translation(p.x(), p.y(), p.z()) * geometry::RotationZ(turn) *
+             geometry::Translation(-p.x(), -p.y(), -p.z()) * drift_;
   }
   while (next_jump_ < options_.jumps.size() && options_.jumps[next_jump_].at_s <= now) {
     const RelocalisationJump& jump = options_.jumps[next_jump_++];
-    drift_position_ += Vector3d(jump.dx_m, jump.dy_m, 0.0);
-    drift_yaw_ += jump.dyaw_rad;
+    const Vector3d p = drift_ * position;
+    drift_ = geometry::Translation(jump.dx_m, jump.dy_m, 0.0) *
+             geometry::Translation(p.x(), p.y(), p.z()) * geometry::RotationZ(jump.dyaw_rad) *
+             geometry::Translation(-p.x(), -p.y(), -p.z()) * drift_;
   }
 
   if (now + 1e-9 >= next_sample_s_) {
@@ -120,8 +136,8 @@ DeviceMeasurement SimHoloLens::Measure(double now) {
   Vector3d jitter_position, jitter_rotation;
   for (int i = 0; i < 3; ++i) jitter_position[i] = options_.position_noise_m * unit_normal_(rng_);
   for (int i = 0; i < 3; ++i) jitter_rotation[i] = options_.rotation_noise_rad * unit_normal_(rng_);
-  Isometry3d measured = geometry::RotationZ(drift_yaw_) * m.true_world_T_device;
-  measured.translation() = m.true_world_T_device.translation() + drift_position_ + jitter_position;
+  Isometry3d measured = drift_ * m.true_world_T_device;
+  measured.translation() += jitter_position;
   measured.linear() =
       (measured.rotation() * geometry::FromRotationVector(jitter_rotation).toRotationMatrix());
   if (lost) {

@@ -6,12 +6,15 @@
 //   - stamp on the device clock = robot time + clock_offset_s; delivered to the listener when
 //     the robot clock reaches received = sample time + latency (+ jitter, in order, as TCP);
 //   - pose jitter: Gaussian, position_noise_m per axis, rotation_noise_rad per axis;
-//   - drift: a position error growing by drift_fraction of each metre the device travels
-//     (travel counted on a leash: a reference point follows the device at up to
-//     drift_travel_slack_m behind, and only the reference's motion counts, so shaking or
-//     turning the head in place is not travel, while a drive counts in full),
-//     in a horizontal direction that turns slowly (correlation drift_direction_correlation_m),
-//     and a yaw error growing by yaw_drift_rad_per_m with a random sign per seed;
+//   - drift: one rigid error E of the device's world (what SLAM drift is: the device keeps
+//     integrating its motion along its believed heading), measured = E * true, grown with each
+//     metre the device travels: a translation of drift_fraction of it in a horizontal
+//     direction that turns slowly (correlation drift_direction_correlation_m), and a yaw random
+//     walk of yaw_drift_rad_per_m per sqrt(metre) about the device's own position (so the
+//     device does not jump; what it then travels is rotated). Travel is counted on a leash: a
+//     reference point follows the device at up to drift_travel_slack_m behind and only its
+//     motion counts, so shaking or turning the head in place is not travel. The walls the
+//     device sees around it now are E * (true walls);
 //   - tracking losses (the pose freezes, tracking "lost") and relocalisation jumps;
 //   - floor: normal in the device frame from the gravity-aligned world (floor_normal_noise_rad)
 //     and the device height above the floor (floor_height_noise_m).
@@ -49,8 +52,8 @@ struct SimHoloLensOptions {
   double clock_offset_s = 1000.0;   ///< device clock minus robot clock
   double position_noise_m = 0.0015;
   double rotation_noise_rad = 0.002;
-  double drift_fraction = 0.01;  ///< position drift per metre travelled
-  double yaw_drift_rad_per_m = 0.1 * M_PI / 180.0;
+  double drift_fraction = 0.01;                     ///< position drift per metre travelled
+  double yaw_drift_rad_per_m = 0.1 * M_PI / 180.0;  ///< random walk: sigma per sqrt(metre)
   double drift_travel_slack_m = 0.3;  ///< motion within this of the reference is not travel
   double drift_direction_correlation_m = 30.0;
   double floor_normal_noise_rad = 0.003;
@@ -93,9 +96,11 @@ class SimHoloLens {
   /// The true pose now (no noise, no drift).
   Eigen::Isometry3d TrueWorldTDevice() const;
   const SimHoloLensOptions& Options() const { return options_; }
-  /// The current drift (world frame): position error and yaw error.
-  Eigen::Vector3d DriftPosition() const { return drift_position_; }
-  double DriftYaw() const { return drift_yaw_; }
+  /// The current drift: the rigid error of the device's world (measured = E * true), and the
+  /// error it makes of the device's position and heading now.
+  const Eigen::Isometry3d& DriftTransform() const { return drift_; }
+  Eigen::Vector3d DriftPosition() const;
+  double DriftYaw() const;
 
  private:
   void OnStep(double now);
@@ -115,9 +120,7 @@ class SimHoloLens {
   bool travel_initialised_ = false;
   Eigen::Vector3d travel_reference_ = Eigen::Vector3d::Zero();
   double drift_direction_rad_ = 0.0;
-  double yaw_drift_sign_ = 1.0;
-  Eigen::Vector3d drift_position_ = Eigen::Vector3d::Zero();
-  double drift_yaw_ = 0.0;
+  Eigen::Isometry3d drift_ = Eigen::Isometry3d::Identity();
   std::optional<Eigen::Isometry3d> last_tracked_world_T_device_;
 };
 

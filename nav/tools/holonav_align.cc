@@ -1,0 +1,111 @@
+// holonav-align: aligns the HoloLens spatial mesh to a floor map (map_T_world).
+//   holonav-align --map M.yaml --mesh mesh.json --floor plane.json --guess x,y,yaw [--json]
+// mesh.json: shape_msgs/Mesh, plane.json: shape_msgs/Plane, world frame, z up (docs/formats.md).
+// --guess is map_T_world in SE(2) (metres, radians). Prints the result, score and time; with
+// --json {"accepted", "reason", "map_T_world": Pose, "score": {...}, "time_ms"}.
+// Exit status: 0 aligned or refused (see "accepted"), 1 a file could not be read, 2 bad usage.
+
+#include <cmath>
+#include <cstdio>
+#include <iostream>
+
+#include "alignment/alignment.h"
+#include "common/atomic_file.h"
+#include "io/json_fields.h"
+#include "io/mesh_json.h"
+#include "io/pose_json.h"
+#include "map/map_io.h"
+#include "tools/args.h"
+
+namespace holonav {
+namespace {
+
+constexpr const char* kUsage =
+    "usage: holonav-align --map M.yaml --mesh mesh.json --floor plane.json --guess x,y,yaw "
+    "[--json]\n";
+
+int Usage(const std::string& message) {
+  std::cerr << "holonav-align: " << message << "\n" << kUsage;
+  return 2;
+}
+
+int Fail(const std::string& message) {
+  std::cerr << "holonav-align: " << message << "\n";
+  return 1;
+}
+
+template <class T, class F>
+Result<T> ReadJsonFile(const std::string& path, F parse) {
+  auto text = common::ReadFile(path);
+  if (!text) return Error{text.error()};
+  auto j = io::ParseJson(*text, path);
+  if (!j) return Error{j.error()};
+  auto value = parse(*j);
+  if (!value) return Error{path + ": " + value.error()};
+  return *value;
+}
+
+int Main(int argc, char** argv) {
+  auto args =
+      tools::Args::Parse(argc, argv, 1, {"map", "mesh", "floor", "guess"}, {"json", "help"});
+  if (!args) return Usage(args.error());
+  if (args->Has("help")) {
+    std::cout << kUsage;
+    return 0;
+  }
+  auto map_path = args->Required("map");
+  auto mesh_path = args->Required("mesh");
+  auto floor_path = args->Required("floor");
+  for (const auto* r : {&map_path, &mesh_path, &floor_path}) {
+    if (!*r) return Usage(r->error());
+  }
+  auto guess = args->Numbers("guess", 3);
+  if (!guess) return Usage(guess.error());
+  auto map = nav::LoadMapServerMap(*map_path);
+  if (!map) return Fail(map.error());
+  auto mesh = ReadJsonFile<geometry::TriangleMesh>(*mesh_path, io::MeshFromJson);
+  if (!mesh) return Fail(mesh.error());
+  auto floor = ReadJsonFile<Eigen::Vector4d>(*floor_path, io::PlaneFromJson);
+  if (!floor) return Fail(floor.error());
+  const nav::ChamferField field(*map);
+  const nav::AlignmentResult r =
+      nav::Align(*mesh, *floor, field, Eigen::Vector3d((*guess)[0], (*guess)[1], (*guess)[2]));
+  if (args->Has("json")) {
+    nlohmann::json stddev = nlohmann::json::array();
+    for (int i = 0; i < 3; ++i)
+      stddev.push_back(std::isfinite(r.stddev[i]) ? nlohmann::json(r.stddev[i])
+                                                  : nlohmann::json(nullptr));
+    std::cout << nlohmann::json{{"accepted", r.accepted},
+                                {"reason", r.reason},
+                                {"map_T_world", io::PoseToJson(r.map_T_world)},
+                                {"score",
+                                 {{"inlier_ratio", r.inlier_ratio},
+                                  {"residual_rms_m", r.residual_rms_m},
+                                  {"stddev_x_y_yaw", stddev},
+                                  {"points", r.points}}},
+                                {"time_ms", r.time_ms}}
+                     .dump()
+              << "\n";
+  } else {
+    std::printf(
+        "%s: map_T_world x %.3f m, y %.3f m, yaw %.2f deg (std %.1f mm, %.1f mm, %.3f deg)\n",
+        r.accepted ? "aligned" : "refused", r.x, r.y, r.yaw * 180 / M_PI, 1000 * r.stddev[0],
+        1000 * r.stddev[1], r.stddev[2] * 180 / M_PI);
+    std::printf("  %.0f %% of %zu wall points match (%.1f cm RMS), %.0f ms%s%s\n",
+                100 * r.inlier_ratio, r.points, 100 * r.residual_rms_m, r.time_ms,
+                r.accepted ? "" : "\n  reason: ", r.reason.c_str());
+  }
+  return 0;
+}
+
+}  // namespace
+}  // namespace holonav
+
+int main(int argc, char** argv) {
+  try {
+    return holonav::Main(argc, argv);
+  } catch (const std::exception& e) {
+    std::cerr << "holonav-align: internal error: " << e.what() << "\n";
+    return 1;
+  }
+}

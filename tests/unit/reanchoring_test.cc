@@ -1,0 +1,22 @@
+// Re-anchoring on the simulated 66 m willow drive keeps the localization error bounded.
+#include <gtest/gtest.h>
+
+#include "support/willow_drive.h"
+
+namespace holonav::testing {
+namespace {
+
+TEST(Reanchoring, KeepsTheErrorBoundOnADriftingDrive) {
+  const DriveReport with = DriveWillowRoute(true, 3, HOLONAV_SHARED_DATA);
+  ASSERT_TRUE(with.completed) << with.failure;
+  EXPECT_GT(with.distance_m, 55.0);
+  EXPECT_EQ(with.collisions, 0);
+  EXPECT_GE(with.reanchors, 8);
+  EXPECT_LT(with.max_error_m, 0.15);
+  const DriveReport without = DriveWillowRoute(false, 3, HOLONAV_SHARED_DATA);
+  ASSERT_TRUE(without.completed) << without.failure;
+  EXPECT_GT(without.max_error_m, 2.0 * with.max_error_m);  // the drift is real
+}
+
+}  // namespace
+}  // namespace holonav::testing
