@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include "common/atomic_file.h"
+
 namespace holonav::io {
 
 std::string FieldPath(const std::string& where, const std::string& key) {
@@ -46,6 +48,12 @@ Result<json> ParseJson(const std::string& text, const std::string& what) {
     // e.what() names the byte position and what the parser expected there.
     return Error{what + ": invalid JSON (" + e.what() + ")"};
   }
+}
+
+Result<json> ReadJsonFile(const std::string& path) {
+  auto text = common::ReadFile(path);
+  if (!text) return Error{text.error()};
+  return ParseJson(*text, path);
 }
 
 }  // namespace holonav::io

@@ -26,4 +26,7 @@ std::string FieldPath(const std::string& where, const std::string& key);
 /// Parses text as JSON; the error says where the syntax broke.
 Result<json> ParseJson(const std::string& text, const std::string& what);
 
+/// Reads and parses a JSON file; errors name the file.
+Result<json> ReadJsonFile(const std::string& path);
+
 }  // namespace holonav::io

@@ -17,12 +17,14 @@
 #include "io/calibration_log_json.h"
 #include "io/json_fields.h"
 #include "tools/args.h"
+#include "tools/tool_main.h"
 
 namespace holonav {
 namespace {
 
 using nlohmann::json;
 
+constexpr const char* kTool = "holonav-calib";
 constexpr const char* kUsage =
     "usage:\n"
     "  holonav-calib --method two-rotation|horizontal|auto --input log.json --output "
@@ -30,11 +32,6 @@ constexpr const char* kUsage =
     "  holonav-calib --hand hand.csv --eye eye.csv [--eye-inverted yes|no|auto] --output "
     "calibration.json\n"
     "exit status: 0 solved, 1 bad input or failure, 2 degenerate data\n";
-
-int Fail(const std::string& message, int status = 1) {
-  std::cerr << "holonav-calib: " << message << "\n";
-  return status;
-}
 
 void PrintSummary(const calibration::CalibrationResult& r, const std::string& source) {
   const Eigen::Vector3d t = r.head_T_device.translation();
@@ -63,14 +60,14 @@ int Write(const calibration::CalibrationResult& result, const json& input,
           const std::string& output) {
   const json out = io::CalibrationResultToJson(result, input, io::NowIso8601());
   if (Status s = common::WriteFileAtomically(output, out.dump(2) + "\n"); !s.ok)
-    return Fail(s.message);
+    return tools::Fail(kTool, s.message);
   std::printf("wrote %s\n", output.c_str());
   return 0;
 }
 
 int FromLog(const tools::Args& args, const std::string& output) {
   auto input = args.Required("input");
-  if (!input) return Fail(input.error() + "\n" + kUsage);
+  if (!input) return tools::Fail(kTool, input.error() + "\n" + kUsage);
   const std::string method_name = args.Get("method", "auto");
   calibration::Method method;
   if (method_name == "two-rotation") {
@@ -80,20 +77,21 @@ int FromLog(const tools::Args& args, const std::string& output) {
   } else if (method_name == "auto") {
     method = calibration::Method::kAuto;
   } else {
-    return Fail("--method must be two-rotation, horizontal or auto, not \"" + method_name + "\"");
+    return tools::Fail(
+        kTool, "--method must be two-rotation, horizontal or auto, not \"" + method_name + "\"");
   }
   auto text = common::ReadFile(*input);
-  if (!text) return Fail(text.error());
+  if (!text) return tools::Fail(kTool, text.error());
   auto j = io::ParseJson(*text, *input);
-  if (!j) return Fail(j.error());
+  if (!j) return tools::Fail(kTool, j.error());
   auto log = io::CalibrationLogFromJson(*j);
-  if (!log) return Fail(*input + ": " + log.error());
+  if (!log) return tools::Fail(kTool, *input + ": " + log.error());
   const calibration::CalibrationOutcome outcome = calibration::Calibrate(*log, method);
   if (!outcome.ok()) {
     if (outcome.failure == calibration::FailureKind::kDegenerate) {
-      return Fail("degenerate data: " + outcome.message, 2);
+      return tools::Fail(kTool, "degenerate data: " + outcome.message, 2);
     }
-    return Fail(*input + ": " + outcome.message);
+    return tools::Fail(kTool, *input + ": " + outcome.message);
   }
   PrintSummary(*outcome.result, *input);
   return Write(*outcome.result,
@@ -107,11 +105,12 @@ int FromLog(const tools::Args& args, const std::string& output) {
 int FromStreams(const tools::Args& args, const std::string& output) {
   auto hand_path = args.Required("hand");
   auto eye_path = args.Required("eye");
-  if (!hand_path || !eye_path) return Fail("--hand and --eye go together\n" + std::string(kUsage));
+  if (!hand_path || !eye_path)
+    return tools::Fail(kTool, "--hand and --eye go together\n" + std::string(kUsage));
   auto hand_file = calibration::ReadPoseStreamCsv(*hand_path);
-  if (!hand_file) return Fail(hand_file.error());
+  if (!hand_file) return tools::Fail(kTool, hand_file.error());
   auto eye_file = calibration::ReadPoseStreamCsv(*eye_path);
-  if (!eye_file) return Fail(eye_file.error());
+  if (!eye_file) return tools::Fail(kTool, eye_file.error());
   for (auto [path, file] : {std::pair{*hand_path, &*hand_file}, std::pair{*eye_path, &*eye_file}}) {
     std::printf("%s: %zu poses over %.1f s (%zu lines out of order, %zu repeated stamps dropped)\n",
                 path.c_str(), file->poses.size(), file->poses.back().t - file->poses.front().t,
@@ -126,13 +125,13 @@ int FromStreams(const tools::Args& args, const std::string& output) {
   } else if (inverted == "no") {
     options.eye_convention = calibration::EyeConvention::kEyeInWorld;
   } else if (inverted != "auto") {
-    return Fail("--eye-inverted must be yes, no or auto");
+    return tools::Fail(kTool, "--eye-inverted must be yes, no or auto");
   }
   const calibration::StreamCalibration outcome =
       calibration::CalibrateFromStreams(*hand, *eye, options);
   if (!outcome.calibration.ok()) {
     const int status = outcome.calibration.failure == calibration::FailureKind::kDegenerate ? 2 : 1;
-    return Fail(outcome.calibration.message, status);
+    return tools::Fail(kTool, outcome.calibration.message, status);
   }
   std::printf(
       "time offset %.4f s (eye clock minus hand clock; correlation %.3f), eye poses read as %s\n",
@@ -155,13 +154,13 @@ int FromStreams(const tools::Args& args, const std::string& output) {
 int Main(int argc, char** argv) {
   auto args = tools::Args::Parse(
       argc, argv, 1, {"method", "input", "output", "hand", "eye", "eye-inverted"}, {"help"});
-  if (!args) return Fail(args.error() + "\n" + kUsage);
+  if (!args) return tools::Fail(kTool, args.error() + "\n" + kUsage);
   if (args->Has("help") || argc == 1) {
     std::cout << kUsage;
     return argc == 1 ? 1 : 0;
   }
   auto output = args->Required("output");
-  if (!output) return Fail(output.error() + "\n" + kUsage);
+  if (!output) return tools::Fail(kTool, output.error() + "\n" + kUsage);
   if (args->Has("hand") || args->Has("eye")) return FromStreams(*args, *output);
   return FromLog(*args, *output);
 }
@@ -170,10 +169,5 @@ int Main(int argc, char** argv) {
 }  // namespace holonav
 
 int main(int argc, char** argv) {
-  try {
-    return holonav::Main(argc, argv);
-  } catch (const std::exception& e) {
-    std::cerr << "holonav-calib: internal error: " << e.what() << "\n";
-    return 1;
-  }
+  return holonav::tools::RunTool(holonav::kTool, [&] { return holonav::Main(argc, argv); });
 }

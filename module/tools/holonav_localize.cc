@@ -19,32 +19,24 @@
 #include "io/stream_json.h"
 #include "localization/localizer.h"
 #include "tools/args.h"
+#include "tools/tool_main.h"
 
 namespace holonav {
 namespace {
 
+constexpr const char* kTool = "holonav-localize";
 constexpr const char* kUsage =
     "usage: holonav-localize --calibration calibration.json --input stream.jsonl --output "
     "poses.csv\n"
     "         [--map-T-world x,y,z,yaw] [--no-floor-correction] [--no-lag-compensation]\n"
     "         [--pivot pepper-hip|head] [--transport-latency s]\n";
 
-int Usage(const std::string& message) {
-  std::cerr << "holonav-localize: " << message << "\n" << kUsage;
-  return 2;
-}
-
-int Fail(const std::string& message) {
-  std::cerr << "holonav-localize: " << message << "\n";
-  return 1;
-}
-
 int Main(int argc, char** argv) {
   auto args = tools::Args::Parse(
       argc, argv, 1,
       {"calibration", "input", "output", "map-T-world", "pivot", "transport-latency"},
       {"no-floor-correction", "no-lag-compensation", "help"});
-  if (!args) return Usage(args.error());
+  if (!args) return tools::Usage(kTool, args.error(), kUsage);
   if (args->Has("help")) {
     std::cout << kUsage;
     return 0;
@@ -53,7 +45,7 @@ int Main(int argc, char** argv) {
   auto input_path = args->Required("input");
   auto output_path = args->Required("output");
   for (const auto* r : {&calibration_path, &input_path, &output_path}) {
-    if (!*r) return Usage(r->error());
+    if (!*r) return tools::Usage(kTool, r->error(), kUsage);
   }
   localization::LocalizerOptions options;
   options.floor_correction = !args->Has("no-floor-correction");
@@ -62,28 +54,29 @@ int Main(int argc, char** argv) {
   if (pivot == "pepper-hip") {
     options.tilt_pivot_in_foot = localization::kPepperHipPivotInFoot;
   } else if (pivot != "head") {
-    return Usage("--pivot must be pepper-hip or head");
+    return tools::Usage(kTool, "--pivot must be pepper-hip or head", kUsage);
   }
   auto latency = args->Number("transport-latency", options.clock.transport_latency_s);
-  if (!latency || *latency < 0.0) return Usage("--transport-latency must be a number >= 0");
+  if (!latency || *latency < 0.0)
+    return tools::Usage(kTool, "--transport-latency must be a number >= 0", kUsage);
   options.clock.transport_latency_s = *latency;
   Eigen::Isometry3d map_T_world = Eigen::Isometry3d::Identity();
   if (args->Has("map-T-world")) {
     auto v = args->Numbers("map-T-world", 4);
-    if (!v) return Usage(v.error());
+    if (!v) return tools::Usage(kTool, v.error(), kUsage);
     map_T_world = geometry::FromPlanar((*v)[0], (*v)[1], (*v)[3]);
     map_T_world.translation().z() = (*v)[2];
   }
 
   auto calibration_text = common::ReadFile(*calibration_path);
-  if (!calibration_text) return Fail(calibration_text.error());
+  if (!calibration_text) return tools::Fail(kTool, calibration_text.error());
   auto calibration_json = io::ParseJson(*calibration_text, *calibration_path);
-  if (!calibration_json) return Fail(calibration_json.error());
+  if (!calibration_json) return tools::Fail(kTool, calibration_json.error());
   auto head_T_device = io::HeadTDeviceFromCalibrationJson(*calibration_json);
-  if (!head_T_device) return Fail(*calibration_path + ": " + head_T_device.error());
+  if (!head_T_device) return tools::Fail(kTool, *calibration_path + ": " + head_T_device.error());
 
   std::ifstream in(*input_path);
-  if (!in) return Fail("cannot open " + *input_path);
+  if (!in) return tools::Fail(kTool, "cannot open " + *input_path);
   localization::Localizer localizer(*head_T_device, options);
   localizer.SetMapTWorld(map_T_world);
   std::ostringstream out;
@@ -116,7 +109,7 @@ int Main(int argc, char** argv) {
     flush();
   }
   if (Status s = common::WriteFileAtomically(*output_path, out.str()); !s.ok)
-    return Fail(s.message);
+    return tools::Fail(kTool, s.message);
   const auto& c = localizer.Counters();
   std::printf("read %zu lines: %zu device, %zu robot, %zu bad%s%s\n", lines, device, robot, bad,
               bad ? " (first: " : "", bad ? (first_bad + ")").c_str() : "");
@@ -137,10 +130,5 @@ int Main(int argc, char** argv) {
 }  // namespace holonav
 
 int main(int argc, char** argv) {
-  try {
-    return holonav::Main(argc, argv);
-  } catch (const std::exception& e) {
-    std::cerr << "holonav-localize: internal error: " << e.what() << "\n";
-    return 1;
-  }
+  return holonav::tools::RunTool(holonav::kTool, [&] { return holonav::Main(argc, argv); });
 }

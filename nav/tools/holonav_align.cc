@@ -16,29 +16,19 @@
 #include "io/pose_json.h"
 #include "map/map_io.h"
 #include "tools/args.h"
+#include "tools/tool_main.h"
 
 namespace holonav {
 namespace {
 
+constexpr const char* kTool = "holonav-align";
 constexpr const char* kUsage =
     "usage: holonav-align --map M.yaml --mesh mesh.json --floor plane.json --guess x,y,yaw "
     "[--json]\n";
 
-int Usage(const std::string& message) {
-  std::cerr << "holonav-align: " << message << "\n" << kUsage;
-  return 2;
-}
-
-int Fail(const std::string& message) {
-  std::cerr << "holonav-align: " << message << "\n";
-  return 1;
-}
-
 template <class T, class F>
 Result<T> ReadJsonFile(const std::string& path, F parse) {
-  auto text = common::ReadFile(path);
-  if (!text) return Error{text.error()};
-  auto j = io::ParseJson(*text, path);
+  auto j = io::ReadJsonFile(path);
   if (!j) return Error{j.error()};
   auto value = parse(*j);
   if (!value) return Error{path + ": " + value.error()};
@@ -48,7 +38,7 @@ Result<T> ReadJsonFile(const std::string& path, F parse) {
 int Main(int argc, char** argv) {
   auto args =
       tools::Args::Parse(argc, argv, 1, {"map", "mesh", "floor", "guess"}, {"json", "help"});
-  if (!args) return Usage(args.error());
+  if (!args) return tools::Usage(kTool, args.error(), kUsage);
   if (args->Has("help")) {
     std::cout << kUsage;
     return 0;
@@ -57,16 +47,16 @@ int Main(int argc, char** argv) {
   auto mesh_path = args->Required("mesh");
   auto floor_path = args->Required("floor");
   for (const auto* r : {&map_path, &mesh_path, &floor_path}) {
-    if (!*r) return Usage(r->error());
+    if (!*r) return tools::Usage(kTool, r->error(), kUsage);
   }
   auto guess = args->Numbers("guess", 3);
-  if (!guess) return Usage(guess.error());
+  if (!guess) return tools::Usage(kTool, guess.error(), kUsage);
   auto map = nav::LoadMapServerMap(*map_path);
-  if (!map) return Fail(map.error());
+  if (!map) return tools::Fail(kTool, map.error());
   auto mesh = ReadJsonFile<geometry::TriangleMesh>(*mesh_path, io::MeshFromJson);
-  if (!mesh) return Fail(mesh.error());
+  if (!mesh) return tools::Fail(kTool, mesh.error());
   auto floor = ReadJsonFile<Eigen::Vector4d>(*floor_path, io::PlaneFromJson);
-  if (!floor) return Fail(floor.error());
+  if (!floor) return tools::Fail(kTool, floor.error());
   const nav::ChamferField field(*map);
   const nav::AlignmentResult r =
       nav::Align(*mesh, *floor, field, Eigen::Vector3d((*guess)[0], (*guess)[1], (*guess)[2]));
@@ -102,10 +92,5 @@ int Main(int argc, char** argv) {
 }  // namespace holonav
 
 int main(int argc, char** argv) {
-  try {
-    return holonav::Main(argc, argv);
-  } catch (const std::exception& e) {
-    std::cerr << "holonav-align: internal error: " << e.what() << "\n";
-    return 1;
-  }
+  return holonav::tools::RunTool(holonav::kTool, [&] { return holonav::Main(argc, argv); });
 }

@@ -13,55 +13,47 @@
 #include "io/mesh_json.h"
 #include "map/map_io.h"
 #include "tools/args.h"
+#include "tools/tool_main.h"
 
 namespace holonav {
 namespace {
 
+constexpr const char* kTool = "holonav-map";
 constexpr const char* kUsage =
     "usage: holonav-map capture --mesh mesh.json --floor plane.json [--resolution 0.05] --out "
     "site.yaml\n";
 
-int Usage(const std::string& message) {
-  std::cerr << "holonav-map: " << message << "\n" << kUsage;
-  return 2;
-}
-
-int Fail(const std::string& message) {
-  std::cerr << "holonav-map: " << message << "\n";
-  return 1;
-}
-
 int Main(int argc, char** argv) {
   if (argc < 2 || std::string(argv[1]) != "capture")
-    return Usage(argc < 2 ? "a command is needed" : "unknown command");
+    return tools::Usage(kTool, argc < 2 ? "a command is needed" : "unknown command", kUsage);
   auto args = tools::Args::Parse(argc, argv, 2, {"mesh", "floor", "resolution", "out"}, {});
-  if (!args) return Usage(args.error());
+  if (!args) return tools::Usage(kTool, args.error(), kUsage);
   auto mesh_path = args->Required("mesh");
   auto floor_path = args->Required("floor");
   auto out = args->Required("out");
   for (const auto* r : {&mesh_path, &floor_path, &out}) {
-    if (!*r) return Usage(r->error());
+    if (!*r) return tools::Usage(kTool, r->error(), kUsage);
   }
   nav::MapCaptureOptions options;
   auto resolution = args->Number("resolution", options.resolution_m);
-  if (!resolution) return Usage(resolution.error());
+  if (!resolution) return tools::Usage(kTool, resolution.error(), kUsage);
   options.resolution_m = *resolution;
-  if (Status s = options.Validate(); !s.ok) return Usage(s.message);
+  if (Status s = options.Validate(); !s.ok) return tools::Usage(kTool, s.message, kUsage);
   auto mesh_text = common::ReadFile(*mesh_path);
-  if (!mesh_text) return Fail(mesh_text.error());
+  if (!mesh_text) return tools::Fail(kTool, mesh_text.error());
   auto mesh_json = io::ParseJson(*mesh_text, *mesh_path);
-  if (!mesh_json) return Fail(mesh_json.error());
+  if (!mesh_json) return tools::Fail(kTool, mesh_json.error());
   auto mesh = io::MeshFromJson(*mesh_json);
-  if (!mesh) return Fail(*mesh_path + ": " + mesh.error());
+  if (!mesh) return tools::Fail(kTool, *mesh_path + ": " + mesh.error());
   auto floor_text = common::ReadFile(*floor_path);
-  if (!floor_text) return Fail(floor_text.error());
+  if (!floor_text) return tools::Fail(kTool, floor_text.error());
   auto floor_json = io::ParseJson(*floor_text, *floor_path);
-  if (!floor_json) return Fail(floor_json.error());
+  if (!floor_json) return tools::Fail(kTool, floor_json.error());
   auto floor = io::PlaneFromJson(*floor_json);
-  if (!floor) return Fail(*floor_path + ": " + floor.error());
+  if (!floor) return tools::Fail(kTool, *floor_path + ": " + floor.error());
   auto grid = nav::CaptureMap(*mesh, *floor, options);
-  if (!grid) return Fail(grid.error());
-  if (Status s = nav::WriteMapServerMap(*grid, *out); !s.ok) return Fail(s.message);
+  if (!grid) return tools::Fail(kTool, grid.error());
+  if (Status s = nav::WriteMapServerMap(*grid, *out); !s.ok) return tools::Fail(kTool, s.message);
   std::size_t occupied = 0, free = 0;
   for (auto v : grid->data) {
     occupied += v == nav::kOccupied;
@@ -76,10 +68,5 @@ int Main(int argc, char** argv) {
 }  // namespace holonav
 
 int main(int argc, char** argv) {
-  try {
-    return holonav::Main(argc, argv);
-  } catch (const std::exception& e) {
-    std::cerr << "holonav-map: internal error: " << e.what() << "\n";
-    return 1;
-  }
+  return holonav::tools::RunTool(holonav::kTool, [&] { return holonav::Main(argc, argv); });
 }

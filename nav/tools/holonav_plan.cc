@@ -17,20 +17,17 @@
 #include "planning/grid_planner.h"
 #include "planning/ompl_planner.h"
 #include "tools/args.h"
+#include "tools/tool_main.h"
 
 namespace holonav {
 namespace {
 
+constexpr const char* kTool = "holonav-plan";
 constexpr const char* kUsage =
     "usage: holonav-plan --map M.yaml|M.map --start x,y --goal x,y\n"
     "         [--planner "
     "grid|ompl-rrtconnect|ompl-rrtstar|ompl-informedrrtstar|ompl-prmstar|ompl-bitstar]\n"
     "         [--robot-radius r] [--time-limit s] [--json]\n";
-
-int Usage(const std::string& message) {
-  std::cerr << "holonav-plan: " << message << "\n" << kUsage;
-  return 2;
-}
 
 bool EndsWith(const std::string& s, const std::string& suffix) {
   return s.size() >= suffix.size() &&
@@ -41,25 +38,28 @@ int Main(int argc, char** argv) {
   auto args = tools::Args::Parse(argc, argv, 1,
                                  {"map", "start", "goal", "planner", "robot-radius", "time-limit"},
                                  {"json", "help"});
-  if (!args) return Usage(args.error());
+  if (!args) return tools::Usage(kTool, args.error(), kUsage);
   if (args->Has("help")) {
     std::cout << kUsage;
     return 0;
   }
   auto map_path = args->Required("map");
-  if (!map_path) return Usage(map_path.error());
+  if (!map_path) return tools::Usage(kTool, map_path.error(), kUsage);
   auto start = args->Numbers("start", 2);
-  if (!start) return Usage(start.error());
+  if (!start) return tools::Usage(kTool, start.error(), kUsage);
   auto goal = args->Numbers("goal", 2);
-  if (!goal) return Usage(goal.error());
+  if (!goal) return tools::Usage(kTool, goal.error(), kUsage);
   const bool movingai = EndsWith(*map_path, ".map");
   auto radius = args->Number("robot-radius", movingai ? 0.0 : 0.25);
-  if (!radius || *radius < 0.0) return Usage("--robot-radius must be a number >= 0");
+  if (!radius || *radius < 0.0)
+    return tools::Usage(kTool, "--robot-radius must be a number >= 0", kUsage);
   auto time_limit = args->Number("time-limit", 1.0);
-  if (!time_limit || *time_limit <= 0.0) return Usage("--time-limit must be a number > 0");
+  if (!time_limit || *time_limit <= 0.0)
+    return tools::Usage(kTool, "--time-limit must be a number > 0", kUsage);
   const std::string planner = args->Get("planner", "grid");
   const auto ompl_type = nav::OmplPlannerFromName(planner);
-  if (planner != "grid" && !ompl_type) return Usage("unknown --planner \"" + planner + "\"");
+  if (planner != "grid" && !ompl_type)
+    return tools::Usage(kTool, "unknown --planner \"" + planner + "\"", kUsage);
 
   auto grid = movingai ? nav::LoadMovingAiMap(*map_path) : nav::LoadMapServerMap(*map_path);
   if (!grid) {
@@ -69,7 +69,7 @@ int Main(int argc, char** argv) {
   nav::CostmapOptions costmap_options;
   costmap_options.inscribed_radius_m = *radius;
   costmap_options.inflation_radius_m = movingai ? *radius : std::max(*radius, 0.55);
-  if (Status s = costmap_options.Validate(); !s.ok) return Usage(s.message);
+  if (Status s = costmap_options.Validate(); !s.ok) return tools::Usage(kTool, s.message, kUsage);
   const nav::Costmap costmap(*grid, costmap_options);
 
   // MovingAI coordinates are cell indices from the top-left; the grid's are metres from the
@@ -121,10 +121,5 @@ int Main(int argc, char** argv) {
 }  // namespace holonav
 
 int main(int argc, char** argv) {
-  try {
-    return holonav::Main(argc, argv);
-  } catch (const std::exception& e) {
-    std::cerr << "holonav-plan: internal error: " << e.what() << "\n";
-    return 1;
-  }
+  return holonav::tools::RunTool(holonav::kTool, [&] { return holonav::Main(argc, argv); });
 }

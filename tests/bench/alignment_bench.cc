@@ -17,16 +17,11 @@
 #include "geometry/rigid_transform.h"
 #include "map/map_io.h"
 #include "sdk/sim/spatial_mesh.h"
+#include "stats.h"
 
 namespace {
 
-double Percentile(std::vector<double> v, double p) {
-  if (v.empty()) return NAN;
-  std::sort(v.begin(), v.end());
-  const double pos = p * (v.size() - 1);
-  const std::size_t i = static_cast<std::size_t>(pos);
-  return i + 1 < v.size() ? v[i] + (pos - i) * (v[i + 1] - v[i]) : v[i];
-}
+using holonav::bench::Percentile;
 
 }  // namespace
 

@@ -23,6 +23,7 @@
 #include "calibration/hand_eye_streams.h"
 #include "geometry/rigid_transform.h"
 #include "sdk/sim/sim_world.h"
+#include "stats.h"
 
 namespace holonav {
 namespace {
@@ -41,15 +42,7 @@ Error2 MountError(const Isometry3d& estimate, const Isometry3d& truth) {
       geometry::AngleBetween(geometry::RotationOf(estimate), geometry::RotationOf(truth)) * 1000.0};
 }
 
-double Percentile(std::vector<double> v, double p) {
-  v.erase(std::remove_if(v.begin(), v.end(), [](double x) { return std::isnan(x); }), v.end());
-  if (v.empty()) return NAN;
-  std::sort(v.begin(), v.end());
-  const double pos = p * (v.size() - 1);
-  const std::size_t i = static_cast<std::size_t>(pos);
-  const double f = pos - i;
-  return i + 1 < v.size() ? v[i] * (1 - f) + v[i + 1] * f : v[i];
-}
+using bench::Percentile;
 
 struct Log {
   calibration::CalibrationLog log;

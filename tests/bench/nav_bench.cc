@@ -26,19 +26,14 @@
 #include "map/map_io.h"
 #include "planning/grid_planner.h"
 #include "planning/ompl_planner.h"
+#include "stats.h"
 
 namespace holonav::nav {
 namespace {
 
 const std::string kData = HOLONAV_SHARED_DATA;
 
-double Percentile(std::vector<double> v, double p) {
-  if (v.empty()) return NAN;
-  std::sort(v.begin(), v.end());
-  const double pos = p * (v.size() - 1);
-  const std::size_t i = static_cast<std::size_t>(pos);
-  return i + 1 < v.size() ? v[i] + (pos - i) * (v[i + 1] - v[i]) : v[i];
-}
+using bench::Percentile;
 
 bool Passable(const OccupancyGrid& g, int x, int y) {
   return g.Contains({x, y}) && g.At({x, y}) == kFree;
