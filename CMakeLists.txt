@@ -45,6 +45,7 @@ endif()
 
 add_subdirectory(module)
 add_subdirectory(nav)
+add_subdirectory(hololens-bridge)
 
 if(HOLONAV_BUILD_TESTS)
   enable_testing()

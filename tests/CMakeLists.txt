@@ -65,3 +65,6 @@ target_link_libraries(holonav_test_support PUBLIC holonav_alignment holonav_plan
 
 holonav_test(reanchoring_test unit/reanchoring_test.cc)
 target_link_libraries(reanchoring_test PRIVATE holonav_test_support)
+
+holonav_test(bridge_protocol_test unit/bridge_protocol_test.cc)
+target_link_libraries(bridge_protocol_test PRIVATE holonav_bridge_protocol)

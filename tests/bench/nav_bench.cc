@@ -179,20 +179,30 @@ void RealMaps(int ompl_pairs, double ompl_limit) {
     for (int i = 0; i < 100; ++i)
       pairs.push_back(
           {grid->CellCenter(free_cells[pick(rng)]), grid->CellCenter(free_cells[pick(rng)])});
+    // The grid planner as HoloNav runs it (cost-aware: keeps clear of walls), and for the
+    // shortest path (cost weight 0), the objective OMPL's planners minimise: OMPL is compared
+    // with the latter, on its length.
     GridPlanner planner(costmap);
-    std::vector<double> times, lengths;
-    std::vector<std::pair<std::size_t, double>> solved;  // pair index, grid length
+    GridPlanner shortest(costmap, {0.0, 1.0, true});
+    std::vector<double> times, lengths, shortest_times, shortest_lengths;
+    std::vector<std::pair<std::size_t, double>> solved;  // pair index, shortest grid length
     for (std::size_t i = 0; i < pairs.size(); ++i) {
       const Plan plan = planner.PlanPath(pairs[i].first, pairs[i].second);
       times.push_back(plan.plan_ms);
-      if (plan.found()) {
-        lengths.push_back(plan.length);
-        solved.push_back({i, plan.length});
+      if (plan.found()) lengths.push_back(plan.length);
+      const Plan s = shortest.PlanPath(pairs[i].first, pairs[i].second);
+      shortest_times.push_back(s.plan_ms);
+      if (s.found()) {
+        shortest_lengths.push_back(s.length);
+        solved.push_back({i, s.length});
       }
     }
-    std::printf("| %s | %d | grid (A*) | %zu / 100 | %.2f | %.2f | %.2f | - |\n", name,
-                grid->width * grid->height, solved.size(), Percentile(times, 0.5),
+    std::printf("| %s | %d | grid (A*, cost-aware) | %zu / 100 | %.2f | %.2f | %.2f | - |\n", name,
+                grid->width * grid->height, lengths.size(), Percentile(times, 0.5),
                 Percentile(times, 0.95), Percentile(lengths, 0.5));
+    std::printf("| %s | | grid (A*, shortest) | %zu / 100 | %.2f | %.2f | %.2f | - |\n", name,
+                solved.size(), Percentile(shortest_times, 0.5), Percentile(shortest_times, 0.95),
+                Percentile(shortest_lengths, 0.5));
     double fastest_ompl = INFINITY;
     const char* fastest_name = "";
     for (OmplPlannerType type : kOmpl) {
@@ -221,8 +231,10 @@ void RealMaps(int ompl_pairs, double ompl_limit) {
       std::fflush(stdout);
     }
     if (ompl_pairs > 0) {
-      std::printf("| %s | | **grid vs fastest OMPL (%s)** | | **%.0fx faster** (median) | | | |\n",
-                  name, fastest_name, fastest_ompl / Percentile(times, 0.5));
+      std::printf(
+          "| %s | | **grid (shortest) vs fastest OMPL (%s)** | | **%.1fx faster** (median) | | | "
+          "|\n",
+          name, fastest_name, fastest_ompl / Percentile(shortest_times, 0.5));
     }
   }
   std::printf("\n");
@@ -264,7 +276,7 @@ void DwaCycle() {
 int main(int argc, char** argv) {
   int ompl_per_map = 10, ompl_pairs = 20;
   double ompl_limit = 1.0;
-  bool skip_ompl = false;
+  bool skip_ompl = false, skip_movingai = false;
   for (int i = 1; i < argc; ++i) {
     if (i + 1 < argc && std::strcmp(argv[i], "--ompl-per-map") == 0)
       ompl_per_map = std::atoi(argv[i + 1]);
@@ -273,6 +285,7 @@ int main(int argc, char** argv) {
     if (i + 1 < argc && std::strcmp(argv[i], "--ompl-limit") == 0)
       ompl_limit = std::atof(argv[i + 1]);
     if (std::strcmp(argv[i], "--no-ompl") == 0) skip_ompl = true;
+    if (std::strcmp(argv[i], "--no-movingai") == 0) skip_movingai = true;
   }
   if (skip_ompl) ompl_per_map = ompl_pairs = 0;
   std::printf(
@@ -280,7 +293,7 @@ int main(int argc, char** argv) {
       "%.1f)\n\n",
       ompl_per_map, ompl_pairs, ompl_limit);
   holonav::nav::DwaCycle();
-  holonav::nav::MovingAi(ompl_per_map, ompl_limit);
+  if (!skip_movingai) holonav::nav::MovingAi(ompl_per_map, ompl_limit);
   holonav::nav::RealMaps(ompl_pairs, ompl_limit);
   return 0;
 }

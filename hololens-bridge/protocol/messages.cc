@@ -1,0 +1,90 @@
+#include "protocol/messages.h"
+
+#include <cmath>
+
+#include "io/json_fields.h"
+#include "io/pose_json.h"
+
+namespace holonav::bridge {
+
+using nlohmann::json;
+
+Eigen::Vector3d UnityToRos(const Eigen::Vector3d& u) { return {u.z(), -u.x(), u.y()}; }
+
+Eigen::Quaterniond UnityToRos(const Eigen::Quaterniond& u) {
+  // (x, y, z, w) -> (-qz, qx, -qy, qw); Eigen's constructor takes w first.
+  return Eigen::Quaterniond(u.w(), -u.z(), u.x(), -u.y());
+}
+
+Result<double> StampFromJson(const json& stamp, const std::string& where) {
+  if (!stamp.is_object()) return Error{where + ": not an object"};
+  const bool ros1 = stamp.contains("secs");
+  const char* seconds_key = ros1 ? "secs" : "sec";
+  const char* nanos_key = ros1 ? "nsecs" : "nanosec";
+  auto seconds = io::FiniteNumber(stamp, seconds_key, where);
+  if (!seconds) return Error{seconds.error()};
+  double nanos = 0.0;
+  if (stamp.contains(nanos_key)) {
+    auto n = io::FiniteNumber(stamp, nanos_key, where);
+    if (!n) return Error{n.error()};
+    if (*n < 0.0 || *n >= 1e9) return Error{io::FieldPath(where, nanos_key) + ": not in [0, 1e9)"};
+    nanos = *n;
+  }
+  if (*seconds < 0.0) return Error{io::FieldPath(where, seconds_key) + ": negative"};
+  return *seconds + 1e-9 * nanos;
+}
+
+Result<PoseStamped> PoseStampedFromJson(const json& msg) {
+  if (!msg.is_object()) return Error{"msg: not a geometry_msgs/PoseStamped object"};
+  PoseStamped out;
+  if (!msg.contains("header") || !msg["header"].is_object()) return Error{"msg.header: missing"};
+  const json& header = msg["header"];
+  if (!header.contains("stamp")) return Error{"msg.header.stamp: missing"};
+  auto stamp = StampFromJson(header["stamp"], "msg.header.stamp");
+  if (!stamp) return Error{stamp.error()};
+  out.stamp_s = *stamp;
+  if (header.contains("frame_id")) {
+    if (!header["frame_id"].is_string()) return Error{"msg.header.frame_id: not a string"};
+    out.frame_id = header["frame_id"].get<std::string>();
+  }
+  if (!msg.contains("pose")) return Error{"msg.pose: missing"};
+  auto pose = io::PoseFromJson(msg["pose"], "msg.pose");
+  if (!pose) return Error{pose.error()};
+  if (out.frame_id == "unity") {
+    Eigen::Isometry3d ros = Eigen::Isometry3d::Identity();
+    ros.linear() = UnityToRos(Eigen::Quaterniond(pose->rotation())).toRotationMatrix();
+    ros.translation() = UnityToRos(Eigen::Vector3d(pose->translation()));
+    out.world_T_device = ros;
+  } else {
+    out.world_T_device = *pose;
+  }
+  return out;
+}
+
+json PoseStampedToJson(const PoseStamped& pose) {
+  const double secs = std::floor(pose.stamp_s);
+  return {
+      {"header",
+       {{"stamp",
+         {{"secs", static_cast<long long>(secs)},
+          {"nsecs", static_cast<long long>((pose.stamp_s - secs) * 1e9)}}},
+        {"frame_id", pose.frame_id == "unity" || pose.frame_id.empty() ? "world" : pose.frame_id}}},
+      {"pose", io::PoseToJson(pose.world_T_device)}};
+}
+
+Result<TrackingState> TrackingFromJson(const json& msg) {
+  auto data = io::String(msg, "data", "msg");
+  if (!data) return Error{data.error()};
+  if (*data == "PositionalTrackingActive") return TrackingState::kPositionalTrackingActive;
+  if (*data == "PositionalTrackingActivating") return TrackingState::kPositionalTrackingActivating;
+  if (*data == "PositionalTrackingInhibited") return TrackingState::kPositionalTrackingInhibited;
+  if (*data == "OrientationOnly") return TrackingState::kOrientationOnly;
+  if (*data == "Unavailable") return TrackingState::kUnavailable;
+  return Error{"msg.data: unknown tracking state \"" + *data + "\""};
+}
+
+bool PositionalTracking(TrackingState state) {
+  return state == TrackingState::kPositionalTrackingActive;
+}
+
+}  // namespace holonav::bridge

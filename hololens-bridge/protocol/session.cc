@@ -1,0 +1,234 @@
+#include "protocol/session.h"
+
+#include <cmath>
+
+#include "io/json_fields.h"
+#include "io/mesh_json.h"
+
+namespace holonav::bridge {
+
+using nlohmann::json;
+
+namespace {
+
+const std::map<std::string, std::string> kInboundTopics = {
+    {"/hololens/pose", "geometry_msgs/PoseStamped"},
+    {"/hololens/floor", "shape_msgs/Plane"},
+    {"/hololens/tracking", "std_msgs/String"},
+    {"/hololens/mesh", "shape_msgs/Mesh"}};
+const std::map<std::string, std::string> kOutboundTopics = {
+    {"/holonav/device_pose", "geometry_msgs/PoseStamped"},
+    {"/holonav/foot_pose", "geometry_msgs/PoseStamped"},
+    {"/holonav/path", "nav_msgs/Path"},
+    {"/holonav/status", "std_msgs/String"}};
+
+/// A topic's type may be written "geometry_msgs/PoseStamped" (ROS 1) or
+/// "geometry_msgs/msg/PoseStamped" (ROS 2).
+bool SameType(const std::string& a, const std::string& b) {
+  auto strip = [](std::string t) {
+    const auto pos = t.find("/msg/");
+    return pos == std::string::npos ? t : t.erase(pos, 4);
+  };
+  return strip(a) == strip(b);
+}
+
+}  // namespace
+
+Session::Session(Access access, bool authorised)
+    : access_(std::move(access)), authorised_(authorised) {}
+
+std::size_t Session::MaxMessageBytes(const std::string& topic) {
+  return topic == "/hololens/mesh" ? 32u * 1024 * 1024 : 64u * 1024;
+}
+
+std::string Session::Status(const std::string& level, const std::string& message,
+                            const json& id) const {
+  json status = {{"op", "status"}, {"level", level}, {"msg", message}};
+  if (!id.is_null()) status["id"] = id;
+  return status.dump();
+}
+
+std::vector<std::string> Session::Handle(const std::string& text, double now) {
+  ++counters_.received;
+  std::vector<std::string> replies;
+  auto reject = [&](const std::string& message, const json& id = nullptr) {
+    ++counters_.rejected;
+    replies.push_back(Status("error", message, id));
+    return replies;
+  };
+  if (text.size() > MaxMessageBytes("/hololens/mesh")) {
+    ++counters_.oversized;
+    return reject("message too large (" + std::to_string(text.size()) + " bytes)");
+  }
+  const json j = json::parse(text, nullptr, /*allow_exceptions=*/false);
+  if (j.is_discarded() || !j.is_object()) return reject("malformed message: not a JSON object");
+  const json id = j.contains("id") ? j["id"] : json(nullptr);
+  if (!j.contains("op") || !j["op"].is_string()) return reject("malformed message: no \"op\"", id);
+  const std::string op = j["op"].get<std::string>();
+
+  if (op == "auth") {
+    if (j.contains("token") && j["token"].is_string() && access_.check_token &&
+        access_.check_token(j["token"].get<std::string>())) {
+      authorised_ = true;
+      replies.push_back(Status("info", "authorised", id));
+      return replies;
+    }
+    if (j.contains("pairing_code") && j["pairing_code"].is_string() && access_.exchange_code) {
+      if (auto token = access_.exchange_code(j["pairing_code"].get<std::string>())) {
+        authorised_ = true;
+        json reply = {{"op", "auth"}, {"token", *token}, {"msg", "paired: keep this token"}};
+        if (!id.is_null()) reply["id"] = id;
+        replies.push_back(reply.dump());
+        return replies;
+      }
+    }
+    ++counters_.unauthorised;
+    return reject("authentication failed: wrong token or pairing code (or too many attempts)", id);
+  }
+  if (!authorised_) {
+    ++counters_.unauthorised;
+    return reject("not paired: send {\"op\": \"auth\", \"token\": ...} or a pairing code first",
+                  id);
+  }
+  auto topic_of = [&](std::string* topic) {
+    if (!j.contains("topic") || !j["topic"].is_string()) return false;
+    *topic = j["topic"].get<std::string>();
+    return true;
+  };
+  std::string topic;
+  if (op == "advertise") {
+    if (!topic_of(&topic)) return reject("advertise: no topic", id);
+    const auto it = kInboundTopics.find(topic);
+    if (it == kInboundTopics.end()) return reject("advertise: unknown topic " + topic, id);
+    const std::string type = j.value("type", it->second);
+    if (!j["type"].is_null() && !j.value("type", json("")).is_string())
+      return reject("advertise: type is not a string", id);
+    if (!SameType(type, it->second))
+      return reject("advertise: " + topic + " carries " + it->second + ", not " + type, id);
+    advertised_[topic] = it->second;
+    return replies;
+  }
+  if (op == "unadvertise") {
+    if (!topic_of(&topic)) return reject("unadvertise: no topic", id);
+    advertised_.erase(topic);
+    return replies;
+  }
+  if (op == "subscribe") {
+    if (!topic_of(&topic)) return reject("subscribe: no topic", id);
+    if (!kOutboundTopics.count(topic)) return reject("subscribe: unknown topic " + topic, id);
+    Subscription s;
+    if (j.contains("throttle_rate")) {
+      if (!j["throttle_rate"].is_number() || j["throttle_rate"].get<double>() < 0) {
+        return reject("subscribe: throttle_rate must be a number of milliseconds >= 0", id);
+      }
+      s.throttle_s = j["throttle_rate"].get<double>() / 1000.0;
+    }
+    if (j.contains("queue_length")) {
+      if (!j["queue_length"].is_number_integer() || j["queue_length"].get<long long>() < 1) {
+        return reject("subscribe: queue_length must be an integer >= 1", id);
+      }
+      s.queue_length = std::min<std::size_t>(1000, j["queue_length"].get<std::size_t>());
+    }
+    subscriptions_[topic] = s;
+    return replies;
+  }
+  if (op == "unsubscribe") {
+    if (!topic_of(&topic)) return reject("unsubscribe: no topic", id);
+    subscriptions_.erase(topic);
+    return replies;
+  }
+  if (op == "publish") {
+    auto r = Publish(j, id);
+    if (!r.empty()) return r;
+    (void)now;
+    return replies;
+  }
+  return reject("unknown op \"" + op + "\"", id);
+}
+
+std::vector<std::string> Session::Publish(const json& j, const json& id) {
+  std::vector<std::string> replies;
+  auto reject = [&](const std::string& message) {
+    ++counters_.rejected;
+    replies.push_back(Status("error", message, id));
+    return replies;
+  };
+  if (!j.contains("topic") || !j["topic"].is_string()) return reject("publish: no topic");
+  const std::string topic = j["topic"].get<std::string>();
+  if (!kInboundTopics.count(topic)) return reject("publish: unknown topic " + topic);
+  if (!j.contains("msg")) return reject("publish: no msg");
+  if (topic != "/hololens/mesh" && j["msg"].dump().size() > MaxMessageBytes(topic)) {
+    ++counters_.oversized;
+    return reject("publish: message on " + topic + " larger than " +
+                  std::to_string(MaxMessageBytes(topic)) + " bytes");
+  }
+  // rosbridge does not require advertise before publish; ROS# and roslibjs advertise first.
+  if (!device_claimed_) {
+    if (access_.claim_device && !access_.claim_device(this)) {
+      return reject("another paired device is publishing /hololens/*: only one at a time");
+    }
+    device_claimed_ = true;
+  }
+  const json& msg = j["msg"];
+  Inbound in;
+  if (topic == "/hololens/pose") {
+    auto pose = PoseStampedFromJson(msg);
+    if (!pose) return reject("publish " + topic + ": " + pose.error());
+    if (pose->stamp_s <= last_pose_stamp_) {
+      ++counters_.backwards;
+      return reject("publish " + topic + ": stamp " + std::to_string(pose->stamp_s) +
+                    " is not after the last one");
+    }
+    last_pose_stamp_ = pose->stamp_s;
+    in.kind = Inbound::Kind::kDevicePose;
+    in.pose = *pose;
+  } else if (topic == "/hololens/floor") {
+    auto plane = io::PlaneFromJson(msg);
+    if (!plane) return reject("publish " + topic + ": " + plane.error());
+    in.kind = Inbound::Kind::kFloor;
+    in.floor = *plane;
+  } else if (topic == "/hololens/tracking") {
+    auto tracking = TrackingFromJson(msg);
+    if (!tracking) return reject("publish " + topic + ": " + tracking.error());
+    in.kind = Inbound::Kind::kTracking;
+    in.tracking = *tracking;
+  } else {
+    auto mesh = io::MeshFromJson(msg);
+    if (!mesh) return reject("publish " + topic + ": " + mesh.error());
+    in.kind = Inbound::Kind::kMesh;
+    in.mesh = std::move(*mesh);
+  }
+  ++counters_.accepted;
+  inbound_.push_back(std::move(in));
+  return replies;
+}
+
+std::vector<Inbound> Session::TakeInbound() {
+  std::vector<Inbound> out;
+  out.swap(inbound_);
+  return out;
+}
+
+void Session::Offer(const std::string& topic, const json& msg, double now) {
+  const auto it = subscriptions_.find(topic);
+  if (it == subscriptions_.end()) return;
+  Subscription& s = it->second;
+  if (now - s.last_sent < s.throttle_s) return;
+  s.last_sent = now;
+  s.queue.push_back(json{{"op", "publish"}, {"topic", topic}, {"msg", msg}}.dump());
+  while (s.queue.size() > s.queue_length) {
+    s.queue.pop_front();  // a slow subscriber loses old messages, not memory
+    ++counters_.dropped_out;
+  }
+}
+
+std::vector<std::string> Session::TakeOutgoing() {
+  std::vector<std::string> out;
+  for (auto& [topic, s] : subscriptions_) {
+    for (auto& m : s.queue) out.push_back(std::move(m));
+    s.queue.clear();
+  }
+  return out;
+}
+
+}  // namespace holonav::bridge

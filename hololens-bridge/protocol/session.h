@@ -1,0 +1,90 @@
+#pragma once
+// One rosbridge v2 client, as the server sees it, without the socket: text in, text out.
+// Ops: auth, advertise, unadvertise, publish, subscribe (throttle_rate ms, queue_length),
+// unsubscribe. What real clients send is tolerated: any key order, extra keys, a missing or
+// arbitrary id, integers for floats. Anything else gets {"op": "status", "level": "error",
+// "msg": ...} and the session goes on. Unpaired clients may not publish or subscribe.
+// Topics in: /hololens/pose (geometry_msgs/PoseStamped), /hololens/floor (shape_msgs/Plane),
+// /hololens/tracking (std_msgs/String), /hololens/mesh (shape_msgs/Mesh). Topics out:
+// /holonav/device_pose, /holonav/foot_pose, /holonav/path, /holonav/status.
+// Limits: per-topic message size (poses 64 KiB, mesh 32 MiB); stamps going backwards and
+// non-finite or non-unit poses are dropped and counted; each subscription keeps at most
+// queue_length messages (the oldest are dropped, never memory).
+
+#include <deque>
+#include <functional>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "geometry/triangle_mesh.h"
+#include "protocol/messages.h"
+
+namespace holonav::bridge {
+
+/// What a session hands to the rest of the robot.
+struct Inbound {
+  enum class Kind { kDevicePose, kFloor, kTracking, kMesh } kind;
+  PoseStamped pose;                                     ///< kDevicePose
+  Eigen::Vector4d floor = Eigen::Vector4d(0, 0, 1, 0);  ///< kFloor: a, b, c, d (unit normal)
+  TrackingState tracking = TrackingState::kUnavailable;
+  geometry::TriangleMesh mesh;
+};
+
+struct SessionCounters {
+  std::size_t received = 0, accepted = 0, rejected = 0, oversized = 0, backwards = 0,
+              unauthorised = 0, dropped_out = 0;
+};
+
+/// Checks a token or pairing code for a session (the server's Pairing behind it).
+struct Access {
+  std::function<bool(const std::string& token)> check_token;
+  std::function<std::optional<std::string>(const std::string& code)> exchange_code;  ///< the token
+  /// Asked before a session may publish /hololens/*: true when no other session does.
+  std::function<bool(const void* session)> claim_device;
+};
+
+class Session {
+ public:
+  Session(Access access, bool authorised);
+
+  /// One message from the client; returns the replies to send it at once.
+  std::vector<std::string> Handle(const std::string& text, double now);
+  /// Inbound data accepted since the last call.
+  std::vector<Inbound> TakeInbound();
+  /// Offers an outgoing message on a topic; queued if the client subscribes (and throttling
+  /// allows). `msg` is the message body.
+  void Offer(const std::string& topic, const nlohmann::json& msg, double now);
+  /// Outgoing publish messages queued for the client, oldest first.
+  std::vector<std::string> TakeOutgoing();
+
+  bool Authorised() const { return authorised_; }
+  bool PublishesDevice() const { return device_claimed_; }
+  const SessionCounters& Counters() const { return counters_; }
+
+  static std::size_t MaxMessageBytes(const std::string& topic);
+
+ private:
+  struct Subscription {
+    double throttle_s = 0.0;
+    std::size_t queue_length = 100;
+    double last_sent = -1e300;
+    std::deque<std::string> queue;
+  };
+  std::string Status(const std::string& level, const std::string& message,
+                     const nlohmann::json& id) const;
+  std::vector<std::string> Publish(const nlohmann::json& j, const nlohmann::json& id);
+
+  Access access_;
+  bool authorised_;
+  bool device_claimed_ = false;
+  std::map<std::string, std::string> advertised_;  ///< topic -> type
+  std::map<std::string, Subscription> subscriptions_;
+  std::vector<Inbound> inbound_;
+  double last_pose_stamp_ = -1e300;
+  SessionCounters counters_;
+};
+
+}  // namespace holonav::bridge

@@ -1,0 +1,246 @@
+// The bridge's protocol core: ROS# / roslibjs message shapes, Unity -> REP-103, pairing.
+#include <gtest/gtest.h>
+#include <sys/stat.h>
+
+#include "common/atomic_file.h"
+#include "geometry/rigid_transform.h"
+#include "protocol/messages.h"
+#include "protocol/pairing.h"
+
+namespace holonav::bridge {
+namespace {
+
+using nlohmann::json;
+
+TEST(Messages, UnityToRosAsRosSharpDoes) {
+  // Unity: x right, y up, z forward (left-handed). REP-103: x forward, y left, z up.
+  EXPECT_EQ(UnityToRos(Eigen::Vector3d(1, 2, 3)), Eigen::Vector3d(3, -1, 2));
+  // A device looking along Unity's forward (z) with no rotation looks along ROS x.
+  const Eigen::Quaterniond identity = UnityToRos(Eigen::Quaterniond::Identity());
+  EXPECT_NEAR(geometry::AngleBetween(identity, Eigen::Quaterniond::Identity()), 0.0, 1e-12);
+  // Turning left in Unity (a rotation about +y by -90 deg: left-handed) is a turn to the left
+  // about ROS +z: the formula maps (x, y, z, w) to (-z, x, -y, w).
+  const Eigen::Quaterniond unity(std::cos(-M_PI / 4), 0.0, std::sin(-M_PI / 4), 0.0);
+  const Eigen::Quaterniond ros = UnityToRos(unity);
+  EXPECT_NEAR(ros.z(), -unity.y(), 1e-12);
+  EXPECT_NEAR((ros * Eigen::Vector3d::UnitX() - Eigen::Vector3d::UnitY()).norm(), 0.0, 1e-12);
+}
+
+TEST(Messages, PoseStampedInBothStampStylesAnyKeyOrderIntegers) {
+  auto ros1 =
+      PoseStampedFromJson(json::parse(R"({"pose": {"orientation": {"w": 1, "x": 0, "y": 0, "z": 0},
+      "position": {"x": 1, "y": 2, "z": 3}}, "header": {"seq": 7, "stamp": {"secs": 100, "nsecs": 500000000},
+      "frame_id": "unity"}, "extra": null})"));
+  ASSERT_TRUE(ros1.ok()) << ros1.error();
+  EXPECT_DOUBLE_EQ(ros1->stamp_s, 100.5);
+  EXPECT_EQ(ros1->world_T_device.translation(), Eigen::Vector3d(3, -1, 2));
+  auto ros2 =
+      PoseStampedFromJson(json::parse(R"({"header": {"stamp": {"sec": 100, "nanosec": 250000000},
+      "frame_id": "world"}, "pose": {"position": {"x": 1, "y": 2, "z": 3}, "orientation": {"x": 0, "y": 0, "z": 0, "w": 1}}})"));
+  ASSERT_TRUE(ros2.ok()) << ros2.error();
+  EXPECT_DOUBLE_EQ(ros2->stamp_s, 100.25);
+  EXPECT_EQ(ros2->world_T_device.translation(), Eigen::Vector3d(1, 2, 3));  // already REP-103
+  // Round trip through the outgoing form.
+  auto back = PoseStampedFromJson(PoseStampedToJson(*ros2));
+  ASSERT_TRUE(back.ok());
+  EXPECT_NEAR(back->stamp_s, 100.25, 1e-9);
+}
+
+TEST(Messages, BadPosesAreErrorsNamingTheField) {
+  EXPECT_EQ(PoseStampedFromJson(json::parse(R"({"pose": {}})")).error(), "msg.header: missing");
+  EXPECT_NE(PoseStampedFromJson(
+                json::parse(R"({"header": {"stamp": {"secs": 1, "nsecs": 2e9}}, "pose": {}})"))
+                .error()
+                .find("nsecs: not in [0, 1e9)"),
+            std::string::npos);
+  const auto zero_quaternion = PoseStampedFromJson(json::parse(R"({"header": {"stamp": {"secs": 1}},
+      "pose": {"position": {"x": 0, "y": 0, "z": 0}, "orientation": {"x": 0, "y": 0, "z": 0, "w": 0}}})"));
+  EXPECT_NE(zero_quaternion.error().find("quaternion norm"), std::string::npos);
+  EXPECT_FALSE(PoseStampedFromJson(json::parse("[1, 2]")).ok());
+  EXPECT_EQ(*TrackingFromJson(json::parse(R"({"data": "OrientationOnly"})")),
+            TrackingState::kOrientationOnly);
+  EXPECT_FALSE(TrackingFromJson(json::parse(R"({"data": "Lost"})")).ok());
+}
+
+TEST(Pairing, TokenPersistsWithMode0600AndCodesAreSingleUse) {
+  const std::string path = ::testing::TempDir() + "/holonav-token";
+  std::remove(path.c_str());
+  auto pairing = Pairing::Open({path, 300.0, 5});
+  ASSERT_TRUE(pairing.ok()) << pairing.error();
+  EXPECT_EQ(pairing->Token().size(), 32u);  // 128 bits
+  struct stat st;
+  ASSERT_EQ(::stat(path.c_str(), &st), 0);
+  EXPECT_EQ(st.st_mode & 0777, 0600u);
+  auto reopened = Pairing::Open({path, 300.0, 5});
+  ASSERT_TRUE(reopened.ok());
+  EXPECT_EQ(reopened->Token(), pairing->Token());  // survives a restart
+
+  const std::string code = pairing->NewCode(0.0);
+  EXPECT_EQ(code.size(), 6u);
+  EXPECT_FALSE(pairing->ExchangeCode("10.0.0.7", "000000" == code ? "111111" : "000000", 1.0).ok());
+  auto token = pairing->ExchangeCode("10.0.0.7", code, 2.0);
+  ASSERT_TRUE(token.ok()) << token.error();
+  EXPECT_EQ(*token, pairing->Token());
+  EXPECT_FALSE(pairing->ExchangeCode("10.0.0.7", code, 3.0).ok());  // spent
+  const std::string late = pairing->NewCode(10.0);
+  EXPECT_FALSE(pairing->ExchangeCode("10.0.0.8", late, 10.0 + 301.0).ok());  // expired
+}
+
+TEST(Pairing, FailuresFromOneAddressAreRateLimited) {
+  const std::string path = ::testing::TempDir() + "/holonav-token-2";
+  std::remove(path.c_str());
+  auto pairing = Pairing::Open({path, 300.0, 5});
+  ASSERT_TRUE(pairing.ok());
+  for (int i = 0; i < 5; ++i)
+    EXPECT_EQ(pairing->CheckToken("1.2.3.4", "wrong", i), AccessVerdict::kRefused);
+  // The sixth try within the minute is refused unchecked, even with the right token.
+  EXPECT_EQ(pairing->CheckToken("1.2.3.4", pairing->Token(), 10.0), AccessVerdict::kRateLimited);
+  EXPECT_EQ(pairing->CheckToken("5.6.7.8", pairing->Token(), 10.0),
+            AccessVerdict::kGranted);  // others unaffected
+  EXPECT_EQ(pairing->CheckToken("1.2.3.4", pairing->Token(), 61.0),
+            AccessVerdict::kGranted);  // a minute later
+}
+
+TEST(Pairing, ABrokenTokenFileIsAClearError) {
+  const std::string path = ::testing::TempDir() + "/holonav-token-bad";
+  ASSERT_TRUE(common::WriteFileAtomically(path, "not a token").ok);
+  auto pairing = Pairing::Open({path, 300.0, 5});
+  ASSERT_FALSE(pairing.ok());
+  EXPECT_NE(pairing.error().find("not a HoloNav access token"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace holonav::bridge
+
+#include "protocol/session.h"
+
+namespace holonav::bridge {
+namespace {
+
+Access TestAccess(const void** device_owner) {
+  Access access;
+  access.check_token = [](const std::string& t) { return t == "0123456789abcdef0123456789abcdef"; };
+  access.exchange_code = [](const std::string& c) -> std::optional<std::string> {
+    if (c == "424242") return std::string("0123456789abcdef0123456789abcdef");
+    return std::nullopt;
+  };
+  access.claim_device = [device_owner](const void* s) {
+    if (*device_owner && *device_owner != s) return false;
+    *device_owner = s;
+    return true;
+  };
+  return access;
+}
+
+std::string Pose(double secs, const std::string& frame = "unity") {
+  return json{{"op", "publish"},
+              {"topic", "/hololens/pose"},
+              {"msg",
+               {{"header", {{"stamp", {{"secs", secs}, {"nsecs", 0}}}, {"frame_id", frame}}},
+                {"pose",
+                 {{"position", {{"x", 1}, {"y", 2}, {"z", 3}}},
+                  {"orientation", {{"x", 0}, {"y", 0}, {"z", 0}, {"w", 1}}}}}}}}
+      .dump();
+}
+
+bool IsError(const std::vector<std::string>& replies, const std::string& needle) {
+  for (const std::string& r : replies) {
+    const json j = json::parse(r);
+    if (j["op"] == "status" && j["level"] == "error" &&
+        j["msg"].get<std::string>().find(needle) != std::string::npos)
+      return true;
+  }
+  return false;
+}
+
+TEST(Session, UnpairedClientsMayNotPublishOrSubscribe) {
+  const void* owner = nullptr;
+  Session s(TestAccess(&owner), false);
+  EXPECT_TRUE(IsError(s.Handle(Pose(1), 0), "not paired"));
+  EXPECT_TRUE(
+      IsError(s.Handle(R"({"op":"subscribe","topic":"/holonav/device_pose"})", 0), "not paired"));
+  EXPECT_TRUE(IsError(s.Handle(R"({"op":"auth","token":"wrong"})", 0), "authentication failed"));
+  EXPECT_TRUE(
+      s.Handle(R"({"op":"auth","token":"0123456789abcdef0123456789abcdef","id":"a1"})", 0).size() ==
+      1);
+  EXPECT_TRUE(s.Authorised());
+  EXPECT_TRUE(s.Handle(Pose(1), 0).empty());
+  EXPECT_EQ(s.TakeInbound().size(), 1u);
+}
+
+TEST(Session, APairingCodeIsExchangedForTheToken) {
+  const void* owner = nullptr;
+  Session s(TestAccess(&owner), false);
+  const auto replies = s.Handle(R"({"id": 5, "pairing_code": "424242", "op": "auth"})", 0);
+  ASSERT_EQ(replies.size(), 1u);
+  const json reply = json::parse(replies[0]);
+  EXPECT_EQ(reply["op"], "auth");
+  EXPECT_EQ(reply["token"], "0123456789abcdef0123456789abcdef");
+  EXPECT_EQ(reply["id"], 5);
+  EXPECT_TRUE(s.Authorised());
+}
+
+TEST(Session, ConvertsUnityPosesAndRejectsBadInputButStaysUp) {
+  const void* owner = nullptr;
+  Session s(TestAccess(&owner), true);
+  EXPECT_TRUE(
+      s.Handle(
+           R"({"op":"advertise","topic":"/hololens/pose","type":"geometry_msgs/msg/PoseStamped"})",
+           0)
+          .empty());
+  EXPECT_TRUE(s.Handle(Pose(10), 0).empty());
+  auto inbound = s.TakeInbound();
+  ASSERT_EQ(inbound.size(), 1u);
+  EXPECT_EQ(inbound[0].pose.world_T_device.translation(), Eigen::Vector3d(3, -1, 2));
+  EXPECT_TRUE(IsError(s.Handle(Pose(9), 0), "not after the last one"));  // stamps going backwards
+  EXPECT_TRUE(IsError(s.Handle("{not json", 0), "malformed"));
+  EXPECT_TRUE(IsError(s.Handle(R"({"op":"teleport"})", 0), "unknown op"));
+  EXPECT_TRUE(IsError(s.Handle(R"({"op":"publish","topic":"/robot/cmd_vel","msg":{}})", 0),
+                      "unknown topic"));
+  EXPECT_TRUE(IsError(
+      s.Handle(R"({"op":"advertise","topic":"/hololens/pose","type":"std_msgs/String"})", 0),
+      "carries"));
+  const std::string nan_pose =
+      R"({"op":"publish","topic":"/hololens/pose","msg":{"header":{"stamp":{"secs":20}},"pose":{"position":{"x":NaN}}}})";
+  EXPECT_TRUE(IsError(s.Handle(nan_pose, 0), "malformed"));  // NaN is not JSON
+  json big = json::parse(Pose(30));
+  big["msg"]["pad"] = std::string(70 * 1024, 'x');
+  EXPECT_TRUE(IsError(s.Handle(big.dump(), 0), "larger than 65536 bytes"));
+  EXPECT_TRUE(s.Handle(Pose(31), 0).empty());  // a good client is still served
+  EXPECT_EQ(s.TakeInbound().size(), 1u);
+  EXPECT_EQ(s.Counters().backwards, 1u);
+  EXPECT_EQ(s.Counters().oversized, 1u);
+}
+
+TEST(Session, OnlyOneDevicePublishesAtATime) {
+  const void* owner = nullptr;
+  Session a(TestAccess(&owner), true), b(TestAccess(&owner), true);
+  EXPECT_TRUE(a.Handle(Pose(1), 0).empty());
+  EXPECT_TRUE(IsError(b.Handle(Pose(1), 0), "another paired device"));
+}
+
+TEST(Session, SubscriptionsHonourThrottleAndQueueLength) {
+  const void* owner = nullptr;
+  Session s(TestAccess(&owner), true);
+  EXPECT_TRUE(
+      s.Handle(
+           R"({"op":"subscribe","topic":"/holonav/device_pose","throttle_rate":100,"queue_length":3})",
+           0)
+          .empty());
+  for (int i = 0; i < 20; ++i)
+    s.Offer("/holonav/device_pose", json{{"i", i}}, 0.05 * i);  // 20 Hz offered
+  const auto out = s.TakeOutgoing();
+  ASSERT_EQ(out.size(), 3u);  // 10 Hz after throttling (every other offer), the last 3 kept
+  const int a = json::parse(out[1])["msg"]["i"], b = json::parse(out[2])["msg"]["i"];
+  EXPECT_GE(b, 17);
+  EXPECT_GE(b - a, 2);
+  EXPECT_GT(s.Counters().dropped_out, 0u);
+  EXPECT_TRUE(
+      IsError(s.Handle(R"({"op":"subscribe","topic":"/holonav/device_pose","queue_length":0})", 0),
+              "queue_length"));
+  s.Offer("/holonav/status", json{{"data", "x"}}, 10.0);  // not subscribed
+  EXPECT_TRUE(s.TakeOutgoing().empty());
+}
+
+}  // namespace
+}  // namespace holonav::bridge
