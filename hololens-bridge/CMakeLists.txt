@@ -5,3 +5,9 @@ add_library(holonav_bridge_protocol protocol/messages.cc protocol/pairing.cc pro
 target_include_directories(holonav_bridge_protocol PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(holonav_bridge_protocol PUBLIC holonav_io holonav_geometry holonav_common
   nlohmann_json::nlohmann_json PRIVATE holonav_warnings)
+
+# server: the websocket endpoint (Boost.Beast on Asio).
+add_library(holonav_bridge_server server/server.cc)
+target_include_directories(holonav_bridge_server PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(holonav_bridge_server PUBLIC holonav_bridge_protocol Boost::boost Threads::Threads
+  PRIVATE holonav_warnings)

@@ -68,3 +68,6 @@ target_link_libraries(reanchoring_test PRIVATE holonav_test_support)
 
 holonav_test(bridge_protocol_test unit/bridge_protocol_test.cc)
 target_link_libraries(bridge_protocol_test PRIVATE holonav_bridge_protocol)
+
+holonav_test(bridge_server_test unit/bridge_server_test.cc)
+target_link_libraries(bridge_server_test PRIVATE holonav_bridge_server)

@@ -1,0 +1,226 @@
+#include "server/server.h"
+
+#include <boost/asio/strand.hpp>
+#include <boost/beast/core.hpp>
+#include <boost/beast/http.hpp>
+#include <boost/beast/websocket.hpp>
+#include <deque>
+
+namespace holonav::bridge {
+
+namespace beast = boost::beast;
+namespace http = beast::http;
+namespace websocket = beast::websocket;
+using tcp = boost::asio::ip::tcp;
+
+namespace {
+
+/// The value of `key` in a URL's query string ("/?token=abc&x=1" -> "abc").
+std::string QueryValue(const std::string& target, const std::string& key) {
+  const auto q = target.find('?');
+  if (q == std::string::npos) return "";
+  std::size_t pos = q + 1;
+  while (pos < target.size()) {
+    const auto amp = target.find('&', pos);
+    const std::string pair =
+        target.substr(pos, amp == std::string::npos ? std::string::npos : amp - pos);
+    const auto eq = pair.find('=');
+    if (eq != std::string::npos && pair.substr(0, eq) == key) return pair.substr(eq + 1);
+    if (amp == std::string::npos) break;
+    pos = amp + 1;
+  }
+  return "";
+}
+
+}  // namespace
+
+class BridgeServer::Connection : public std::enable_shared_from_this<Connection> {
+ public:
+  Connection(BridgeServer& server, tcp::socket socket)
+      : server_(server),
+        ws_(std::move(socket)),
+        address_(ws_.next_layer().remote_endpoint().address().to_string()),
+        session_(MakeAccess(), false) {}
+
+  void Start() {
+    auto self = shared_from_this();
+    http::async_read(ws_.next_layer(), buffer_, request_,
+                     [self](beast::error_code ec, std::size_t) {
+                       if (ec) return self->Close();
+                       self->OnRequest();
+                     });
+  }
+
+  void Offer(const std::string& topic, const nlohmann::json& msg) {
+    session_.Offer(topic, msg, server_.clock_());
+    Queue(session_.TakeOutgoing());
+  }
+
+  void Close() {
+    beast::error_code ignored;
+    ws_.next_layer().close(ignored);
+    if (server_.device_owner_ == &session_) server_.device_owner_ = nullptr;
+    server_.connections_.erase(shared_from_this());
+  }
+
+ private:
+  Access MakeAccess() {
+    Access access;
+    access.check_token = [this](const std::string& token) {
+      return server_.pairing_.CheckToken(address_, token, server_.clock_()) ==
+             AccessVerdict::kGranted;
+    };
+    access.exchange_code = [this](const std::string& code) -> std::optional<std::string> {
+      auto token = server_.pairing_.ExchangeCode(address_, code, server_.clock_());
+      if (!token) return std::nullopt;
+      return *token;
+    };
+    access.claim_device = [this](const void* session) {
+      if (server_.device_owner_ && server_.device_owner_ != session) return false;
+      server_.device_owner_ = session;
+      return true;
+    };
+    return access;
+  }
+
+  void OnRequest() {
+    const auto origin = request_.find(http::field::origin);
+    if (origin != request_.end()) {
+      const std::string value(origin->value());
+      bool allowed = false;
+      for (const std::string& o : server_.options_.allowed_origins) allowed |= o == value;
+      if (!allowed) return Refuse(http::status::forbidden, "origin " + value + " is not allowed");
+    }
+    if (!websocket::is_upgrade(request_))
+      return Refuse(http::status::bad_request, "a websocket upgrade is expected");
+    const std::string token = QueryValue(std::string(request_.target()), "token");
+    if (!token.empty()) {
+      const AccessVerdict verdict = server_.pairing_.CheckToken(address_, token, server_.clock_());
+      if (verdict == AccessVerdict::kRateLimited)
+        return Refuse(http::status::too_many_requests, "too many attempts");
+      if (verdict == AccessVerdict::kRefused)
+        return Refuse(http::status::unauthorized, "wrong token");
+      session_ = Session(MakeAccess(), true);
+    }
+    ws_.read_message_max(Session::MaxMessageBytes("/hololens/mesh") + 1024);
+    auto self = shared_from_this();
+    ws_.async_accept(request_, [self](beast::error_code ec) {
+      if (ec) return self->Close();
+      self->Read();
+    });
+  }
+
+  void Refuse(http::status status, const std::string& why) {
+    auto response = std::make_shared<http::response<http::string_body>>(status, request_.version());
+    response->set(http::field::content_type, "text/plain");
+    response->body() = why + "\n";
+    response->prepare_payload();
+    auto self = shared_from_this();
+    http::async_write(ws_.next_layer(), *response,
+                      [self, response](beast::error_code, std::size_t) { self->Close(); });
+  }
+
+  void Read() {
+    auto self = shared_from_this();
+    ws_.async_read(buffer_, [self](beast::error_code ec, std::size_t) {
+      if (ec) return self->Close();  // closed, or a protocol violation Beast refused
+      const std::string text = beast::buffers_to_string(self->buffer_.data());
+      self->buffer_.consume(self->buffer_.size());
+      self->Queue(self->session_.Handle(text, self->server_.clock_()));
+      for (const Inbound& in : self->session_.TakeInbound()) {
+        if (self->server_.on_inbound_) self->server_.on_inbound_(in);
+      }
+      self->Read();
+    });
+  }
+
+  void Queue(std::vector<std::string> messages) {
+    for (auto& m : messages) outgoing_.push_back(std::move(m));
+    while (outgoing_.size() > server_.options_.max_outgoing_queue) outgoing_.pop_front();
+    if (!writing_) Write();
+  }
+
+  void Write() {
+    if (outgoing_.empty()) {
+      writing_ = false;
+      return;
+    }
+    writing_ = true;
+    auto self = shared_from_this();
+    ws_.text(true);
+    ws_.async_write(boost::asio::buffer(outgoing_.front()),
+                    [self](beast::error_code ec, std::size_t) {
+                      if (ec) return self->Close();
+                      self->outgoing_.pop_front();
+                      self->Write();
+                    });
+  }
+
+  BridgeServer& server_;
+  websocket::stream<tcp::socket> ws_;
+  std::string address_;
+  Session session_;
+  beast::flat_buffer buffer_;
+  http::request<http::string_body> request_;
+  std::deque<std::string> outgoing_;
+  bool writing_ = false;
+};
+
+BridgeServer::BridgeServer(boost::asio::io_context& io, const ServerOptions& options,
+                           Pairing& pairing, Clock clock,
+                           std::function<void(const Inbound&)> on_inbound)
+    : io_(io),
+      options_(options),
+      pairing_(pairing),
+      clock_(std::move(clock)),
+      on_inbound_(std::move(on_inbound)),
+      acceptor_(io) {}
+
+BridgeServer::~BridgeServer() { Stop(); }
+
+Status BridgeServer::Start() {
+  beast::error_code ec;
+  const auto address = boost::asio::ip::make_address(options_.address, ec);
+  if (ec) return Status::Failure("bridge: bad listen address \"" + options_.address + "\"");
+  const tcp::endpoint endpoint(address, options_.port);
+  acceptor_.open(endpoint.protocol(), ec);
+  if (!ec) acceptor_.set_option(boost::asio::socket_base::reuse_address(true), ec);
+  if (!ec) acceptor_.bind(endpoint, ec);
+  if (!ec) acceptor_.listen(boost::asio::socket_base::max_listen_connections, ec);
+  if (ec) {
+    return Status::Failure("bridge: cannot listen on " + options_.address + ":" +
+                           std::to_string(options_.port) + ": " + ec.message());
+  }
+  port_ = acceptor_.local_endpoint().port();
+  Accept();
+  return Status::Ok();
+}
+
+void BridgeServer::Accept() {
+  acceptor_.async_accept([this](beast::error_code ec, tcp::socket socket) {
+    if (ec) return;  // stopped
+    auto connection = std::make_shared<Connection>(*this, std::move(socket));
+    connections_.insert(connection);
+    connection->Start();
+    Accept();
+  });
+}
+
+void BridgeServer::Broadcast(const std::string& topic, const nlohmann::json& msg) {
+  for (const auto& c :
+       std::vector<std::shared_ptr<Connection>>(connections_.begin(), connections_.end())) {
+    c->Offer(topic, msg);
+  }
+}
+
+std::size_t BridgeServer::Connections() const { return connections_.size(); }
+
+void BridgeServer::Stop() {
+  beast::error_code ignored;
+  acceptor_.close(ignored);
+  for (const auto& c :
+       std::vector<std::shared_ptr<Connection>>(connections_.begin(), connections_.end()))
+    c->Close();
+}
+
+}  // namespace holonav::bridge

@@ -1,0 +1,65 @@
+#pragma once
+// The rosbridge v2 websocket server for the companion app (Boost.Beast on Asio), one thread:
+// everything runs on the io_context it is given.
+//   - The upgrade request is read first: a browser's Origin that is not allowed is refused
+//     (403), and a token in the URL (ws://robot:9090/?token=...) pairs the connection at once;
+//     otherwise the client sends {"op": "auth", ...} (protocol/session.h).
+//   - Text and binary frames are accepted; Beast reassembles fragmented messages (ROS# sends
+//     JSON in binary frames split into 1024-byte continuation frames).
+//   - Each connection's outgoing queue is bounded (a slow client loses old messages).
+// Messages a session accepts are handed to `on_inbound` on the io_context's thread.
+
+#include <boost/asio/io_context.hpp>
+#include <boost/asio/ip/tcp.hpp>
+#include <functional>
+#include <memory>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "common/result.h"
+#include "protocol/pairing.h"
+#include "protocol/session.h"
+
+namespace holonav::bridge {
+
+struct ServerOptions {
+  std::string address = "0.0.0.0";
+  unsigned short port = 9090;                ///< rosbridge's; 0 picks a free port (tests)
+  std::vector<std::string> allowed_origins;  ///< browser origins allowed; none: browsers refused
+  std::size_t max_outgoing_queue = 256;      ///< messages per connection
+};
+
+class BridgeServer {
+ public:
+  using Clock = std::function<double()>;
+  BridgeServer(boost::asio::io_context& io, const ServerOptions& options, Pairing& pairing,
+               Clock clock, std::function<void(const Inbound&)> on_inbound);
+  ~BridgeServer();
+
+  /// Binds and listens; an error names the address (e.g. the port is in use).
+  Status Start();
+  unsigned short Port() const { return port_; }
+  /// Offers a message on an outgoing topic to every subscribed connection.
+  void Broadcast(const std::string& topic, const nlohmann::json& msg);
+  std::size_t Connections() const;
+  void Stop();
+
+  class Connection;
+
+ private:
+  void Accept();
+  friend class Connection;
+
+  boost::asio::io_context& io_;
+  ServerOptions options_;
+  Pairing& pairing_;
+  Clock clock_;
+  std::function<void(const Inbound&)> on_inbound_;
+  boost::asio::ip::tcp::acceptor acceptor_;
+  unsigned short port_ = 0;
+  std::set<std::shared_ptr<Connection>> connections_;
+  const void* device_owner_ = nullptr;
+};
+
+}  // namespace holonav::bridge

@@ -1,0 +1,138 @@
+// The bridge over a real loopback websocket: pairing in the URL or by message, ROS#-style
+// fragmented binary frames, the converted pose back to a subscriber, refusals.
+#include <gtest/gtest.h>
+
+#include <boost/asio/connect.hpp>
+#include <boost/beast/core.hpp>
+#include <boost/beast/http.hpp>
+#include <boost/beast/websocket.hpp>
+#include <chrono>
+#include <thread>
+
+#include "server/server.h"
+
+namespace holonav::bridge {
+namespace {
+
+namespace beast = boost::beast;
+namespace websocket = beast::websocket;
+using tcp = boost::asio::ip::tcp;
+using nlohmann::json;
+
+class BridgeServerTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    const std::string path = ::testing::TempDir() + "/bridge-server-token";
+    std::remove(path.c_str());
+    pairing_.emplace(*Pairing::Open({path, 300.0, 5}));
+    ServerOptions options;
+    options.address = "127.0.0.1";
+    options.port = 0;
+    options.allowed_origins = {"http://127.0.0.1:8080"};
+    server_ = std::make_unique<BridgeServer>(
+        io_, options, *pairing_, [] { return Now(); },
+        [this](const Inbound& in) {
+          // What the service does with a device pose: publish it back, converted.
+          if (in.kind == Inbound::Kind::kDevicePose)
+            server_->Broadcast("/holonav/device_pose", PoseStampedToJson(in.pose));
+        });
+    ASSERT_TRUE(server_->Start().ok);
+    thread_ = std::thread([this] { io_.run(); });
+  }
+  void TearDown() override {
+    boost::asio::post(io_, [this] { server_->Stop(); });
+    io_.stop();
+    thread_.join();
+  }
+  static double Now() {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch())
+        .count();
+  }
+  /// A connected client; the handshake's error is returned in `error`.
+  std::unique_ptr<websocket::stream<tcp::socket>> Connect(const std::string& target,
+                                                          beast::error_code& error,
+                                                          const std::string& origin = "") {
+    auto ws = std::make_unique<websocket::stream<tcp::socket>>(client_io_);
+    tcp::resolver resolver(client_io_);
+    boost::asio::connect(ws->next_layer(),
+                         resolver.resolve("127.0.0.1", std::to_string(server_->Port())));
+    ws->set_option(websocket::stream_base::decorator([origin](websocket::request_type& req) {
+      if (!origin.empty()) req.set(beast::http::field::origin, origin);
+    }));
+    ws->handshake("127.0.0.1", target, error);
+    return ws;
+  }
+  static std::string Pose(double secs, std::size_t padding = 0) {
+    json j = {{"op", "publish"},
+              {"topic", "/hololens/pose"},
+              {"msg",
+               {{"header", {{"stamp", {{"secs", secs}, {"nsecs", 0}}}, {"frame_id", "unity"}}},
+                {"pose",
+                 {{"position", {{"x", 1}, {"y", 2}, {"z", 3}}},
+                  {"orientation", {{"x", 0}, {"y", 0}, {"z", 0}, {"w", 1}}}}}}}};
+    if (padding) j["msg"]["padding"] = std::string(padding, 'p');  // extra keys are tolerated
+    return j.dump();
+  }
+  static json Read(websocket::stream<tcp::socket>& ws) {
+    beast::flat_buffer buffer;
+    ws.read(buffer);
+    return json::parse(beast::buffers_to_string(buffer.data()));
+  }
+
+  boost::asio::io_context io_, client_io_;
+  std::optional<Pairing> pairing_;
+  std::unique_ptr<BridgeServer> server_;
+  std::thread thread_;
+};
+
+TEST_F(BridgeServerTest, RosSharpStyleBinaryFragmentsComeBackConverted) {
+  beast::error_code ec;
+  auto ws = Connect("/?token=" + pairing_->Token(), ec);
+  ASSERT_FALSE(ec) << ec.message();
+  ws->write(boost::asio::buffer(
+      std::string(R"({"op":"subscribe","topic":"/holonav/device_pose","id":"s1"})")));
+  ws->write(boost::asio::buffer(std::string(
+      R"({"op":"advertise","topic":"/hololens/pose","type":"geometry_msgs/PoseStamped"})")));
+  // ROS#: JSON in binary frames split into 1024-byte continuation frames.
+  ws->binary(true);
+  ws->auto_fragment(true);
+  ws->write_buffer_bytes(1024);
+  ws->write(boost::asio::buffer(Pose(100.5, 3000)));
+  const json reply = Read(*ws);
+  EXPECT_EQ(reply["op"], "publish");
+  EXPECT_EQ(reply["topic"], "/holonav/device_pose");
+  EXPECT_EQ(reply["msg"]["pose"]["position"]["x"], 3.0);  // Unity (1, 2, 3) -> REP-103 (3, -1, 2)
+  EXPECT_EQ(reply["msg"]["pose"]["position"]["y"], -1.0);
+  EXPECT_EQ(reply["msg"]["header"]["stamp"]["secs"], 100);
+}
+
+TEST_F(BridgeServerTest, UnpairedClientsAuthWithAMessageOrAreRefused) {
+  beast::error_code ec;
+  auto ws = Connect("/", ec);
+  ASSERT_FALSE(ec) << ec.message();
+  ws->write(boost::asio::buffer(Pose(1)));
+  json reply = Read(*ws);
+  EXPECT_EQ(reply["op"], "status");
+  EXPECT_NE(reply["msg"].get<std::string>().find("not paired"), std::string::npos);
+  const std::string code = pairing_->NewCode(Now());
+  ws->write(boost::asio::buffer(json{{"op", "auth"}, {"pairing_code", code}}.dump()));
+  reply = Read(*ws);
+  EXPECT_EQ(reply["token"], pairing_->Token());
+  // Still connected and served.
+  ws->write(boost::asio::buffer(std::string(R"({"op":"teleport"})")));
+  reply = Read(*ws);
+  EXPECT_EQ(reply["level"], "error");
+}
+
+TEST_F(BridgeServerTest, WrongTokensAndForeignOriginsAreRefusedAndTheServerGoesOn) {
+  beast::error_code ec;
+  Connect("/?token=00000000000000000000000000000000", ec);
+  EXPECT_TRUE(ec);  // 401
+  Connect("/?token=" + pairing_->Token(), ec, "http://evil.example");
+  EXPECT_TRUE(ec);  // 403
+  auto good = Connect("/?token=" + pairing_->Token(), ec, "http://127.0.0.1:8080");
+  EXPECT_FALSE(ec) << ec.message();
+}
+
+}  // namespace
+}  // namespace holonav::bridge
