@@ -71,3 +71,12 @@ target_link_libraries(bridge_protocol_test PRIVATE holonav_bridge_protocol)
 
 holonav_test(bridge_server_test unit/bridge_server_test.cc)
 target_link_libraries(bridge_server_test PRIVATE holonav_bridge_server)
+
+# Fuzzing (clang + libFuzzer): configure with -DHOLONAV_FUZZ=ON -DCMAKE_CXX_COMPILER=clang++.
+option(HOLONAV_FUZZ "Build the libFuzzer targets" OFF)
+if(HOLONAV_FUZZ)
+  add_executable(holonav-fuzz-session fuzz/session_fuzz.cc)
+  target_compile_options(holonav-fuzz-session PRIVATE -fsanitize=fuzzer,address,undefined)
+  target_link_options(holonav-fuzz-session PRIVATE -fsanitize=fuzzer,address,undefined)
+  target_link_libraries(holonav-fuzz-session PRIVATE holonav_bridge_protocol)
+endif()

@@ -22,6 +22,11 @@ const std::map<std::string, std::string> kOutboundTopics = {
     {"/holonav/path", "nav_msgs/Path"},
     {"/holonav/status", "std_msgs/String"}};
 
+/// Serialises an outgoing message. Client-supplied strings (a topic, an op name) may hold
+/// invalid UTF-8, on which json::dump would throw: such bytes are replaced, never thrown on
+/// (found by the fuzzer).
+std::string Dump(const json& j) { return j.dump(-1, ' ', false, json::error_handler_t::replace); }
+
 /// A topic's type may be written "geometry_msgs/PoseStamped" (ROS 1) or
 /// "geometry_msgs/msg/PoseStamped" (ROS 2).
 bool SameType(const std::string& a, const std::string& b) {
@@ -45,7 +50,7 @@ std::string Session::Status(const std::string& level, const std::string& message
                             const json& id) const {
   json status = {{"op", "status"}, {"level", level}, {"msg", message}};
   if (!id.is_null()) status["id"] = id;
-  return status.dump();
+  return Dump(status);
 }
 
 std::vector<std::string> Session::Handle(const std::string& text, double now) {
@@ -78,7 +83,7 @@ std::vector<std::string> Session::Handle(const std::string& text, double now) {
         authorised_ = true;
         json reply = {{"op", "auth"}, {"token", *token}, {"msg", "paired: keep this token"}};
         if (!id.is_null()) reply["id"] = id;
-        replies.push_back(reply.dump());
+        replies.push_back(Dump(reply));
         return replies;
       }
     }
@@ -157,7 +162,7 @@ std::vector<std::string> Session::Publish(const json& j, const json& id) {
   const std::string topic = j["topic"].get<std::string>();
   if (!kInboundTopics.count(topic)) return reject("publish: unknown topic " + topic);
   if (!j.contains("msg")) return reject("publish: no msg");
-  if (topic != "/hololens/mesh" && j["msg"].dump().size() > MaxMessageBytes(topic)) {
+  if (topic != "/hololens/mesh" && Dump(j["msg"]).size() > MaxMessageBytes(topic)) {
     ++counters_.oversized;
     return reject("publish: message on " + topic + " larger than " +
                   std::to_string(MaxMessageBytes(topic)) + " bytes");
@@ -215,7 +220,7 @@ void Session::Offer(const std::string& topic, const json& msg, double now) {
   Subscription& s = it->second;
   if (now - s.last_sent < s.throttle_s) return;
   s.last_sent = now;
-  s.queue.push_back(json{{"op", "publish"}, {"topic", topic}, {"msg", msg}}.dump());
+  s.queue.push_back(Dump(json{{"op", "publish"}, {"topic", topic}, {"msg", msg}}));
   while (s.queue.size() > s.queue_length) {
     s.queue.pop_front();  // a slow subscriber loses old messages, not memory
     ++counters_.dropped_out;

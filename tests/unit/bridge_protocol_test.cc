@@ -212,6 +212,18 @@ TEST(Session, ConvertsUnityPosesAndRejectsBadInputButStaysUp) {
   EXPECT_EQ(s.Counters().oversized, 1u);
 }
 
+TEST(Session, InvalidUtf8InClientStringsIsRepliedToNotThrownOn) {
+  // Found by the fuzzer: an op name with invalid UTF-8 made the error reply throw.
+  const void* owner = nullptr;
+  Session s(TestAccess(&owner), true);
+  const std::string op = std::string(R"({"op":"x)") + "\xff\xfe" + R"("})";
+  // json::parse refuses invalid UTF-8 in the input itself: a malformed-message error.
+  EXPECT_TRUE(IsError(s.Handle(op, 0), "malformed"));
+  // Valid JSON whose strings are escaped \u sequences of lone surrogates is also handled.
+  EXPECT_NO_THROW(s.Handle(R"({"op":"\ud800"})", 0));
+  EXPECT_NO_THROW(s.Offer("/holonav/status", json{{"data", std::string("\xff")}}, 0.0));
+}
+
 TEST(Session, OnlyOneDevicePublishesAtATime) {
   const void* owner = nullptr;
   Session a(TestAccess(&owner), true), b(TestAccess(&owner), true);
