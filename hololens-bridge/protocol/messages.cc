@@ -16,6 +16,13 @@ Eigen::Quaterniond UnityToRos(const Eigen::Quaterniond& u) {
   return Eigen::Quaterniond(u.w(), -u.z(), u.x(), -u.y());
 }
 
+Eigen::Vector3d RosToUnity(const Eigen::Vector3d& r) { return {-r.y(), r.z(), r.x()}; }
+
+Eigen::Quaterniond RosToUnity(const Eigen::Quaterniond& r) {
+  // The inverse of (x, y, z, w) -> (-z, x, -y, w): (x, y, z, w) -> (y, -z, -x, w).
+  return Eigen::Quaterniond(r.w(), r.y(), -r.z(), -r.x());
+}
+
 Result<double> StampFromJson(const json& stamp, const std::string& where) {
   if (!stamp.is_object()) return Error{where + ": not an object"};
   const bool ros1 = stamp.contains("secs");

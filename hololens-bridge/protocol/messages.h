@@ -21,9 +21,11 @@ struct PoseStamped {
   Eigen::Isometry3d world_T_device = Eigen::Isometry3d::Identity();  ///< REP-103
 };
 
-/// Unity (left-handed, y up) to REP-103 (right-handed, z up), as ROS# does.
+/// Unity (left-handed, y up) to REP-103 (right-handed, z up), as ROS# does, and back.
 Eigen::Vector3d UnityToRos(const Eigen::Vector3d& unity);
 Eigen::Quaterniond UnityToRos(const Eigen::Quaterniond& unity);
+Eigen::Vector3d RosToUnity(const Eigen::Vector3d& ros);
+Eigen::Quaterniond RosToUnity(const Eigen::Quaterniond& ros);
 
 /// A std_msgs/Header stamp (ROS 1 or ROS 2 keys) in seconds.
 Result<double> StampFromJson(const nlohmann::json& stamp, const std::string& where);

@@ -2,11 +2,14 @@
 // fragmented binary frames, the converted pose back to a subscriber, refusals.
 #include <gtest/gtest.h>
 
+#include <atomic>
 #include <boost/asio/connect.hpp>
 #include <boost/beast/core.hpp>
 #include <boost/beast/http.hpp>
 #include <boost/beast/websocket.hpp>
 #include <chrono>
+#include <future>
+#include <mutex>
 #include <thread>
 
 #include "server/server.h"
@@ -83,6 +86,8 @@ class BridgeServerTest : public ::testing::Test {
   std::optional<Pairing> pairing_;
   std::unique_ptr<BridgeServer> server_;
   std::thread thread_;
+  std::mutex mutex_;
+  std::vector<PoseStamped> received_;  ///< device poses the server accepted
 };
 
 TEST_F(BridgeServerTest, RosSharpStyleBinaryFragmentsComeBackConverted) {
@@ -132,6 +137,22 @@ TEST_F(BridgeServerTest, WrongTokensAndForeignOriginsAreRefusedAndTheServerGoesO
   EXPECT_TRUE(ec);  // 403
   auto good = Connect("/?token=" + pairing_->Token(), ec, "http://127.0.0.1:8080");
   EXPECT_FALSE(ec) << ec.message();
+}
+
+}  // namespace
+}  // namespace holonav::bridge
+
+#include "geometry/rigid_transform.h"
+
+namespace holonav::bridge {
+namespace {
+
+TEST(UnityFrames, RosToUnityInvertsUnityToRos) {
+  const Eigen::Vector3d p(0.3, -1.2, 2.5);
+  EXPECT_LT((UnityToRos(RosToUnity(p)) - p).norm(), 1e-15);
+  const Eigen::Quaterniond q = geometry::RotationOf(
+      geometry::RotationZ(0.7) * geometry::RotationY(-0.4) * geometry::RotationX(1.1));
+  EXPECT_LT(geometry::AngleBetween(UnityToRos(RosToUnity(q)), q), 1e-12);
 }
 
 }  // namespace
