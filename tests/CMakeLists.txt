@@ -80,3 +80,6 @@ if(HOLONAV_FUZZ)
   target_link_options(holonav-fuzz-session PRIVATE -fsanitize=fuzzer,address,undefined)
   target_link_libraries(holonav-fuzz-session PRIVATE holonav_bridge_protocol)
 endif()
+
+holonav_test(companion_sim_test unit/companion_sim_test.cc)
+target_link_libraries(companion_sim_test PRIVATE holonav_bridge_server holonav_companion_sim holonav_sim)

@@ -123,9 +123,12 @@ std::vector<std::string> CompanionApp::Replies() {
 }
 
 void CompanionApp::Close() {
+  // Drops the connection (the robot sees the disconnect at once). A websocket close handshake
+  // would block forever on a robot that no longer answers.
   if (!ws_) return;
   beast::error_code ignored;
-  ws_->close(beast::websocket::close_code::normal, ignored);
+  ws_->next_layer().shutdown(tcp::socket::shutdown_both, ignored);
+  ws_->next_layer().close(ignored);
   ws_.reset();
 }
 

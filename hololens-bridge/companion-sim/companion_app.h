@@ -47,6 +47,7 @@ class CompanionApp {
   /// What the robot has answered so far (status messages): sends a marker op and reads up to
   /// its error reply.
   std::vector<std::string> Replies();
+  /// Drops the connection.
   void Close();
 
  private:
