@@ -75,3 +75,8 @@ target_link_libraries(holonav-calib PRIVATE holonav_calibration holonav_io holon
 add_executable(holonav-localize tools/holonav_localize.cc)
 target_link_libraries(holonav-localize PRIVATE holonav_localization holonav_io holonav_tools_args
   holonav_warnings)
+
+# holonav: the service executable (grows with the service issue); `holonav --sim` for now.
+add_executable(holonav tools/holonav_main.cc)
+target_link_libraries(holonav PRIVATE holonav_bridge_server holonav_companion_sim holonav_localization holonav_sim
+  holonav_tools_args holonav_warnings)

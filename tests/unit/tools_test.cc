@@ -289,6 +289,19 @@ TEST(HolonavLocalize, BadArgumentsAndFiles) {
   EXPECT_NE(run.output.find("status: \"failed\", not \"ok\""), std::string::npos) << run.output;
 }
 
+TEST(Holonav, SimRunsTheBridgeWithTheSimulatedCompanionApp) {
+  const CommandResult run =
+      Tool("holonav", "--sim --fast --seconds 3 --port 0 --token-file " + Tmp("holonav-token"));
+  ASSERT_EQ(run.status, 0) << run.output;
+  EXPECT_NE(run.output.find("the bridge listens on port"), std::string::npos);
+  // Three lines, one a second, each with ~60 more device poses, localized "ok".
+  EXPECT_NE(run.output.find("t=  3.0 s"), std::string::npos) << run.output;
+  EXPECT_NE(run.output.find(") ok  truth"), std::string::npos) << run.output;
+  EXPECT_EQ(Tool("holonav", "").status, 2);
+  EXPECT_NE(Tool("holonav", "--sim --frames smoke").output.find("--frames must be"),
+            std::string::npos);
+}
+
 TEST(HolonavPlan, PrintsJsonOnMapServerAndMovingAiMaps) {
   const std::string data = HOLONAV_SHARED_DATA;
   CommandResult run = PlanTool(
