@@ -214,13 +214,23 @@ std::vector<Inbound> Session::TakeInbound() {
   return out;
 }
 
+std::string Session::PublishMessage(const std::string& topic, const json& msg) {
+  return Dump(json{{"op", "publish"}, {"topic", topic}, {"msg", msg}});
+}
+
 void Session::Offer(const std::string& topic, const json& msg, double now) {
+  if (!subscriptions_.count(topic)) return;
+  OfferSerialised(topic, PublishMessage(topic, msg), now);
+}
+
+void Session::OfferSerialised(const std::string& topic, const std::string& publish_message,
+                              double now) {
   const auto it = subscriptions_.find(topic);
   if (it == subscriptions_.end()) return;
   Subscription& s = it->second;
   if (now - s.last_sent < s.throttle_s) return;
   s.last_sent = now;
-  s.queue.push_back(Dump(json{{"op", "publish"}, {"topic", topic}, {"msg", msg}}));
+  s.queue.push_back(publish_message);
   while (s.queue.size() > s.queue_length) {
     s.queue.pop_front();  // a slow subscriber loses old messages, not memory
     ++counters_.dropped_out;

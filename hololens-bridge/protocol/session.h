@@ -57,6 +57,10 @@ class Session {
   /// Offers an outgoing message on a topic; queued if the client subscribes (and throttling
   /// allows). `msg` is the message body.
   void Offer(const std::string& topic, const nlohmann::json& msg, double now);
+  /// The same with the whole publish message already serialised (PublishMessage): a broadcast
+  /// to many sessions serialises once.
+  void OfferSerialised(const std::string& topic, const std::string& publish_message, double now);
+  static std::string PublishMessage(const std::string& topic, const nlohmann::json& msg);
   /// Outgoing publish messages queued for the client, oldest first.
   std::vector<std::string> TakeOutgoing();
 

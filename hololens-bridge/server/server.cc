@@ -51,8 +51,8 @@ class BridgeServer::Connection : public std::enable_shared_from_this<Connection>
                      });
   }
 
-  void Offer(const std::string& topic, const nlohmann::json& msg) {
-    session_.Offer(topic, msg, server_.clock_());
+  void Offer(const std::string& topic, const std::string& publish_message) {
+    session_.OfferSerialised(topic, publish_message, server_.clock_());
     Queue(session_.TakeOutgoing());
   }
 
@@ -207,9 +207,11 @@ void BridgeServer::Accept() {
 }
 
 void BridgeServer::Broadcast(const std::string& topic, const nlohmann::json& msg) {
+  if (connections_.empty()) return;
+  const std::string publish_message = Session::PublishMessage(topic, msg);  // serialised once
   for (const auto& c :
        std::vector<std::shared_ptr<Connection>>(connections_.begin(), connections_.end())) {
-    c->Offer(topic, msg);
+    c->Offer(topic, publish_message);
   }
 }
 

@@ -23,3 +23,6 @@ target_compile_definitions(holonav-bench-alignment PRIVATE HOLONAV_SHARED_DATA="
 add_executable(holonav-bench-reanchoring reanchoring_bench.cc)
 target_link_libraries(holonav-bench-reanchoring PRIVATE holonav_test_support holonav_warnings)
 target_compile_definitions(holonav-bench-reanchoring PRIVATE HOLONAV_SHARED_DATA="${HOLONAV_SHARED_DATA}")
+
+add_executable(holonav-bench-bridge bridge_bench.cc)
+target_link_libraries(holonav-bench-bridge PRIVATE holonav_bridge_server holonav_localization holonav_warnings)
