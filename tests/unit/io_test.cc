@@ -237,9 +237,10 @@ std::vector<std::string> JsonBlocks() {
 TEST(FormatsDoc, EveryExampleParsesWithTheRealReaders) {
   const std::vector<std::string> blocks = JsonBlocks();
   ASSERT_GE(blocks.size(), 6u);
-  int logs = 0, poses = 0, stream_lines = 0, meshes = 0, calibrations = 0;
+  int logs = 0, poses = 0, stream_lines = 0, meshes = 0, calibrations = 0, rosbridge = 0;
   for (const std::string& block : blocks) {
-    if (block.find("\"type\"") != std::string::npos) {
+    if (block.find("\"type\": \"robot\"") != std::string::npos ||
+        block.find("\"type\": \"device\"") != std::string::npos) {
       std::istringstream lines(block);
       std::string line;
       while (std::getline(lines, line)) {
@@ -261,6 +262,8 @@ TEST(FormatsDoc, EveryExampleParsesWithTheRealReaders) {
     } else if (j->contains("position")) {
       EXPECT_TRUE(PoseFromJson(*j, "pose").ok());
       ++poses;
+    } else if (j->contains("op")) {
+      ++rosbridge;  // the rosbridge examples: the session tests cover their handling
     } else if (j->contains("accepted")) {
       EXPECT_TRUE(PoseFromJson((*j)["map_T_world"], "map_T_world").ok());
     } else if (j->contains("vertices")) {
@@ -273,6 +276,7 @@ TEST(FormatsDoc, EveryExampleParsesWithTheRealReaders) {
   EXPECT_EQ(stream_lines, 2);
   EXPECT_EQ(meshes, 1);
   EXPECT_EQ(calibrations, 1);
+  EXPECT_EQ(rosbridge, 3);
 }
 
 }  // namespace
