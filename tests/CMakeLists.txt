@@ -83,3 +83,14 @@ endif()
 
 holonav_test(companion_sim_test unit/companion_sim_test.cc)
 target_link_libraries(companion_sim_test PRIVATE holonav_bridge_server holonav_companion_sim holonav_sim)
+
+# A real third-party client: the npm package ws (roslibjs' websocket client) against
+# `holonav --sim` (tests/node; ./run test installs it with npm ci).
+find_program(HOLONAV_NODE node)
+if(HOLONAV_NODE)
+  add_test(NAME node_ws_bridge COMMAND ${HOLONAV_NODE} --test bridge.test.mjs
+           WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/node)
+  set_tests_properties(node_ws_bridge PROPERTIES ENVIRONMENT "HOLONAV_BIN=$<TARGET_FILE:holonav>" TIMEOUT 120)
+else()
+  message(WARNING "node not found: the Node client tests are not registered")
+endif()

@@ -1,11 +1,13 @@
 // holonav: the HoloNav service. For now (the service issue grows it), `holonav --sim` runs the
 // HoloLens bridge with the simulated Pepper and the simulated companion app:
 //   holonav --sim [--port 9090] [--seconds S] [--token-file F] [--frames ros-sharp|roslibjs]
-//                 [--seed N] [--fast]
+//                 [--seed N] [--fast] [--no-companion]
 // The bridge listens on --port (rosbridge v2; any ROS# / roslibjs client may connect with the
 // token in F). The simulated app streams the simulated HoloLens to it over loopback; the
 // localizer turns each pose into the foot's pose, published on /holonav/device_pose and
-// /holonav/foot_pose. Prints one line a second. Exit status: 0 done, 1 failed, 2 bad usage.
+// /holonav/foot_pose. Prints one line a second. With --no-companion no app is simulated: an
+// outside client (ROS#, roslibjs, the Node tests) is the device. Exit status: 0 done,
+// 1 failed, 2 bad usage.
 
 #include <atomic>
 #include <boost/asio/io_context.hpp>
@@ -34,7 +36,7 @@ constexpr const char* kUsage =
 
 int Main(int argc, char** argv) {
   auto args = tools::Args::Parse(argc, argv, 1, {"port", "seconds", "token-file", "frames", "seed"},
-                                 {"sim", "fast", "help"});
+                                 {"sim", "fast", "no-companion", "help"});
   if (!args) return tools::Usage(kTool, args.error(), kUsage);
   if (args->Has("help")) {
     std::printf("%s", kUsage);
@@ -104,12 +106,14 @@ int Main(int argc, char** argv) {
   app_options.token = pairing->Token();
   app_options.ros_sharp_frames = frames == "ros-sharp";
   bridge::CompanionApp app(app_options);
-  if (Status s = app.Connect(); !s.ok) {
-    boost::asio::post(io, [&] { server->Stop(); });
-    bridge_thread.join();
-    return tools::Fail(kTool, s.message);
+  if (!args->Has("no-companion")) {
+    if (Status s = app.Connect(); !s.ok) {
+      boost::asio::post(io, [&] { server->Stop(); });
+      bridge_thread.join();
+      return tools::Fail(kTool, s.message);
+    }
+    world.hololens.SetListener([&](const sim::DeviceMeasurement& m) { app.PublishPose(m.sample); });
   }
-  world.hololens.SetListener([&](const sim::DeviceMeasurement& m) { app.PublishPose(m.sample); });
   double next_robot = 0.0, next_print = start + 1.0;
   world.pepper.AddStepListener([&](double now) {
     if (now + 1e-9 < next_robot) return;
