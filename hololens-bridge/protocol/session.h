@@ -31,6 +31,8 @@ struct Inbound {
   Eigen::Vector4d floor = Eigen::Vector4d(0, 0, 1, 0);  ///< kFloor: a, b, c, d (unit normal)
   TrackingState tracking = TrackingState::kUnavailable;
   geometry::TriangleMesh mesh;
+  /// When the server finished reading the frame (steady clock, seconds; 0 outside a server).
+  double frame_received_s = 0.0;
 };
 
 struct SessionCounters {

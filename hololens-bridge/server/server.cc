@@ -4,6 +4,7 @@
 #include <boost/beast/core.hpp>
 #include <boost/beast/http.hpp>
 #include <boost/beast/websocket.hpp>
+#include <chrono>
 #include <deque>
 
 namespace holonav::bridge {
@@ -124,10 +125,14 @@ class BridgeServer::Connection : public std::enable_shared_from_this<Connection>
     auto self = shared_from_this();
     ws_.async_read(buffer_, [self](beast::error_code ec, std::size_t) {
       if (ec) return self->Close();  // closed, or a protocol violation Beast refused
+      const double received =
+          std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch())
+              .count();
       const std::string text = beast::buffers_to_string(self->buffer_.data());
       self->buffer_.consume(self->buffer_.size());
       self->Queue(self->session_.Handle(text, self->server_.clock_()));
-      for (const Inbound& in : self->session_.TakeInbound()) {
+      for (Inbound& in : self->session_.TakeInbound()) {
+        in.frame_received_s = received;
         if (self->server_.on_inbound_) self->server_.on_inbound_(in);
       }
       self->Read();

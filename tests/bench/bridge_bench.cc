@@ -17,6 +17,7 @@
 #include <cstdio>
 #include <cstring>
 #include <fstream>
+#include <future>
 #include <mutex>
 #include <thread>
 
@@ -88,6 +89,8 @@ int main(int argc, char** argv) {
   localizer_options.lag_compensation = false;
   localization::Localizer localizer(geometry::Translation(0.08, 0.03, 0.13), localizer_options);
   std::atomic<long> accepted{0};
+  std::vector<double>
+      server_latency_ms;  // frame read -> foot pose queued for every subscriber (server thread)
   std::unique_ptr<bridge::BridgeServer> server;
   bridge::ServerOptions options;
   options.address = "127.0.0.1";
@@ -109,6 +112,8 @@ int main(int argc, char** argv) {
           server->Broadcast("/holonav/foot_pose",
                             bridge::PoseStampedToJson({foot.device_stamp, "map", foot.map_T_foot}));
         }
+        if (server_latency_ms.size() < 100000)
+          server_latency_ms.push_back(1000.0 * (Now() - in.frame_received_s));
       });
   if (!server->Start().ok) return 1;
   std::thread server_thread([&] { io.run(); });
@@ -155,8 +160,19 @@ int main(int argc, char** argv) {
     std::lock_guard<std::mutex> lock(mutex);
     latency = latencies_ms;
   }
+  std::promise<std::vector<double>> server_side_promise;
+  boost::asio::post(io, [&] {
+    server_side_promise.set_value(server_latency_ms);
+    server_latency_ms.clear();
+  });
+  const std::vector<double> server_side = server_side_promise.get_future().get();
   std::printf("## HoloLens bridge (holonav-bench-bridge --flood %d --seconds %.0f)\n\n", flood,
               seconds);
+  std::printf(
+      "60 Hz device, 20 subscribers, server side (frame read -> decoded, localized, foot pose\n"
+      "queued for all 20 subscribers): p50 %.3f ms, p99 %.3f ms over %zu poses\n\n",
+      bench::Percentile(server_side, 0.5), bench::Percentile(server_side, 0.99),
+      server_side.size());
   std::printf(
       "60 Hz device, 20 subscribers, %.0f s: %zu foot poses delivered (%zu expected); end-to-end "
       "latency\n"
