@@ -192,6 +192,15 @@ class MountProblem {
   bool groups_are_stations_ = false;
 };
 
+/// The pairs classified as rotations.
+std::vector<const MotionPair*> RotationPairs(const std::vector<MotionPair>& pairs) {
+  std::vector<const MotionPair*> rotations;
+  for (const MotionPair& p : pairs) {
+    if (p.kind == TransitionKind::kRotation) rotations.push_back(&p);
+  }
+  return rotations;
+}
+
 /// Unit rotation axes of A and B with the same sign convention (angles in [0, pi]).
 std::pair<Vector3d, Vector3d> Axes(const MotionPair& p) {
   return {RotationAxis(p.A), RotationAxis(p.B)};
@@ -238,10 +247,7 @@ Isometry3d LinearTwoRotation(const std::vector<MotionPair>& pairs) {
   D(2, 2) = (svd.matrixV() * svd.matrixU().transpose()).determinant() < 0.0 ? -1.0 : 1.0;
   const Matrix3d R_X = svd.matrixV() * D * svd.matrixU().transpose();
   // Translation: stacked (I - R_A) t_X = t_A - R_X t_B (eq. 9), least squares.
-  std::vector<const MotionPair*> rotations;
-  for (const MotionPair& p : pairs) {
-    if (p.kind == TransitionKind::kRotation) rotations.push_back(&p);
-  }
+  const std::vector<const MotionPair*> rotations = RotationPairs(pairs);
   Eigen::MatrixXd M(3 * rotations.size(), 3);
   Eigen::VectorXd rhs(3 * rotations.size());
   for (std::size_t i = 0; i < rotations.size(); ++i) {
@@ -305,10 +311,7 @@ Isometry3d LinearHorizontal(const std::vector<MotionPair>& pairs,
   // (I - R_A)(a u + b v) = t_A - R_X t_B - (I - R_A) t_n.
   const Vector3d u = n.unitOrthogonal();
   const Vector3d v = n.cross(u);
-  std::vector<const MotionPair*> rotations;
-  for (const MotionPair& p : pairs) {
-    if (p.kind == TransitionKind::kRotation) rotations.push_back(&p);
-  }
+  const std::vector<const MotionPair*> rotations = RotationPairs(pairs);
   Eigen::MatrixXd M(3 * rotations.size(), 2);
   Eigen::VectorXd rhs(3 * rotations.size());
   for (std::size_t i = 0; i < rotations.size(); ++i) {
