@@ -6,6 +6,7 @@
 #include <numeric>
 #include <sstream>
 
+#include "common/correlation.h"
 #include "geometry/rigid_transform.h"
 
 namespace holonav::calibration {
@@ -34,31 +35,6 @@ std::vector<double> AngularSpeed(const PoseStream& s, double t0, std::size_t n, 
     }
   }
   return speed;
-}
-
-/// Normalised cross-correlation of x[k] and y[k + lag] over the samples where both exist.
-double Correlation(const std::vector<double>& x, const std::vector<double>& y, long lag,
-                   std::size_t* count) {
-  double sx = 0, sy = 0, sxx = 0, syy = 0, sxy = 0;
-  std::size_t n = 0;
-  for (std::size_t k = 0; k < x.size(); ++k) {
-    const long j = static_cast<long>(k) + lag;
-    if (j < 0 || j >= static_cast<long>(y.size())) continue;
-    const double a = x[k], b = y[static_cast<std::size_t>(j)];
-    if (std::isnan(a) || std::isnan(b)) continue;
-    sx += a;
-    sy += b;
-    sxx += a * a;
-    syy += b * b;
-    sxy += a * b;
-    ++n;
-  }
-  *count = n;
-  if (n < 10) return -2.0;
-  const double cov = sxy - sx * sy / n;
-  const double vx = sxx - sx * sx / n, vy = syy - sy * sy / n;
-  if (vx <= 1e-12 || vy <= 1e-12) return -2.0;
-  return cov / std::sqrt(vx * vy);
 }
 
 struct PairSet {
@@ -189,12 +165,11 @@ Result<TimeOffset> EstimateTimeOffset(const PoseStream& hand, const PoseStream& 
   std::vector<double> corr(2 * lag_span + 1, -2.0);
   const std::size_t min_overlap = std::max<std::size_t>(20, std::min(nh, ne) / 4);
   for (long d = -lag_span; d <= lag_span; ++d) {
-    std::size_t n = 0;
-    const double c = Correlation(wh, we, lag_center + d, &n);
-    if (n < min_overlap) continue;
-    corr[d + lag_span] = c;
-    if (c > best) {
-      best = c;
+    const auto c = LaggedCorrelation(wh, we, lag_center + d, min_overlap);
+    if (!c) continue;
+    corr[d + lag_span] = *c;
+    if (*c > best) {
+      best = *c;
       best_lag = d;
     }
   }

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "common/correlation.h"
 #include "geometry/rigid_transform.h"
 
 namespace holonav::localization {
@@ -85,22 +86,9 @@ void EncoderLagEstimator::MaybeUpdate(double now) {
   std::vector<double> correlation(lags + 1, -2.0);
   int best = -1;
   for (int k = 0; k <= lags; ++k) {
-    double sx = 0, sy = 0, sxx = 0, syy = 0, sxy = 0;
-    int count = 0;
-    for (std::size_t i = 0; i < n; ++i) {
-      const double a = x[i], b = y[i + k];
-      if (std::isnan(a) || std::isnan(b)) continue;
-      sx += a;
-      sy += b;
-      sxx += a * a;
-      syy += b * b;
-      sxy += a * b;
-      ++count;
-    }
-    if (count < 20) continue;
-    const double vx = sxx - sx * sx / count, vy = syy - sy * sy / count;
-    if (vx <= 1e-12 || vy <= 1e-12) continue;
-    correlation[k] = (sxy - sx * sy / count) / std::sqrt(vx * vy);
+    const auto c = LaggedCorrelation(x, y, k, 20);  // x[i] against y[i + k]
+    if (!c) continue;
+    correlation[k] = *c;
     if (best < 0 || correlation[k] > correlation[best]) best = k;
   }
   if (best < 0 || correlation[best] < options_.min_correlation) return;
