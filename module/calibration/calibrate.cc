@@ -206,8 +206,13 @@ std::pair<Vector3d, Vector3d> Axes(const MotionPair& p) {
   return {RotationAxis(p.A), RotationAxis(p.B)};
 }
 
-CalibrationOutcome CheckObservable(const std::vector<MotionPair>& pairs, std::size_t heights,
-                                   Method method, const CalibrationOptions& options) {
+/// The checks every solver makes before it starts: the options are valid (else kInvalidInput)
+/// and the motions observe the mount with `method` (else kDegenerate). ok() when both pass.
+CalibrationOutcome CheckInputs(const std::vector<MotionPair>& pairs, std::size_t heights,
+                               Method method, const CalibrationOptions& options) {
+  if (Status s = options.Validate(); !s.ok) {
+    return CalibrationOutcome::Failure(FailureKind::kInvalidInput, s.message);
+  }
   const Observability o = AnalyzeObservability(pairs, heights, options.observability);
   auto chosen = ChooseMethod(o, method);
   if (!chosen) return CalibrationOutcome::Failure(FailureKind::kDegenerate, chosen.error());
@@ -330,11 +335,7 @@ Isometry3d LinearHorizontal(const std::vector<MotionPair>& pairs,
 
 CalibrationOutcome SolveTwoRotation(const std::vector<MotionPair>& pairs,
                                     const CalibrationOptions& options) {
-  if (Status s = options.Validate(); !s.ok) {
-    return CalibrationOutcome::Failure(FailureKind::kInvalidInput, s.message);
-  }
-  if (auto check = CheckObservable(pairs, 0, Method::kTwoRotation, options); !check.ok())
-    return check;
+  if (auto check = CheckInputs(pairs, 0, Method::kTwoRotation, options); !check.ok()) return check;
   const Isometry3d linear = LinearTwoRotation(pairs);
   MountProblem problem(linear, options);
   for (std::size_t i = 0; i < pairs.size(); ++i) {
@@ -352,11 +353,7 @@ CalibrationOutcome SolveTwoRotation(const std::vector<MotionPair>& pairs,
 CalibrationOutcome SolveHorizontal(const std::vector<MotionPair>& pairs,
                                    const std::vector<HeightSample>& heights,
                                    const CalibrationOptions& options) {
-  if (Status s = options.Validate(); !s.ok) {
-    return CalibrationOutcome::Failure(FailureKind::kInvalidInput, s.message);
-  }
-  if (auto check = CheckObservable(pairs, heights.size(), Method::kHorizontal, options);
-      !check.ok()) {
+  if (auto check = CheckInputs(pairs, heights.size(), Method::kHorizontal, options); !check.ok()) {
     return check;
   }
   const Isometry3d linear = LinearHorizontal(pairs, heights);
@@ -383,11 +380,7 @@ CalibrationOutcome SolveHorizontal(const std::vector<MotionPair>& pairs,
 CalibrationOutcome SolveTwoRotationStations(const std::vector<Station>& stations,
                                             const std::vector<MotionPair>& pairs,
                                             const CalibrationOptions& options) {
-  if (Status s = options.Validate(); !s.ok) {
-    return CalibrationOutcome::Failure(FailureKind::kInvalidInput, s.message);
-  }
-  if (auto check = CheckObservable(pairs, 0, Method::kTwoRotation, options); !check.ok())
-    return check;
+  if (auto check = CheckInputs(pairs, 0, Method::kTwoRotation, options); !check.ok()) return check;
   const Isometry3d linear = LinearTwoRotation(pairs);
   // Initial Y = world_T_odom: the average over the stations of B_i X^-1 A_i^-1.
   std::vector<Isometry3d> world_T_odom;
