@@ -80,3 +80,19 @@ target_link_libraries(holonav-localize PRIVATE holonav_localization holonav_io h
 add_executable(holonav tools/holonav_main.cc)
 target_link_libraries(holonav PRIVATE holonav_bridge_server holonav_companion_sim holonav_localization holonav_sim
   holonav_tools_args holonav_warnings)
+
+# service: the HoloNav service (state machine, calibration behavior, localization, alignment,
+# navigation) over the SDK interface; config file and status JSON.
+add_library(holonav_service
+  service/holonav_service.cc
+  service/service_config.cc
+  service/service_options.cc
+  service/status_json.cc)
+target_include_directories(holonav_service PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(holonav_service PUBLIC holonav_behavior holonav_calibration holonav_localization
+  holonav_io holonav_costmap holonav_planning holonav_dwa holonav_alignment holonav_map
+  nlohmann_json::nlohmann_json PRIVATE holonav_warnings)
+
+# The service on the simulated Pepper (tests, `holonav --sim`, the demo).
+add_library(holonav_sim_service service/sim_service.cc)
+target_link_libraries(holonav_sim_service PUBLIC holonav_service holonav_sim PRIVATE holonav_warnings)

@@ -94,3 +94,6 @@ if(HOLONAV_NODE)
 else()
   message(WARNING "node not found: the Node client tests are not registered")
 endif()
+
+holonav_test(service_test unit/service_test.cc)
+target_link_libraries(service_test PRIVATE holonav_sim_service)

@@ -152,6 +152,7 @@ std::vector<FootPose> Localizer::TakeReady() {
                                                 options_.tilt_pivot_in_foot);
     }
     pose.map_T_foot = map_T_world_ * world_T_device * device_T_foot;
+    pose.odom_T_foot = odometry->odom_T_foot;
     pose.x = pose.map_T_foot.translation().x();
     pose.y = pose.map_T_foot.translation().y();
     pose.yaw = geometry::YawOnFloor(pose.map_T_foot).value_or(previous_ ? previous_->yaw : 0.0);

@@ -60,6 +60,9 @@ struct FootPose {
   LocalizationState state = LocalizationState::kInitializing;
   std::string reason;
   double tilt_corrected_rad = 0.0;  ///< R_add's angle (0 with the correction off)
+  /// Wheel odometry at robot_time: map_T_foot · odom_T_foot⁻¹ · odom_T_foot(now) carries the
+  /// pose forward to `now` (the output lags the robot by about the encoder lag).
+  Eigen::Isometry3d odom_T_foot = Eigen::Isometry3d::Identity();
 };
 
 struct LocalizerCounters {

@@ -43,6 +43,9 @@ class Motion {
                                            double max_speed_fraction) = 0;
   virtual std::vector<double> getAngles(const std::vector<std::string>& names,
                                         bool use_sensors) = 0;
+  /// Stops every joint task on these joints (or chains: "Head", "Body"); each joint holds
+  /// where it is now. A blocking interpolation on them returns early.
+  virtual void killTasksUsingResources(const std::vector<std::string>& names) = 0;
 
   /// Velocity command in the robot frame (m/s, m/s, rad/s); clamped to the base's limits.
   virtual void move(double vx, double vy, double wz) = 0;

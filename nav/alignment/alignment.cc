@@ -177,6 +177,24 @@ double ChamferField::Distance(double x, double y, Vector2d* gradient) const {
 
 AlignmentResult AlignPoints(const std::vector<Vector2d>& world_points, const ChamferField& field,
                             const Vector3d& guess, const AlignmentOptions& o) {
+  if (o.pivot_in_world) {
+    // Search in a frame w' parallel to the world with its origin at the pivot c:
+    // map_T_w' = map_T_world * T(c), then map_T_world = map_T_w' * T(-c).
+    const Vector2d c = *o.pivot_in_world;
+    std::vector<Vector2d> shifted;
+    shifted.reserve(world_points.size());
+    for (const Vector2d& p : world_points) shifted.push_back(p - c);
+    AlignmentOptions about_origin = o;
+    about_origin.pivot_in_world.reset();
+    Vector3d guess_about = guess;
+    guess_about.head<2>() += Eigen::Rotation2Dd(guess.z()) * c;
+    AlignmentResult r = AlignPoints(shifted, field, guess_about, about_origin);
+    const Vector2d t = Vector2d(r.x, r.y) - Eigen::Rotation2Dd(r.yaw) * c;
+    r.x = t.x();
+    r.y = t.y();
+    r.map_T_world.translation().head<2>() = t;
+    return r;
+  }
   const auto begin = std::chrono::steady_clock::now();
   AlignmentResult result;
   auto refuse = [&](const std::string& reason) {

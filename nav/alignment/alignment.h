@@ -19,6 +19,7 @@
 // guess is further off than the search reaches). Everything in metres and radians.
 
 #include <Eigen/Geometry>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -43,6 +44,10 @@ struct AlignmentOptions {
   /// <= 0: the whole mesh.
   double local_radius_m = 0.0;
   Eigen::Vector2d local_centre_in_world = Eigen::Vector2d::Zero();
+  /// The search turns about this world point (x, y): where the guess is best known, i.e. the
+  /// device. Empty: about the world origin, which couples a yaw error into a translation error
+  /// of |origin - device| * yaw once the device has walked away from where its app started.
+  std::optional<Eigen::Vector2d> pivot_in_world;
   Status Validate() const;
 };
 
@@ -52,9 +57,10 @@ struct AlignmentResult {
   Eigen::Isometry3d map_T_world = Eigen::Isometry3d::Identity();  ///< z from the floor plane
   double x = 0.0, y = 0.0, yaw = 0.0;                             ///< the SE(2) part
   double inlier_ratio = 0.0;
-  double residual_rms_m = 0.0;                              ///< of the inliers
-  Eigen::Vector3d stddev = Eigen::Vector3d::Constant(NAN);  ///< x (m), y (m), yaw (rad)
-  std::size_t points = 0;                                   ///< rendered wall points used
+  double residual_rms_m = 0.0;  ///< of the inliers
+  /// x (m), y (m) of the pivot on the map (the world origin without one), yaw (rad).
+  Eigen::Vector3d stddev = Eigen::Vector3d::Constant(NAN);
+  std::size_t points = 0;  ///< rendered wall points used
   double time_ms = 0.0;
 };
 

@@ -6,6 +6,7 @@
 namespace holonav::nav {
 
 using Eigen::Isometry3d;
+using Eigen::Vector2d;
 using Eigen::Vector3d;
 
 namespace {
@@ -48,6 +49,7 @@ Reanchorer::Attempt Reanchorer::Update(double now, const Eigen::Vector2d& device
   AlignmentOptions o = options_.alignment;
   o.local_radius_m = options_.local_radius_m;
   o.local_centre_in_world = device;
+  o.pivot_in_world = device;
   const Isometry3d current = MapTWorld(now);
   const Vector3d guess = Planar(current);
   attempt.alignment = Align(mesh, floor_plane, field_, guess, o);
@@ -56,7 +58,12 @@ Reanchorer::Attempt Reanchorer::Update(double now, const Eigen::Vector2d& device
     return attempt;
   }
   const Vector3d result(attempt.alignment.x, attempt.alignment.y, attempt.alignment.yaw);
-  const double moved = (result.head<2>() - guess.head<2>()).norm();
+  // How far the correction moves the device on the map (not the world origin, which may be
+  // tens of metres away and swings with any yaw correction).
+  auto on_map = [&device](const Vector3d& map_T_world) {
+    return Vector2d(map_T_world.head<2>() + Eigen::Rotation2Dd(map_T_world.z()) * device);
+  };
+  const double moved = (on_map(result) - on_map(guess)).norm();
   const double turned = std::abs(std::remainder(result.z() - guess.z(), 2.0 * M_PI));
   if (moved > options_.max_correction_m || turned > options_.max_correction_yaw_rad) {
     std::ostringstream why;

@@ -188,6 +188,14 @@ void SimPepper::angleInterpolationWithSpeed(const std::vector<std::string>& name
       30.0);
 }
 
+void SimPepper::killTasksUsingResources(const std::vector<std::string>& names) {
+  for (Joint j : ExpandNames(names)) {
+    joints_[j].keyframes.clear();
+    joints_[j].target = q_true_[j];
+  }
+  stopped_early_ = true;  // a blocking interpolation in progress returns
+}
+
 std::vector<double> SimPepper::getAngles(const std::vector<std::string>& names, bool use_sensors) {
   const std::vector<Joint> joints = ExpandNames(names);
   std::vector<double> angles;

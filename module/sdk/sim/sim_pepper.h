@@ -84,6 +84,7 @@ class SimPepper : public sdk::Motion {
                                    const std::vector<double>& target_angles,
                                    double max_speed_fraction) override;
   std::vector<double> getAngles(const std::vector<std::string>& names, bool use_sensors) override;
+  void killTasksUsingResources(const std::vector<std::string>& names) override;
   void move(double vx, double vy, double wz) override;
   bool moveTo(double x, double y, double theta) override;
   void stopMove() override;

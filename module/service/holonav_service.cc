@@ -1,0 +1,841 @@
+#include "service/holonav_service.h"
+
+#include <sys/stat.h>
+
+#include <cmath>
+#include <sstream>
+
+#include "calibration/observability.h"
+#include "common/atomic_file.h"
+#include "geometry/rigid_transform.h"
+#include "io/calibration_json.h"
+#include "io/json_fields.h"
+#include "map/map_io.h"
+#include "service/status_json.h"
+
+namespace holonav::service {
+
+using Eigen::Isometry3d;
+using Eigen::Vector2d;
+using Eigen::Vector3d;
+using localization::LocalizationState;
+
+namespace {
+
+Vector3d Planar(const Isometry3d& a_T_b) {
+  return Vector3d(a_T_b.translation().x(), a_T_b.translation().y(),
+                  geometry::YawOnFloor(a_T_b).value_or(0.0));
+}
+
+Isometry3d FromRowMajor(const std::vector<double>& m) {
+  Isometry3d a_T_b = Isometry3d::Identity();
+  for (int r = 0; r < 3; ++r) {
+    for (int c = 0; c < 4; ++c) a_T_b.matrix()(r, c) = m.at(4 * r + c);
+  }
+  return a_T_b;
+}
+
+Vector3d Vector3OrNan(const nlohmann::json& j) {
+  Vector3d v = Vector3d::Constant(NAN);
+  if (!j.is_array() || j.size() != 3) return v;
+  for (int i = 0; i < 3; ++i) v[i] = j[i].is_number() ? j[i].get<double>() : NAN;
+  return v;
+}
+
+/// The summary of a holonav.calibration.v1 document (validated by the caller).
+CalibrationSummary SummaryFromJson(const nlohmann::json& doc, const Isometry3d& head_T_device) {
+  CalibrationSummary s;
+  s.head_T_device = head_T_device;
+  s.method = doc.value("method", "");
+  s.created = doc.value("created", "");
+  if (doc.contains("stddev") && doc["stddev"].is_object()) {
+    s.stddev_translation_m = Vector3OrNan(doc["stddev"].value("translation_m", nlohmann::json()));
+    s.stddev_rotation_rad = Vector3OrNan(doc["stddev"].value("rotation_rad", nlohmann::json()));
+  }
+  if (doc.contains("residual_rms") && doc["residual_rms"].is_object()) {
+    for (const auto& [term, value] : doc["residual_rms"].items()) {
+      if (value.is_number()) s.residual_rms[term] = value.get<double>();
+    }
+  }
+  return s;
+}
+
+bool FileExists(const std::string& path) {
+  struct stat st {};
+  return ::stat(path.c_str(), &st) == 0;
+}
+
+const char* MethodArgument(bool two_rotation) {
+  return two_rotation ? "two-rotation" : "horizontal";
+}
+
+}  // namespace
+
+const char* CalibrationStateName(CalibrationState state) {
+  switch (state) {
+    case CalibrationState::kNone:
+      return "none";
+    case CalibrationState::kRunning:
+      return "running";
+    case CalibrationState::kDone:
+      return "done";
+  }
+  return "?";
+}
+
+const char* NavigationStateName(NavigationState state) {
+  switch (state) {
+    case NavigationState::kIdle:
+      return "idle";
+    case NavigationState::kNavigating:
+      return "navigating";
+    case NavigationState::kPaused:
+      return "paused";
+  }
+  return "?";
+}
+
+Result<std::unique_ptr<HoloNavService>> HoloNavService::Create(Robot robot,
+                                                               const ServiceOptions& options,
+                                                               PairingCodeSource pairing) {
+  if (Status s = options.Validate(); !s.ok) return Error{"invalid options: " + s.message};
+  auto map = nav::LoadMapServerMap(options.map_yaml);
+  if (!map) return Error{"cannot load the floor map: " + map.error()};
+  std::unique_ptr<HoloNavService> service(new HoloNavService(robot, options, std::move(*map)));
+  service->pairing_ = std::move(pairing);
+
+  // The calibration in force from the last run.
+  std::string load_error;
+  if (FileExists(options.calibration_path)) {
+    auto doc = io::ReadJsonFile(options.calibration_path);
+    Result<Isometry3d> mount =
+        doc ? io::HeadTDeviceFromCalibrationJson(*doc) : Result<Isometry3d>(Error{doc.error()});
+    if (mount) {
+      service->head_T_device_ = *mount;
+      service->status_.calibration.state = CalibrationState::kDone;
+      service->status_.calibration.result = SummaryFromJson(*doc, *mount);
+      service->status_.calibration.method = service->status_.calibration.result->method;
+    } else {
+      load_error = "the calibration file " + options.calibration_path + " is unusable (" +
+                   mount.error() + "): calibrate again";
+      service->status_.calibration.last_error = load_error;
+    }
+  }
+  service->RebuildLocalizerLocked();
+  service->move_failed_ = robot.memory.subscriber("ALMotion/MoveFailed",
+                                                  [raw = service.get()](const sdk::MemoryValue&) {
+                                                    std::lock_guard<std::mutex> lock(raw->mutex_);
+                                                    raw->collision_ = true;
+                                                  });
+  const double now = robot.clock.Now();
+  {
+    std::lock_guard<std::mutex> lock(service->mutex_);
+    service->UpdateOverallLocked(now, "started");
+  }
+  service->next_control_s_ = now;
+  if (!load_error.empty()) service->RaiseError(load_error);
+  if (!options.web_url.empty()) robot.tablet.showWebview(options.web_url);
+  service->Publish(true);
+  return service;
+}
+
+HoloNavService::HoloNavService(Robot robot, const ServiceOptions& options, nav::OccupancyGrid map)
+    : robot_(robot), options_(options), map_(std::move(map)) {
+  costmap_ = std::make_unique<nav::Costmap>(map_, options_.costmap);
+  chamfer_ = std::make_unique<nav::ChamferField>(map_);
+  planner_ = std::make_unique<nav::GridPlanner>(*costmap_);
+  dwa_ = std::make_unique<nav::DwaController>(*costmap_, options_.dwa);
+  reanchorer_ = std::make_unique<nav::Reanchorer>(*chamfer_, options_.reanchor);
+  head_T_device_ = options_.nominal_head_T_device;
+}
+
+HoloNavService::~HoloNavService() = default;
+
+// ------------------------------------------------------------------------------ methods
+
+Status HoloNavService::Calibrate(const std::string& method) {
+  Job job;
+  if (method == "two-rotation") {
+    job = Job::kTwoRotation;
+  } else if (method == "horizontal") {
+    job = Job::kHorizontal;
+  } else {
+    return Status::Failure("calibrate: unknown method \"" + method +
+                           "\" (use \"two-rotation\" or \"horizontal\")");
+  }
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    const double now = robot_.clock.Now();
+    if (status_.calibration.state == CalibrationState::kRunning || pending_job_ != Job::kNone)
+      return Status::Failure("calibrate: a calibration is already running");
+    if (status_.navigation.state != NavigationState::kIdle)
+      return Status::Failure("calibrate: the robot is navigating: stop first");
+    if (now - last_pose_received_ > options_.device_timeout_s)
+      return Status::Failure("calibrate: no HoloLens poses: pair the companion app first");
+    if (!tracking_ok_) return Status::Failure("calibrate: the HoloLens is not tracking");
+    if (job == Job::kHorizontal) {
+      if (Status s = CheckHorizontalSpace(); !s.ok)
+        return Status::Failure("calibrate: " + s.message);
+    }
+    pending_job_ = job;
+    cancel_requested_ = false;
+    status_.calibration.state = CalibrationState::kRunning;
+    status_.calibration.method = method;
+    status_.calibration.progress = 0.0;
+    status_.calibration.step = "starting";
+    status_.calibration.last_error.clear();
+    UpdateOverallLocked(now, "calibration (" + method + ") started");
+  }
+  Publish(false);
+  return Status::Ok();
+}
+
+Status HoloNavService::CancelCalibration() {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (status_.calibration.state != CalibrationState::kRunning)
+      return Status::Failure("cancelCalibration: no calibration is running");
+    cancel_requested_ = true;
+  }
+  if (robot_.interrupt) robot_.interrupt();
+  return Status::Ok();
+}
+
+CalibrationStatus HoloNavService::GetCalibration() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return status_.calibration;
+}
+
+Result<std::string> HoloNavService::GetPairingCode() {
+  if (!pairing_) return Error{"getPairingCode: no HoloLens bridge is running"};
+  return pairing_();
+}
+
+Result<AlignmentStatus> HoloNavService::SetInitialPose(double x, double y, double theta) {
+  if (!std::isfinite(x) || !std::isfinite(y) || !std::isfinite(theta))
+    return Error{"setInitialPose: x, y and theta must be finite numbers"};
+  std::shared_ptr<const geometry::TriangleMesh> mesh;
+  Eigen::Vector4d floor;
+  Isometry3d world_T_foot;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (!map_.CellAt(x, y)) return Error{"setInitialPose: (x, y) is outside the floor map"};
+    if (status_.calibration.state == CalibrationState::kRunning)
+      return Error{"setInitialPose: a calibration is running"};
+    if (status_.navigation.state != NavigationState::kIdle)
+      return Error{"setInitialPose: the robot is navigating: stop first"};
+    if (!mesh_) return Error{"setInitialPose: no spatial mesh from the HoloLens yet"};
+    if (!floor_plane_) return Error{"setInitialPose: no floor plane from the HoloLens yet"};
+    const auto w = WorldTFootNow();
+    if (!w) return Error{"setInitialPose: no HoloLens pose yet"};
+    mesh = mesh_;
+    floor = *floor_plane_;
+    world_T_foot = *w;
+  }
+  // The guess: the robot stands at (x, y, theta) on the map, so map_T_world = map_T_foot ·
+  // world_T_foot⁻¹ (planar).
+  const Vector3d world_foot = Planar(world_T_foot);
+  const Isometry3d guess_T =
+      geometry::FromPlanar(x, y, theta) *
+      geometry::FromPlanar(world_foot.x(), world_foot.y(), world_foot.z()).inverse(Eigen::Isometry);
+  nav::AlignmentOptions alignment_options = options_.alignment;
+  alignment_options.pivot_in_world = world_foot.head<2>();  // the guess is about the robot
+  const nav::AlignmentResult result =
+      nav::Align(*mesh, floor, *chamfer_, Planar(guess_T), alignment_options);
+  if (!result.accepted) {
+    RaiseError("alignment refused: " + result.reason);
+    return Error{"setInitialPose: alignment refused: " + result.reason +
+                 " (the previous alignment stays in force; move the guess and retry)"};
+  }
+  AlignmentStatus aligned;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    const double now = robot_.clock.Now();
+    map_T_world_ = result.map_T_world;
+    const Vector2d anchor = world_T_device_latest_
+                                ? Vector2d(world_T_device_latest_->translation().head<2>())
+                                : Vector2d::Zero();
+    reanchorer_->SetAnchor(map_T_world_, anchor, now);
+    localizer_->SetMapTWorld(map_T_world_, Vector3d(anchor.x(), anchor.y(), 0.0));
+    latest_foot_.reset();  // it was on the previous alignment: wait for the next pose
+    status_.alignment.aligned = true;
+    status_.alignment.map_T_world = Vector3d(result.x, result.y, result.yaw);
+    status_.alignment.inlier_ratio = result.inlier_ratio;
+    status_.alignment.residual_rms_m = result.residual_rms_m;
+    std::ostringstream reason;
+    reason.precision(2);
+    reason << std::fixed << "aligned (" << 100.0 * result.inlier_ratio
+           << " % of the mesh on walls, " << 100.0 * result.residual_rms_m << " cm RMS)";
+    UpdateOverallLocked(now, reason.str());
+    aligned = status_.alignment;
+  }
+  Publish(false);
+  return aligned;
+}
+
+Status HoloNavService::CheckGoal(double x, double y) const {
+  if (!std::isfinite(x) || !std::isfinite(y)) return Status::Failure("the goal must be finite");
+  const auto cell = map_.CellAt(x, y);
+  if (!cell) return Status::Failure("the goal is outside the floor map");
+  if (!costmap_->Traversable(*cell))
+    return Status::Failure("the goal is in an obstacle (or too close to one for the robot)");
+  return Status::Ok();
+}
+
+Status HoloNavService::NavigateTo(double x, double y, double theta) {
+  if (!std::isfinite(theta)) return Status::Failure("navigateTo: theta must be finite");
+  if (Status s = CheckGoal(x, y); !s.ok) return Status::Failure("navigateTo: " + s.message);
+  std::vector<Vector2d> path;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (status_.calibration.state == CalibrationState::kRunning)
+      return Status::Failure("navigateTo: a calibration is running");
+    if (status_.calibration.state != CalibrationState::kDone)
+      return Status::Failure("navigateTo: not calibrated: run calibrate first");
+    if (!status_.alignment.aligned)
+      return Status::Failure("navigateTo: not aligned to the floor map: setInitialPose first");
+    const double now = robot_.clock.Now();
+    const auto health = localizer_->HealthAt(now);
+    const auto pose = MapTFootNow();
+    if (health.state != LocalizationState::kOk || !pose)
+      return Status::Failure("navigateTo: localization is not ok (" +
+                             std::string(localization::StateName(health.state)) +
+                             (health.reason.empty() ? "" : ": " + health.reason) + ")");
+    const nav::Plan plan = planner_->PlanPath(Planar(*pose).head<2>(), Vector2d(x, y));
+    if (!plan.found()) return Status::Failure("navigateTo: no path: " + plan.reason);
+    dwa_ = std::make_unique<nav::DwaController>(*costmap_, options_.dwa);
+    dwa_->SetPath(plan.path, theta);
+    stop_requested_ = false;
+    collision_ = false;
+    status_.navigation.state = NavigationState::kNavigating;
+    status_.navigation.goal = Vector3d(x, y, theta);
+    status_.navigation.path = plan.path;
+    status_.navigation.last_result.clear();
+    std::ostringstream reason;
+    reason.precision(2);
+    reason << std::fixed << "navigating to (" << x << ", " << y << "), " << plan.length << " m";
+    UpdateOverallLocked(now, reason.str());
+  }
+  Publish(false);
+  return Status::Ok();
+}
+
+Status HoloNavService::Stop() {
+  stop_requested_ = true;
+  bool calibrating = false;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    calibrating = status_.calibration.state == CalibrationState::kRunning;
+    if (calibrating) cancel_requested_ = true;
+  }
+  if (robot_.interrupt) robot_.interrupt();
+  return Status::Ok();
+}
+
+Result<Eigen::Vector3d> HoloNavService::GetRobotPositionInMap() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (!status_.alignment.aligned)
+    return Error{"getRobotPositionInMap: not aligned to the floor map"};
+  const auto health = localizer_->HealthAt(robot_.clock.Now());
+  const auto pose = MapTFootNow();
+  if (health.state == LocalizationState::kLost || !pose)
+    return Error{"getRobotPositionInMap: not localized (" +
+                 std::string(localization::StateName(health.state)) + ")"};
+  return Planar(*pose);
+}
+
+ServiceStatus HoloNavService::GetStatus() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  ServiceStatus s = status_;
+  s.time_s = robot_.clock.Now();
+  if (const auto p = MapTFootNow(); p && status_.alignment.aligned)
+    s.localization.map_T_foot = Planar(*p);
+  if (const auto w = WorldTFootNow()) s.localization.world_T_foot = Planar(*w);
+  return s;
+}
+
+std::vector<Vector2d> HoloNavService::MeshRender(std::size_t max_points) const {
+  std::shared_ptr<const geometry::TriangleMesh> mesh;
+  Eigen::Vector4d floor;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (!mesh_ || !floor_plane_) return {};
+    mesh = mesh_;
+    floor = *floor_plane_;
+  }
+  std::vector<Vector2d> points =
+      nav::RenderWallPoints(*mesh, floor, map_.resolution, options_.alignment);
+  if (max_points == 0 || points.size() <= max_points) return points;
+  std::vector<Vector2d> some;
+  some.reserve(max_points);
+  const double step = static_cast<double>(points.size()) / max_points;
+  for (std::size_t i = 0; i < max_points; ++i)
+    some.push_back(points[static_cast<std::size_t>(i * step)]);
+  return some;
+}
+
+// ------------------------------------------------------------------------- device input
+
+void HoloNavService::OnDevicePose(double stamp_s, double received_s,
+                                  const Isometry3d& world_T_device) {
+  std::vector<localization::FootPose> ready;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    ++status_.device.poses;
+    last_pose_received_ = received_s;
+    world_T_device_latest_ = world_T_device;
+    behavior::DeviceReading reading;
+    reading.received_s = received_s;
+    reading.world_T_device = world_T_device;
+    reading.tracking_ok = tracking_ok_;
+    if (floor_plane_) {
+      // Height of the device above the plane, and the plane's normal in the device frame.
+      const Vector3d n_world = floor_plane_->head<3>();
+      reading.floor =
+          calibration::FloorSample{n_world.dot(world_T_device.translation()) + (*floor_plane_)[3],
+                                   world_T_device.rotation().transpose() * n_world};
+    }
+    feed_.Push(reading);
+    localization::DeviceSample sample;
+    sample.stamp = stamp_s;
+    sample.received = received_s;
+    sample.world_T_device = world_T_device;
+    sample.tracking_ok = tracking_ok_;
+    last_stamp_ = stamp_s;
+    localizer_->AddDeviceSample(sample);
+    TakeFootPosesLocked(&ready);
+  }
+  NotifyFootPoses(ready);
+}
+
+void HoloNavService::OnFloor(const Eigen::Vector4d& plane_in_world) {
+  if (!plane_in_world.allFinite() || plane_in_world.head<3>().norm() < 1e-6) return;
+  std::lock_guard<std::mutex> lock(mutex_);
+  const double norm = plane_in_world.head<3>().norm();
+  floor_plane_ = plane_in_world / norm;
+}
+
+void HoloNavService::OnTracking(const std::string& locatability) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  status_.device.tracking = locatability;
+  tracking_ok_ = locatability == "PositionalTrackingActive";
+}
+
+void HoloNavService::OnMesh(geometry::TriangleMesh mesh_in_world) {
+  auto mesh = std::make_shared<const geometry::TriangleMesh>(std::move(mesh_in_world));
+  std::lock_guard<std::mutex> lock(mutex_);
+  mesh_ = std::move(mesh);
+  mesh_changed_ = true;
+}
+
+// ---------------------------------------------------------------------------- listeners
+
+void HoloNavService::AddStatusListener(std::function<void(const ServiceStatus&)> listener) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  status_listeners_.push_back(std::move(listener));
+}
+
+void HoloNavService::AddFootPoseListener(
+    std::function<void(const localization::FootPose&)> listener) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  foot_listeners_.push_back(std::move(listener));
+}
+
+void HoloNavService::TakeFootPosesLocked(std::vector<localization::FootPose>* out) {
+  for (auto& foot : localizer_->TakeReady()) {
+    latest_foot_ = foot;
+    out->push_back(std::move(foot));
+  }
+}
+
+void HoloNavService::NotifyFootPoses(const std::vector<localization::FootPose>& poses) {
+  if (poses.empty()) return;
+  std::vector<std::function<void(const localization::FootPose&)>> listeners;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    listeners = foot_listeners_;
+  }
+  for (const auto& pose : poses) {
+    for (const auto& listener : listeners) listener(pose);
+  }
+}
+
+void HoloNavService::Publish(bool force) {
+  ServiceStatus status = GetStatus();
+  std::vector<std::function<void(const ServiceStatus&)>> listeners;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    // The digest: everything but the live pose and the clock, so that a change is an event.
+    std::ostringstream digest;
+    digest << status.state << '|' << status.reason << '|' << status.device.connected << '|'
+           << status.device.tracking << '|' << CalibrationStateName(status.calibration.state) << '|'
+           << status.calibration.step << '|' << status.calibration.last_error << '|'
+           << status.alignment.aligned << '|' << status.alignment.reanchors << '|'
+           << status.localization.state << '|' << NavigationStateName(status.navigation.state)
+           << '|' << status.navigation.last_result << '|' << status.navigation.path.size();
+    const bool changed = digest.str() != published_digest_;
+    const bool due = status.time_s - last_published_s_ >= options_.status_period_s;
+    if (!force && !changed && !due) return;
+    published_digest_ = digest.str();
+    last_published_s_ = status.time_s;
+    listeners = status_listeners_;
+    if (!changed && !force) {
+      // Periodic: listeners only (the live pose), no memory event.
+      for (const auto& l : listeners) l(status);
+      return;
+    }
+  }
+  robot_.memory.raiseEvent("HoloNav/Status", StatusToJson(status));
+  for (const auto& l : listeners) l(status);
+}
+
+void HoloNavService::RaiseError(const std::string& message) {
+  robot_.memory.raiseEvent("HoloNav/Error", nlohmann::json{{"message", message}});
+}
+
+// ----------------------------------------------------------------------------- state
+
+void HoloNavService::UpdateOverallLocked(double now, const std::string& reason) {
+  status_.device.connected = now - last_pose_received_ <= options_.device_timeout_s;
+  const auto health = localizer_->HealthAt(now);
+  status_.localization.state = localization::StateName(health.state);
+  status_.localization.reason = health.reason;
+  std::string state;
+  if (status_.calibration.state == CalibrationState::kRunning) {
+    state = "calibrating";
+  } else if (status_.navigation.state == NavigationState::kPaused) {
+    state = "lost";
+  } else if (status_.navigation.state == NavigationState::kNavigating) {
+    state = "navigating";
+  } else if (!status_.device.connected) {
+    state = "waiting_for_device";
+  } else if (status_.calibration.state != CalibrationState::kDone) {
+    state = "needs_calibration";
+  } else if (!status_.alignment.aligned) {
+    state = "needs_alignment";
+  } else if (health.state == LocalizationState::kLost) {
+    state = "lost";
+  } else {
+    state = "idle";
+  }
+  if (state != status_.state) {
+    std::string why = reason;
+    if (why.empty()) {
+      if (state == "waiting_for_device") {
+        why = "no HoloLens pose for " + std::to_string(options_.device_timeout_s) +
+              " s (companion app not paired or disconnected)";
+      } else if (state == "lost") {
+        why = "localization lost: " + health.reason;
+      } else if (state == "needs_calibration") {
+        why = "HoloLens connected; not calibrated yet";
+      } else if (state == "needs_alignment") {
+        why = "HoloLens connected; not aligned to the floor map yet";
+      } else {
+        why = "localization " + status_.localization.state;
+      }
+    }
+    status_.state = state;
+    status_.reason = why;
+  } else if (!reason.empty()) {
+    status_.reason = reason;
+  }
+}
+
+void HoloNavService::RebuildLocalizerLocked() {
+  localizer_ = std::make_unique<localization::Localizer>(head_T_device_, options_.localizer);
+  const Vector2d anchor = reanchorer_->AnchorInWorld();
+  localizer_->SetMapTWorld(map_T_world_, Vector3d(anchor.x(), anchor.y(), 0.0));
+  latest_foot_.reset();
+}
+
+std::optional<Isometry3d> HoloNavService::MapTFootNow() const {
+  if (!latest_foot_) return std::nullopt;
+  // Carry the localized pose (which lags by the encoder lag) forward with odometry.
+  return latest_foot_->map_T_foot * latest_foot_->odom_T_foot.inverse(Eigen::Isometry) *
+         odom_T_foot_now_;
+}
+
+std::optional<Isometry3d> HoloNavService::WorldTFootNow() const {
+  if (!world_T_device_latest_ || !head_T_foot_now_) return std::nullopt;
+  return *world_T_device_latest_ * head_T_device_.inverse(Eigen::Isometry) * *head_T_foot_now_;
+}
+
+Status HoloNavService::CheckHorizontalSpace() const {
+  if (!status_.alignment.aligned)
+    return Status::Failure(
+        "horizontal calibration spins and drives the base: align to the floor map first "
+        "(setInitialPose) so that free space can be checked");
+  const auto pose = MapTFootNow();
+  if (!pose) return Status::Failure("the robot is not localized on the map");
+  const Vector3d p = Planar(*pose);
+  const double needed = options_.costmap.inscribed_radius_m + options_.calibration_clearance_m;
+  auto clear_at = [&](const Vector2d& q) {
+    const auto cell = map_.CellAt(q.x(), q.y());
+    return cell && costmap_->Traversable(*cell) && costmap_->ObstacleDistance(*cell) >= needed;
+  };
+  if (!clear_at(p.head<2>()))
+    return Status::Failure("no room to spin here: move the robot at least " +
+                           std::to_string(needed) + " m from obstacles");
+  // After the two spins the robot drives forward twice along its new heading.
+  const double heading = p.z() + 2.0 * options_.motions.spin_angle_rad;
+  const Vector2d direction(std::cos(heading), std::sin(heading));
+  const double length = 2.0 * options_.motions.drive_distance_m;
+  for (double s = 0.0; s <= length + 1e-9; s += 0.5 * map_.resolution) {
+    if (!clear_at(p.head<2>() + s * direction)) {
+      return Status::Failure("no room to drive " + std::to_string(length) +
+                             " m after the spins: the costmap shows an obstacle " +
+                             std::to_string(s) + " m ahead");
+    }
+  }
+  return Status::Ok();
+}
+
+// ------------------------------------------------------------------------- robot loop
+
+void HoloNavService::Run(const std::atomic<bool>& stop) {
+  while (!stop) Step();
+}
+
+void HoloNavService::Step() {
+  Job job = Job::kNone;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    std::swap(job, pending_job_);
+  }
+  if (job != Job::kNone) {
+    RunCalibration(job);
+    return;
+  }
+  const double now = robot_.clock.Now();
+  const Isometry3d foot_T_head =
+      FromRowMajor(robot_.motion.getTransform("Head", sdk::Space::kRobot, true));
+  const std::vector<double> odom = robot_.motion.getRobotPosition(true);
+  const localization::RobotSample sample{now, foot_T_head.inverse(Eigen::Isometry),
+                                         geometry::FromPlanar(odom.at(0), odom.at(1), odom.at(2))};
+  std::vector<localization::FootPose> ready;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    localizer_->AddRobotSample(sample);
+    odom_T_foot_now_ = sample.odom_T_foot;
+    head_T_foot_now_ = sample.head_T_foot;
+    TakeFootPosesLocked(&ready);
+  }
+  NotifyFootPoses(ready);
+  if (now + 1e-9 >= next_control_s_ || stop_requested_) {  // a stop acts within one period
+    next_control_s_ = std::max(next_control_s_ + options_.dwa.control_period_s, now);
+    ControlCycle(now);
+  }
+  robot_.clock.Sleep(options_.robot_sample_period_s);
+}
+
+void HoloNavService::StopAllMotion() {
+  robot_.motion.stopMove();
+  robot_.motion.killTasksUsingResources({"Head"});
+}
+
+void HoloNavService::ControlCycle(double now) {
+  // Re-anchoring (not while navigation blends would surprise the user: it blends itself).
+  std::shared_ptr<const geometry::TriangleMesh> mesh;
+  Eigen::Vector4d floor = Eigen::Vector4d::Zero();
+  Vector2d device = Vector2d::Zero();
+  bool try_reanchor = false;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (options_.reanchoring && status_.alignment.aligned && mesh_ && floor_plane_ &&
+        world_T_device_latest_ && localizer_->NeedsReanchor() && mesh_changed_) {
+      mesh = mesh_;
+      floor = *floor_plane_;
+      device = world_T_device_latest_->translation().head<2>();
+      try_reanchor = true;
+    }
+  }
+  if (try_reanchor) {
+    const auto attempt = reanchorer_->Update(now, device, *mesh, floor);
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (attempt.attempted) mesh_changed_ = false;  // wait for a newer mesh before retrying
+    if (attempt.accepted) ++status_.alignment.reanchors;
+  }
+
+  const std::vector<double> v = robot_.motion.getRobotVelocity();
+  const Vector3d velocity(v.at(0), v.at(1), v.at(2));
+  enum class Action { kNone, kMove, kStop } action = Action::kNone;
+  nav::DwaCommand command;
+  std::optional<nav::DwaCommand::Status> finished;
+  std::string finish_reason;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (options_.reanchoring && status_.alignment.aligned) {
+      map_T_world_ = reanchorer_->MapTWorld(now);
+      const Vector2d anchor = reanchorer_->AnchorInWorld();
+      localizer_->SetMapTWorld(map_T_world_, Vector3d(anchor.x(), anchor.y(), 0.0));
+      status_.alignment.map_T_world = Planar(map_T_world_);
+    }
+    const auto health = localizer_->HealthAt(now);
+    const bool ok = health.state == LocalizationState::kOk;
+    auto& nav = status_.navigation;
+    std::string reason;
+    if (nav.state != NavigationState::kIdle) {
+      if (stop_requested_) {
+        nav.state = NavigationState::kIdle;
+        nav.last_result = "stopped";
+        reason = "stopped by the user";
+        action = Action::kStop;
+        finished = nav::DwaCommand::Status::kStopped;
+        finish_reason = "stopped";
+      } else if (collision_) {
+        nav.state = NavigationState::kIdle;
+        nav.last_result = "collision: the base stopped";
+        reason = nav.last_result;
+        action = Action::kStop;
+        finished = nav::DwaCommand::Status::kBlocked;
+        finish_reason = nav.last_result;
+      } else if (!ok) {
+        if (nav.state == NavigationState::kNavigating) {
+          nav.state = NavigationState::kPaused;
+          paused_since_ = now;
+          reason = "localization " + std::string(localization::StateName(health.state)) + ": " +
+                   health.reason + " (navigation paused)";
+        } else if (now - paused_since_ > options_.resume_timeout_s) {
+          nav.state = NavigationState::kIdle;
+          nav.last_result = "abandoned: localization lost for too long";
+          reason = nav.last_result;
+          finished = nav::DwaCommand::Status::kStopped;
+          finish_reason = nav.last_result;
+        }
+        action = Action::kStop;
+      } else if (!MapTFootNow()) {
+        action = Action::kStop;  // ok but no pose emitted yet: wait a cycle
+      } else {
+        if (nav.state == NavigationState::kPaused) {
+          nav.state = NavigationState::kNavigating;
+          reason = "localization ok again: navigation resumed";
+        }
+        const auto pose = MapTFootNow();
+        command = dwa_->Compute(Planar(*pose), velocity, true);
+        switch (command.status) {
+          case nav::DwaCommand::Status::kGoalReached:
+            nav.state = NavigationState::kIdle;
+            nav.last_result = "goal reached";
+            reason = "goal reached";
+            action = Action::kStop;
+            finished = command.status;
+            finish_reason = "goal reached";
+            break;
+          case nav::DwaCommand::Status::kBlocked: {
+            const nav::Plan plan = planner_->PlanPath(Planar(*pose).head<2>(), nav.goal->head<2>());
+            if (plan.found()) {
+              dwa_->SetPath(plan.path, nav.goal->z());
+              nav.path = plan.path;
+              action = Action::kStop;  // moves again next cycle on the new path
+            } else {
+              nav.state = NavigationState::kIdle;
+              nav.last_result = "blocked: " + plan.reason;
+              reason = nav.last_result;
+              action = Action::kStop;
+              finished = command.status;
+              finish_reason = nav.last_result;
+            }
+            break;
+          }
+          case nav::DwaCommand::Status::kMoving:
+            action = Action::kMove;
+            break;
+          case nav::DwaCommand::Status::kStopped:
+            action = Action::kStop;
+            break;
+        }
+      }
+    } else if (stop_requested_) {
+      action = Action::kStop;
+    }
+    stop_requested_ = false;
+    UpdateOverallLocked(now, reason);
+  }
+  // Motion outside the lock.
+  if (action == Action::kMove) {
+    robot_.motion.move(command.vx, command.vy, command.wz);
+  } else if (action == Action::kStop) {
+    if (robot_.resume) robot_.resume();
+    robot_.motion.stopMove();
+  }
+  if (finished) {
+    const auto goal = GetStatus().navigation.goal.value_or(Vector3d::Zero());
+    robot_.memory.raiseEvent(
+        "HoloNav/GoalReached",
+        nlohmann::json{{"reached", *finished == nav::DwaCommand::Status::kGoalReached},
+                       {"x", goal.x()},
+                       {"y", goal.y()},
+                       {"theta", goal.z()},
+                       {"reason", finish_reason}});
+    if (*finished != nav::DwaCommand::Status::kGoalReached && finish_reason != "stopped")
+      RaiseError("navigation: " + finish_reason);
+  }
+  Publish(false);
+}
+
+void HoloNavService::RunCalibration(Job job) {
+  const bool two_rotation = job == Job::kTwoRotation;
+  if (robot_.resume) robot_.resume();
+  auto progress = [this](const behavior::Progress& p) {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      status_.calibration.progress = p.fraction;
+      status_.calibration.step = p.step;
+    }
+    robot_.memory.raiseEvent("HoloNav/CalibrationProgress",
+                             nlohmann::json{{"fraction", p.fraction}, {"step", p.step}});
+    Publish(false);
+  };
+  auto cancelled = [this] { return cancel_requested_.load(); };
+  behavior::CalibrationMotions motions(robot_.motion, robot_.clock, feed_, options_.motions);
+  auto log = two_rotation ? motions.RunTwoRotation(progress, cancelled)
+                          : motions.RunHorizontal(progress, cancelled);
+  auto finish = [this](const std::string& error, const std::string& reason) {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      status_.calibration.state =
+          status_.calibration.result ? CalibrationState::kDone : CalibrationState::kNone;
+      status_.calibration.last_error = error;
+      status_.calibration.step = error.empty() ? "done" : error;
+      UpdateOverallLocked(robot_.clock.Now(), reason);
+    }
+    if (!error.empty() && error != "cancelled") RaiseError("calibration: " + error);
+    Publish(false);
+  };
+  if (!log || cancel_requested_) {
+    StopAllMotion();
+    const std::string error = cancel_requested_ ? "cancelled" : log.error();
+    finish(error, "calibration " + error + "; the previous calibration is kept");
+    return;
+  }
+  progress({1.0, "solving"});
+  const calibration::Method method =
+      two_rotation ? calibration::Method::kTwoRotation : calibration::Method::kHorizontal;
+  const calibration::CalibrationOutcome outcome =
+      calibration::Calibrate(*log, method, options_.calibration);
+  if (!outcome.ok()) {
+    finish("solve failed: " + outcome.message, "calibration failed; the previous one is kept");
+    return;
+  }
+  const nlohmann::json doc = io::CalibrationResultToJson(*outcome.result,
+                                                         {{"source", "holonav service"},
+                                                          {"method", MethodArgument(two_rotation)},
+                                                          {"stations", log->stations.size()},
+                                                          {"transitions", log->transitions.size()}},
+                                                         io::NowIso8601());
+  if (Status s = common::WriteFileAtomically(options_.calibration_path, doc.dump(2) + "\n");
+      !s.ok) {
+    finish("could not save the calibration: " + s.message,
+           "calibration not saved; the previous one is kept");
+    return;
+  }
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    head_T_device_ = outcome.result->head_T_device;
+    status_.calibration.result = SummaryFromJson(doc, head_T_device_);
+    RebuildLocalizerLocked();
+  }
+  finish("", "calibration (" + std::string(MethodArgument(two_rotation)) + ") done");
+}
+
+}  // namespace holonav::service

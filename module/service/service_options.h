@@ -1,0 +1,55 @@
+#pragma once
+// The HoloNav service's options. Every default is what Pepper runs with; the config file
+// (service_config.h, docs/config.md) may override each.
+
+#include <Eigen/Geometry>
+#include <string>
+
+#include "alignment/alignment.h"
+#include "alignment/reanchoring.h"
+#include "behavior/calibration_motions.h"
+#include "calibration/calibrate.h"
+#include "common/result.h"
+#include "costmap/costmap.h"
+#include "dwa/dwa_controller.h"
+#include "localization/localizer.h"
+
+namespace holonav::service {
+
+/// The mount before the first calibration: the paper's Table 1 mount rounded to 1 cm and
+/// 0.05 rad, i.e. a CAD-level guess. Used only to check free space before a horizontal
+/// calibration and to turn the user's alignment guess into map_T_world; navigation needs a
+/// real calibration.
+Eigen::Isometry3d NominalHeadTDevice();
+
+struct ServiceOptions {
+  std::string map_yaml;  ///< the floor map (map_server YAML); required
+  std::string calibration_path =
+      "holonav-calibration.json";  ///< loaded on start, written atomically
+  Eigen::Isometry3d nominal_head_T_device = NominalHeadTDevice();
+
+  nav::CostmapOptions costmap;                 ///< Pepper's radius 0.25 m, inflation 0.55 m
+  nav::DwaOptions dwa;                         ///< speeds, tolerances 0.10 m / 0.10 rad
+  behavior::CalibrationMotionOptions motions;  ///< HeadYaw +-0.7, nod -0.35, spins, drives
+  calibration::CalibrationOptions calibration;
+  localization::LocalizerOptions localizer = [] {
+    localization::LocalizerOptions o;
+    o.tilt_pivot_in_foot = localization::kPepperHipPivotInFoot;
+    return o;
+  }();
+  nav::AlignmentOptions alignment;
+  bool reanchoring = true;
+  nav::ReanchorOptions reanchor;
+
+  double robot_sample_period_s = 0.01;  ///< encoders and odometry into the localizer (100 Hz)
+  double device_timeout_s = 1.0;        ///< no pose for this long: the device is not connected
+  double resume_timeout_s = 30.0;       ///< a navigation paused (lost) this long is abandoned
+  double status_period_s = 1.0;         ///< status listeners hear at least this often
+  /// Horizontal calibration: free space needed beyond the robot's radius around the spins and
+  /// along the drives.
+  double calibration_clearance_m = 0.10;
+  std::string web_url;  ///< shown on the tablet at start; empty: no webview
+  Status Validate() const;
+};
+
+}  // namespace holonav::service
