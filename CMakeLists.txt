@@ -43,6 +43,10 @@ if(HOLONAV_WERROR)
   target_compile_options(holonav_warnings INTERFACE -Werror)
 endif()
 
+# The shared data (floor maps, MovingAI, hand-eye datasets): tests, benchmarks and the demo's map.
+set(HOLONAV_SHARED_DATA "${CMAKE_SOURCE_DIR}/../shared/data" CACHE PATH
+    "The shared data folder (floor maps, MovingAI, hand-eye datasets)")
+
 add_subdirectory(module)
 add_subdirectory(nav)
 add_subdirectory(hololens-bridge)

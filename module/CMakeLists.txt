@@ -76,11 +76,6 @@ add_executable(holonav-localize tools/holonav_localize.cc)
 target_link_libraries(holonav-localize PRIVATE holonav_localization holonav_io holonav_tools_args
   holonav_warnings)
 
-# holonav: the service executable (grows with the service issue); `holonav --sim` for now.
-add_executable(holonav tools/holonav_main.cc)
-target_link_libraries(holonav PRIVATE holonav_bridge_server holonav_companion_sim holonav_localization holonav_sim
-  holonav_tools_args holonav_warnings)
-
 # service: the HoloNav service (state machine, calibration behavior, localization, alignment,
 # navigation) over the SDK interface; config file and status JSON.
 add_library(holonav_service
@@ -96,3 +91,17 @@ target_link_libraries(holonav_service PUBLIC holonav_behavior holonav_calibratio
 # The service on the simulated Pepper (tests, `holonav --sim`, the demo).
 add_library(holonav_sim_service service/sim_service.cc)
 target_link_libraries(holonav_sim_service PUBLIC holonav_service holonav_sim PRIVATE holonav_warnings)
+
+# The whole system on a PC: the service on the simulated Pepper, the bridge, the simulated
+# companion app (holonav --sim, tests, the headless demo).
+add_library(holonav_sim_system tools/sim_system.cc)
+target_include_directories(holonav_sim_system PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(holonav_sim_system PUBLIC holonav_sim_service holonav_bridge_server
+  holonav_companion_sim PRIVATE holonav_warnings)
+
+# holonav: the service executable (`holonav --sim` on a PC).
+add_executable(holonav tools/holonav_main.cc)
+target_link_libraries(holonav PRIVATE holonav_sim_system holonav_tools_args holonav_warnings)
+target_compile_definitions(holonav PRIVATE
+  HOLONAV_DEFAULT_MAP="${HOLONAV_SHARED_DATA}/maps/willow-2010-02-18-0.10.yaml"
+  HOLONAV_WEB_ROOT="${CMAKE_SOURCE_DIR}/web")

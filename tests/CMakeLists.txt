@@ -1,8 +1,6 @@
 # Tests: unit and integration tests on the mocked SDK (ctest runs them all: ./run test).
 include(GoogleTest)
 
-set(HOLONAV_SHARED_DATA "${CMAKE_SOURCE_DIR}/../shared/data" CACHE PATH
-    "The shared data folder (floor maps, MovingAI, hand-eye datasets)")
 
 function(holonav_test name)
   add_executable(${name} ${ARGN})
@@ -97,3 +95,7 @@ endif()
 
 holonav_test(service_test unit/service_test.cc)
 target_link_libraries(service_test PRIVATE holonav_sim_service)
+
+# The whole system over real sockets in real time (bridge + service + simulated app).
+holonav_test(system_test unit/system_test.cc)
+target_link_libraries(system_test PRIVATE holonav_sim_system)

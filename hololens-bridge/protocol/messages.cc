@@ -79,15 +79,52 @@ json PoseStampedToJson(const PoseStamped& pose) {
       {"pose", io::PoseToJson(pose.world_T_device)}};
 }
 
+namespace {
+json HeaderJson(double stamp_s, const std::string& frame_id) {
+  const double secs = std::floor(stamp_s);
+  return {{"stamp",
+           {{"secs", static_cast<long long>(secs)},
+            {"nsecs", static_cast<long long>((stamp_s - secs) * 1e9)}}},
+          {"frame_id", frame_id}};
+}
+}  // namespace
+
+json PathToJson(double stamp_s, const std::vector<Eigen::Vector2d>& path_in_map) {
+  json poses = json::array();
+  for (const Eigen::Vector2d& p : path_in_map) {
+    poses.push_back({{"header", HeaderJson(stamp_s, "map")},
+                     {"pose",
+                      {{"position", {{"x", p.x()}, {"y", p.y()}, {"z", 0.0}}},
+                       {"orientation", {{"x", 0.0}, {"y", 0.0}, {"z", 0.0}, {"w", 1.0}}}}}});
+  }
+  return {{"header", HeaderJson(stamp_s, "map")}, {"poses", poses}};
+}
+
+json StringToJson(const std::string& data) { return {{"data", data}}; }
+
+namespace {
+constexpr std::pair<TrackingState, const char*> kTrackingNames[] = {
+    {TrackingState::kPositionalTrackingActive, "PositionalTrackingActive"},
+    {TrackingState::kPositionalTrackingActivating, "PositionalTrackingActivating"},
+    {TrackingState::kPositionalTrackingInhibited, "PositionalTrackingInhibited"},
+    {TrackingState::kOrientationOnly, "OrientationOnly"},
+    {TrackingState::kUnavailable, "Unavailable"}};
+}  // namespace
+
 Result<TrackingState> TrackingFromJson(const json& msg) {
   auto data = io::String(msg, "data", "msg");
   if (!data) return Error{data.error()};
-  if (*data == "PositionalTrackingActive") return TrackingState::kPositionalTrackingActive;
-  if (*data == "PositionalTrackingActivating") return TrackingState::kPositionalTrackingActivating;
-  if (*data == "PositionalTrackingInhibited") return TrackingState::kPositionalTrackingInhibited;
-  if (*data == "OrientationOnly") return TrackingState::kOrientationOnly;
-  if (*data == "Unavailable") return TrackingState::kUnavailable;
+  for (const auto& [state, name] : kTrackingNames) {
+    if (*data == name) return state;
+  }
   return Error{"msg.data: unknown tracking state \"" + *data + "\""};
+}
+
+const char* TrackingStateName(TrackingState state) {
+  for (const auto& [s, name] : kTrackingNames) {
+    if (s == state) return name;
+  }
+  return "Unavailable";
 }
 
 bool PositionalTracking(TrackingState state) {

@@ -9,6 +9,7 @@
 #include <Eigen/Geometry>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <vector>
 
 #include "common/result.h"
 #include "geometry/triangle_mesh.h"
@@ -32,6 +33,10 @@ Result<double> StampFromJson(const nlohmann::json& stamp, const std::string& whe
 
 Result<PoseStamped> PoseStampedFromJson(const nlohmann::json& msg);
 nlohmann::json PoseStampedToJson(const PoseStamped& pose);  ///< REP-103, ROS 1 stamp
+/// nav_msgs/Path in the map frame (orientations identity: a holonomic base's waypoints).
+nlohmann::json PathToJson(double stamp_s, const std::vector<Eigen::Vector2d>& path_in_map);
+/// std_msgs/String.
+nlohmann::json StringToJson(const std::string& data);
 
 /// Windows SpatialLocatability names.
 enum class TrackingState {
@@ -43,5 +48,7 @@ enum class TrackingState {
 };
 Result<TrackingState> TrackingFromJson(const nlohmann::json& msg);  ///< std_msgs/String
 bool PositionalTracking(TrackingState state);
+/// The SpatialLocatability name ("PositionalTrackingActive", ...).
+const char* TrackingStateName(TrackingState state);
 
 }  // namespace holonav::bridge

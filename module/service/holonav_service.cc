@@ -498,6 +498,7 @@ void HoloNavService::RaiseError(const std::string& message) {
 void HoloNavService::UpdateOverallLocked(double now, const std::string& reason) {
   status_.device.connected = now - last_pose_received_ <= options_.device_timeout_s;
   const auto health = localizer_->HealthAt(now);
+  last_health_ = health.state;
   status_.localization.state = localization::StateName(health.state);
   status_.localization.reason = health.reason;
   std::string state;
@@ -621,7 +622,14 @@ void HoloNavService::Step() {
     TakeFootPosesLocked(&ready);
   }
   NotifyFootPoses(ready);
-  if (now + 1e-9 >= next_control_s_ || stop_requested_) {  // a stop acts within one period
+  // The control cycle runs at 10 Hz, and at once on a stop or a change of localization health
+  // (so that a disconnected device stops the robot within one robot period of going stale).
+  bool health_changed = false;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    health_changed = localizer_->HealthAt(now).state != last_health_;
+  }
+  if (now + 1e-9 >= next_control_s_ || stop_requested_ || health_changed) {
     next_control_s_ = std::max(next_control_s_ + options_.dwa.control_period_s, now);
     ControlCycle(now);
   }

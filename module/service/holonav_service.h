@@ -104,6 +104,9 @@ class HoloNavService {
   void OnTracking(const std::string& locatability);
   void OnMesh(geometry::TriangleMesh mesh_in_world);
 
+  /// Where GetPairingCode gets its code (the bridge's owner); set before other threads call.
+  void SetPairingCodeSource(PairingCodeSource pairing) { pairing_ = std::move(pairing); }
+
   // --- listeners (called without the service's lock, from the thread that changed it) ---
   void AddStatusListener(std::function<void(const ServiceStatus&)> listener);
   void AddFootPoseListener(std::function<void(const localization::FootPose&)> listener);
@@ -169,6 +172,7 @@ class HoloNavService {
   Job pending_job_ = Job::kNone;
   bool navigation_requested_ = false;  // a new goal for the robot loop to plan
   double paused_since_ = 0.0;
+  localization::LocalizationState last_health_ = localization::LocalizationState::kInitializing;
   std::unique_ptr<nav::GridPlanner> planner_;
   std::unique_ptr<nav::DwaController> dwa_;
   bool collision_ = false;

@@ -35,6 +35,9 @@ struct ServiceOptions {
   localization::LocalizerOptions localizer = [] {
     localization::LocalizerOptions o;
     o.tilt_pivot_in_foot = localization::kPepperHipPivotInFoot;
+    // Stale after 9 missed poses at 60 Hz (the normal gap, latency jitter included, is under
+    // 30 ms): the robot stops within 200 ms of the device going away.
+    o.stale_after_s = 0.15;
     return o;
   }();
   nav::AlignmentOptions alignment;

@@ -14,6 +14,7 @@ Result<std::unique_ptr<SimService>> SimService::Create(const ServiceOptions& ser
   sim::SimWorldOptions world_options;
   world_options.SetSeed(options.seed);
   world_options.pepper.real_time = options.real_time;
+  world_options.pepper.time_scale = options.time_scale;
   world_options.pepper.initial_map_pose = options.initial_map_pose;
   const nav::OccupancyGrid* map = s->grid_.get();
   world_options.pepper.is_occupied = [map](double x, double y) {
@@ -39,8 +40,7 @@ Result<std::unique_ptr<SimService>> SimService::Create(const ServiceOptions& ser
   auto service = HoloNavService::Create(robot, service_options);
   if (!service) return Error{service.error()};
   s->service_ = std::move(service).value();
-  s->SetDeviceSink({[raw](const sim::DeviceMeasurement& m) { raw->DeliverInProcess(m); },
-                    [raw](const geometry::TriangleMesh& mesh) { raw->service_->OnMesh(mesh); }});
+  s->SetDeviceSink(s->InProcessSink());
   // The mesh goes out on the robot's clock, from a step listener like the device's poses.
   s->world_->pepper.AddStepListener([raw](double now) {
     if (now + 1e-9 < raw->next_mesh_s_ || !raw->sink_.mesh) return;
@@ -49,6 +49,11 @@ Result<std::unique_ptr<SimService>> SimService::Create(const ServiceOptions& ser
   });
   s->world_->pepper.wakeUp();
   return s;
+}
+
+DeviceSink SimService::InProcessSink() {
+  return {[this](const sim::DeviceMeasurement& m) { DeliverInProcess(m); },
+          [this](const geometry::TriangleMesh& mesh) { service_->OnMesh(mesh); }};
 }
 
 void SimService::SetDeviceSink(DeviceSink sink) {

@@ -20,7 +20,8 @@ namespace holonav::service {
 
 struct SimServiceOptions {
   std::uint64_t seed = 1;
-  bool real_time = false;                                                ///< pace to the wall clock
+  bool real_time = false;   ///< pace to the wall clock
+  double time_scale = 0.0;  ///< without real_time: this many times the wall clock (0: no pacing)
   Eigen::Vector3d initial_map_pose = Eigen::Vector3d(40.0, 45.0, -2.0);  ///< willow's corridor
   Eigen::Vector3d map_T_world_planar = Eigen::Vector3d(1.0, 2.0, 0.3);   ///< the device's world
   double mesh_period_s = 5.0;  ///< the mesh (as seen through the drift) is resent this often
@@ -37,8 +38,10 @@ class SimService {
   /// `service_options.map_yaml` is the world's map too.
   static Result<std::unique_ptr<SimService>> Create(const ServiceOptions& service_options,
                                                     const SimServiceOptions& options);
-  /// Replaces the in-process delivery (call before stepping).
+  /// Replaces the in-process delivery (call before stepping). An empty sink: the device is gone.
   void SetDeviceSink(DeviceSink sink);
+  /// The in-process delivery (the default): poses, floor, tracking and mesh into the service.
+  DeviceSink InProcessSink();
   /// The in-process delivery into the service (the default sink's parts).
   void DeliverInProcess(const sim::DeviceMeasurement& m);
 

@@ -1,29 +1,25 @@
-// holonav: the HoloNav service. For now (the service issue grows it), `holonav --sim` runs the
-// HoloLens bridge with the simulated Pepper and the simulated companion app:
-//   holonav --sim [--port 9090] [--seconds S] [--token-file F] [--frames ros-sharp|roslibjs]
-//                 [--seed N] [--fast] [--no-companion]
-// The bridge listens on --port (rosbridge v2; any ROS# / roslibjs client may connect with the
-// token in F). The simulated app streams the simulated HoloLens to it over loopback; the
-// localizer turns each pose into the foot's pose, published on /holonav/device_pose and
-// /holonav/foot_pose. Prints one line a second. With --no-companion no app is simulated: an
-// outside client (ROS#, roslibjs, the Node tests) is the device. Exit status: 0 done,
-// 1 failed, 2 bad usage.
+// holonav: the HoloNav service.
+//   holonav --sim [--config F] [--map M.yaml] [--port 9090] [--http-port 8080] [--state-dir D]
+//                 [--token-file F] [--seconds S] [--seed N] [--fast] [--no-companion]
+//                 [--frames ros-sharp|roslibjs]
+//   holonav --config F        on the robot (needs the NAOqi adapter: -DHOLONAV_WITH_NAOQI=ON)
+// --sim runs the whole system on a PC: the simulated Pepper (the mocked SDK) with the
+// simulated HoloLens, the simulated companion app over a loopback websocket (rosbridge v2 on
+// --port; any ROS# / roslibjs client may connect with the token), the service and its web page.
+// With --no-companion no app is simulated: an outside client is the device. The config file
+// (docs/config.md) sets the map, ports, files and limits; flags override it. State files (the
+// calibration, the app's token) live in --state-dir (default: the current folder).
+// --fast runs the simulation at ten times the wall clock. Prints one status line a second. Stops
+// after --seconds (0: on SIGINT / SIGTERM). Exit status: 0 done, 1 failed, 2 bad usage or config.
 
-#include <atomic>
-#include <boost/asio/io_context.hpp>
-#include <boost/asio/post.hpp>
 #include <cmath>
+#include <csignal>
 #include <cstdio>
-#include <future>
-#include <thread>
 
-#include "companion-sim/companion_app.h"
 #include "geometry/rigid_transform.h"
-#include "io/pose_json.h"
-#include "localization/localizer.h"
-#include "sdk/sim/sim_world.h"
-#include "server/server.h"
+#include "service/service_config.h"
 #include "tools/args.h"
+#include "tools/sim_system.h"
 #include "tools/tool_main.h"
 
 namespace holonav {
@@ -31,11 +27,18 @@ namespace {
 
 constexpr const char* kTool = "holonav";
 constexpr const char* kUsage =
-    "usage: holonav --sim [--port 9090] [--seconds S] [--token-file F] [--frames "
-    "ros-sharp|roslibjs] [--seed N] [--fast]\n";
+    "usage: holonav --sim [--config F] [--map M.yaml] [--port 9090] [--http-port 8080]\n"
+    "                     [--state-dir D] [--token-file F] [--seconds S] [--seed N] [--fast]\n"
+    "                     [--no-companion] [--frames ros-sharp|roslibjs]\n"
+    "       holonav --config F   (on the robot, with the NAOqi adapter)\n";
+
+volatile std::sig_atomic_t g_stop = 0;
+void OnSignal(int) { g_stop = 1; }
 
 int Main(int argc, char** argv) {
-  auto args = tools::Args::Parse(argc, argv, 1, {"port", "seconds", "token-file", "frames", "seed"},
+  auto args = tools::Args::Parse(argc, argv, 1,
+                                 {"config", "map", "port", "http-port", "state-dir", "token-file",
+                                  "seconds", "seed", "frames"},
                                  {"sim", "fast", "no-companion", "help"});
   if (!args) return tools::Usage(kTool, args.error(), kUsage);
   if (args->Has("help")) {
@@ -43,12 +46,39 @@ int Main(int argc, char** argv) {
     return 0;
   }
   if (!args->Has("sim")) {
-    return tools::Usage(
-        kTool, "only --sim is available on a PC: the NAOqi adapter needs the NAOqi SDK", kUsage);
+    return tools::Usage(kTool,
+                        "only --sim is available in this build: the robot needs the NAOqi adapter "
+                        "(cmake -DHOLONAV_WITH_NAOQI=ON with the NAOqi C++ SDK)",
+                        kUsage);
   }
-  auto port = args->Integer("port", 9090);
+  // The config: the file, or the defaults with the shared willow map.
+  service::HoloNavConfig config;
+  if (args->Has("config")) {
+    auto loaded = service::LoadConfig(args->Get("config", ""));
+    if (!loaded) return tools::Usage(kTool, "config: " + loaded.error(), kUsage);
+    config = *loaded;
+  } else {
+    auto defaults = service::ConfigFromJson({{"map", args->Get("map", HOLONAV_DEFAULT_MAP)},
+                                             {"http", {{"web_root", HOLONAV_WEB_ROOT}}}},
+                                            "");
+    if (!defaults) return tools::Usage(kTool, defaults.error(), kUsage);
+    config = *defaults;
+  }
+  if (args->Has("map")) config.service.map_yaml = args->Get("map", "");
+  const std::string state_dir = args->Get("state-dir", ".");
+  if (!args->Has("config")) {
+    config.service.calibration_path = state_dir + "/holonav-calibration.json";
+    config.token_path = state_dir + "/holonav-token";
+  }
+  if (args->Has("token-file")) config.token_path = args->Get("token-file", "");
+  auto port = args->Integer("port", config.bridge.port);
   if (!port || *port < 0 || *port > 65535)
     return tools::Usage(kTool, "--port must be in [0, 65535]", kUsage);
+  config.bridge.port = static_cast<int>(*port);
+  auto http_port = args->Integer("http-port", config.http.port);
+  if (!http_port || *http_port < 0 || *http_port > 65535)
+    return tools::Usage(kTool, "--http-port must be in [0, 65535]", kUsage);
+  config.http.port = static_cast<int>(*http_port);
   auto seconds = args->Number("seconds", 0.0);
   if (!seconds || *seconds < 0)
     return tools::Usage(kTool, "--seconds must be >= 0 (0: run until stopped)", kUsage);
@@ -58,94 +88,45 @@ int Main(int argc, char** argv) {
   if (frames != "ros-sharp" && frames != "roslibjs")
     return tools::Usage(kTool, "--frames must be ros-sharp or roslibjs", kUsage);
 
-  auto pairing = bridge::Pairing::Open({args->Get("token-file", "holonav-token"), 300.0, 5});
-  if (!pairing) return tools::Fail(kTool, pairing.error());
-  boost::asio::io_context io;
-  sim::SimWorldOptions world_options;
-  world_options.SetSeed(static_cast<std::uint64_t>(*seed));
-  world_options.pepper.real_time = !args->Has("fast");
-  sim::SimWorld world(world_options);
-
-  // The localizer lives on the bridge's thread; robot samples are posted to it.
-  localization::LocalizerOptions localizer_options;
-  localizer_options.tilt_pivot_in_foot = localization::kPepperHipPivotInFoot;
-  localization::Localizer localizer(world.hololens.Options().head_T_device, localizer_options);
-  localizer.SetMapTWorld(world.hololens.Options().MapTWorld());
-  std::atomic<int> device_poses{0};
-  localization::FootPose last_foot;
-  std::unique_ptr<bridge::BridgeServer> server;
-  bridge::ServerOptions server_options;
-  server_options.port = static_cast<unsigned short>(*port);
-  const double start = world.pepper.Now();
-  server = std::make_unique<bridge::BridgeServer>(
-      io, server_options, pairing.value(), [&] { return world.pepper.Now(); },
-      [&](const bridge::Inbound& in) {
-        if (in.kind != bridge::Inbound::Kind::kDevicePose) return;
-        ++device_poses;
-        server->Broadcast("/holonav/device_pose", bridge::PoseStampedToJson(in.pose));
-        localization::DeviceSample sample;
-        sample.stamp = in.pose.stamp_s;
-        sample.received = world.pepper.Now();
-        sample.world_T_device = in.pose.world_T_device;
-        localizer.AddDeviceSample(sample);
-        for (const auto& foot : localizer.TakeReady()) {
-          last_foot = foot;
-          bridge::PoseStamped out{foot.robot_time, "map", foot.map_T_foot};
-          server->Broadcast("/holonav/foot_pose", bridge::PoseStampedToJson(out));
-        }
-      });
-  if (Status s = server->Start(); !s.ok) return tools::Fail(kTool, s.message);
-  std::thread bridge_thread([&] { io.run(); });
+  tools::SimSystemOptions options;
+  options.config = config;
+  options.sim.seed = static_cast<std::uint64_t>(*seed);
+  options.sim.real_time = !args->Has("fast");
+  options.sim.time_scale = 10.0;  // --fast: ten times the wall clock, so the servers keep up
+  options.companion = !args->Has("no-companion");
+  options.ros_sharp_frames = frames == "ros-sharp";
+  auto system = tools::SimSystem::Start(options);
+  if (!system) return tools::Fail(kTool, system.error());
+  tools::SimSystem& s = **system;
   std::printf(
-      "holonav --sim: the bridge listens on port %u (token in %s); simulated companion app: %s "
-      "frames\n",
-      server->Port(), args->Get("token-file", "holonav-token").c_str(), frames.c_str());
+      "holonav --sim: the bridge listens on port %u (token in %s); simulated companion app: %s\n",
+      s.BridgePort(), config.token_path.c_str(),
+      options.companion ? frames.c_str() : "none (--no-companion)");
+  if (s.HttpPort() != 0) std::printf("holonav --sim: open http://127.0.0.1:%u/\n", s.HttpPort());
+  std::fflush(stdout);
 
-  bridge::CompanionOptions app_options;
-  app_options.port = server->Port();
-  app_options.token = pairing->Token();
-  app_options.ros_sharp_frames = frames == "ros-sharp";
-  bridge::CompanionApp app(app_options);
-  if (!args->Has("no-companion")) {
-    if (Status s = app.Connect(); !s.ok) {
-      boost::asio::post(io, [&] { server->Stop(); });
-      bridge_thread.join();
-      return tools::Fail(kTool, s.message);
+  std::signal(SIGINT, OnSignal);
+  std::signal(SIGTERM, OnSignal);
+  sim::SimPepper& pepper = s.Sim().World().pepper;
+  const double start = pepper.Now();
+  double next_print = start + 1.0;
+  while (!g_stop && (*seconds <= 0.0 || pepper.Now() - start < *seconds)) {
+    s.Step();
+    if (pepper.Now() < next_print) continue;
+    next_print += 1.0;
+    const service::ServiceStatus status = s.Service().GetStatus();
+    const Eigen::Isometry3d truth = pepper.TrueMapTFoot();
+    std::printf("t=%6.1f s  %-18s %s  localization %s", pepper.Now() - start, status.state.c_str(),
+                status.reason.c_str(), status.localization.state.c_str());
+    if (status.localization.map_T_foot) {
+      const Eigen::Vector3d& p = *status.localization.map_T_foot;
+      std::printf("  foot (%.2f, %.2f, %.0f deg)  truth (%.2f, %.2f)", p.x(), p.y(),
+                  p.z() * 180.0 / M_PI, truth.translation().x(), truth.translation().y());
     }
-    world.hololens.SetListener([&](const sim::DeviceMeasurement& m) { app.PublishPose(m.sample); });
+    std::printf("\n");
+    std::fflush(stdout);
   }
-  double next_robot = 0.0, next_print = start + 1.0;
-  world.pepper.AddStepListener([&](double now) {
-    if (now + 1e-9 < next_robot) return;
-    next_robot = now + 0.01;
-    const localization::RobotSample r{now, world.pepper.MeasuredHeadTFoot(),
-                                      world.pepper.OdomTFoot()};
-    boost::asio::post(io, [&localizer, r] { localizer.AddRobotSample(r); });
-  });
-  world.pepper.wakeUp();
-  // The robot looks around and turns slowly, so that there is something to localize.
-  world.pepper.AddStepListener([&](double now) {
-    world.pepper.setAngles({"HeadYaw"}, {0.5 * std::sin(0.5 * now)}, 0.3);
-    world.pepper.move(0.0, 0.0, 0.2);
-  });
-  while (*seconds <= 0.0 || world.pepper.Now() - start < *seconds) {
-    world.pepper.Step();
-    if (world.pepper.Now() >= next_print) {
-      next_print += 1.0;
-      std::promise<localization::FootPose> foot;
-      boost::asio::post(io, [&] { foot.set_value(last_foot); });
-      const localization::FootPose f = foot.get_future().get();
-      const Eigen::Isometry3d truth = world.pepper.TrueMapTFoot();
-      std::printf(
-          "t=%5.1f s  %d device poses  foot (%.3f, %.3f, %5.1f deg) %s  truth (%.3f, %.3f)\n",
-          world.pepper.Now() - start, device_poses.load(), f.x, f.y, f.yaw * 180 / M_PI,
-          localization::StateName(f.state), truth.translation().x(), truth.translation().y());
-      std::fflush(stdout);
-    }
-  }
-  app.Close();
-  boost::asio::post(io, [&] { server->Stop(); });
-  bridge_thread.join();
+  s.Shutdown();
   return 0;
 }
 

@@ -18,7 +18,8 @@ let server, port, token, stamp = 1700000000;
 before(async () => {
   const dir = mkdtempSync(join(tmpdir(), 'holonav-node-'));
   const tokenFile = join(dir, 'token');
-  server = spawn(holonavBin, ['--sim', '--no-companion', '--port', '0', '--seconds', '120', '--token-file', tokenFile]);
+  server = spawn(holonavBin, ['--sim', '--no-companion', '--port', '0', '--http-port', '0', '--seconds', '120',
+                             '--state-dir', dir, '--token-file', tokenFile]);
   port = await new Promise((resolve, reject) => {
     let out = '';
     server.stdout.on('data', (d) => {

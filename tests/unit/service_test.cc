@@ -241,7 +241,7 @@ TEST(Service, AFailedCalibrationKeepsThePreviousOne) {
   f.s->RunFor(f.options.device_timeout_s + 0.1);
   EXPECT_FALSE(f.service().Calibrate("two-rotation").ok) << "no device: refused at once";
   EXPECT_EQ(f.service().GetStatus().state, "waiting_for_device");
-  f.s->SetDeviceSink({[&](const sim::DeviceMeasurement& m) { f.s->DeliverInProcess(m); }, {}});
+  f.s->SetDeviceSink(f.s->InProcessSink());
   f.s->RunFor(0.5);
   ASSERT_TRUE(f.service().Calibrate("two-rotation").ok);
   // The app goes away mid-way (the sequence blocks the robot loop: switch from the world).
@@ -325,6 +325,42 @@ TEST(Service, NavigatesFromTheCorridorIntoARoomOnTheLocalizedPose) {
   const auto reached = f.EventsNamed("HoloNav/GoalReached");
   ASSERT_EQ(reached.size(), 1u);
   EXPECT_TRUE(nlohmann::json::parse(reached[0])["reached"].get<bool>());
+}
+
+TEST(Service, ADisconnectedDeviceStopsTheRobotWithin200msAndReconnectingResumes) {
+  Fixture f("disconnect");
+  f.Start();
+  ASSERT_TRUE(f.service().Calibrate("two-rotation").ok);
+  ASSERT_TRUE(f.s->RunUntil([&] { return !f.CalibrationRunning(); }, 180.0));
+  f.Align();
+  ASSERT_TRUE(f.service().NavigateTo(25.0, 18.0, 1.0).ok);
+  f.s->RunFor(5.0);
+  ASSERT_EQ(f.service().GetStatus().state, "navigating");
+  // The app goes away: the last pose has arrived by now.
+  f.s->SetDeviceSink({});
+  const double dropped = f.s->World().pepper.Now();
+  ASSERT_TRUE(f.s->RunUntil(
+      [&] { return f.service().GetStatus().navigation.state == NavigationState::kPaused; }, 1.0));
+  EXPECT_LE(f.s->World().pepper.Now() - dropped, 0.2);
+  const ServiceStatus paused = f.service().GetStatus();
+  EXPECT_EQ(paused.state, "lost");
+  EXPECT_EQ(paused.localization.state, "lost");
+  EXPECT_NE(paused.reason.find("paused"), std::string::npos) << paused.reason;
+  f.s->RunFor(3.0);  // the base decelerates and stays still while lost
+  const Vector3d held = f.TruePose();
+  f.s->RunFor(1.0);
+  EXPECT_LT((f.TruePose() - held).norm(), 1e-3);
+  EXPECT_EQ(f.s->World().pepper.CollisionCount(), 0)
+      << "stopping took " << (held - f.TruePose()).norm();
+  // The app comes back: nothing restarts, the same goal is reached.
+  f.s->SetDeviceSink(f.s->InProcessSink());
+  ASSERT_TRUE(f.s->RunUntil(
+      [&] { return f.service().GetStatus().navigation.state == NavigationState::kNavigating; },
+      2.0));
+  ASSERT_TRUE(f.s->RunUntil(
+      [&] { return f.service().GetStatus().navigation.state == NavigationState::kIdle; }, 300.0));
+  EXPECT_EQ(f.service().GetStatus().navigation.last_result, "goal reached");
+  EXPECT_EQ(f.s->World().pepper.CollisionCount(), 0);
 }
 
 TEST(Service, ABrokenCalibrationFileIsReportedAndKeptUntilReplaced) {

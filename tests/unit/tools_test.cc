@@ -291,12 +291,16 @@ TEST(HolonavLocalize, BadArgumentsAndFiles) {
 
 TEST(Holonav, SimRunsTheBridgeWithTheSimulatedCompanionApp) {
   const CommandResult run =
-      Tool("holonav", "--sim --fast --seconds 3 --port 0 --token-file " + Tmp("holonav-token"));
+      Tool("holonav", "--sim --fast --seconds 3 --port 0 --http-port 0 --state-dir " + Tmp(""));
   ASSERT_EQ(run.status, 0) << run.output;
   EXPECT_NE(run.output.find("the bridge listens on port"), std::string::npos);
-  // Three lines, one a second, each with ~60 more device poses, localized "ok".
-  EXPECT_NE(run.output.find("t=  3.0 s"), std::string::npos) << run.output;
-  EXPECT_NE(run.output.find(") ok  truth"), std::string::npos) << run.output;
+  // Three lines, one a second: the device streams over the websocket and is localized, and
+  // the service says what is missing (a calibration).
+  EXPECT_NE(run.output.find("t=   3.0 s  needs_calibration"), std::string::npos) << run.output;
+  EXPECT_NE(run.output.find("localization ok"), std::string::npos) << run.output;
+  const CommandResult bad_config = Tool("holonav", "--sim --config /nonexistent/holonav.json");
+  EXPECT_EQ(bad_config.status, 2);
+  EXPECT_NE(bad_config.output.find("/nonexistent/holonav.json"), std::string::npos);
   EXPECT_EQ(Tool("holonav", "").status, 2);
   EXPECT_NE(Tool("holonav", "--sim --frames smoke").output.find("--frames must be"),
             std::string::npos);

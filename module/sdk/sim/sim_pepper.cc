@@ -30,6 +30,7 @@ Status SimPepperOptions::Validate() const {
     return Status::Failure("simulated Pepper option " + name + " must be " + rule);
   };
   if (!InRange(physics_dt_s, 1e-4, 0.05)) return bad("physics_dt_s", "in [0.0001, 0.05] s");
+  if (!InRange(time_scale, 0.0, 1000.0)) return bad("time_scale", "in [0, 1000]");
   if (!InRange(servo_time_constant_s, physics_dt_s, 1.0)) {
     return bad("servo_time_constant_s", "in [physics_dt_s, 1] s");
   }
@@ -463,10 +464,11 @@ void SimPepper::Step() {
   StepJoints(dt);
   StepBase(dt);
   for (const auto& listener : listeners_) listener(now_);
-  if (options_.real_time) {
+  if (options_.real_time || options_.time_scale > 0.0) {
+    const double scale = options_.real_time ? 1.0 : options_.time_scale;
     const double wall = WallSeconds();
-    if (wall_start_ < 0.0) wall_start_ = wall - now_;
-    const double ahead = (wall_start_ + now_) - wall;
+    if (wall_start_ < 0.0) wall_start_ = wall - now_ / scale;
+    const double ahead = (wall_start_ + now_ / scale) - wall;
     if (ahead > 0.0) std::this_thread::sleep_for(std::chrono::duration<double>(ahead));
   }
 }

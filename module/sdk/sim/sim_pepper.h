@@ -34,6 +34,9 @@ struct SimPepperOptions {
   std::uint64_t seed = 1;
   double physics_dt_s = 0.005;  ///< simulation step, seconds (200 Hz)
   bool real_time = false;       ///< pace Step() to the wall clock (the demo)
+  /// Without real_time: > 0 paces the simulation at this many times the wall clock (so that
+  /// other processes and threads, e.g. a websocket server, keep up); 0: as fast as it can.
+  double time_scale = 0.0;
 
   // Joints and encoders.
   double servo_time_constant_s = 0.02;  ///< joint servo: speed = error / tau, then clamped
