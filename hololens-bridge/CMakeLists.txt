@@ -10,7 +10,7 @@ target_link_libraries(holonav_bridge_protocol PUBLIC holonav_io holonav_geometry
 add_library(holonav_bridge_server server/server.cc)
 target_include_directories(holonav_bridge_server PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(holonav_bridge_server PUBLIC holonav_bridge_protocol Boost::boost Threads::Threads
-  PRIVATE holonav_warnings)
+  OpenSSL::SSL PRIVATE holonav_warnings)
 
 # companion-sim: the simulated HoloLens companion app (a real websocket client).
 add_library(holonav_companion_sim companion-sim/companion_app.cc)

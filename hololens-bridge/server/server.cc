@@ -1,8 +1,10 @@
 #include "server/server.h"
 
+#include <boost/asio/ssl.hpp>
 #include <boost/asio/strand.hpp>
 #include <boost/beast/core.hpp>
 #include <boost/beast/http.hpp>
+#include <boost/beast/ssl.hpp>
 #include <boost/beast/websocket.hpp>
 #include <chrono>
 #include <deque>
@@ -35,16 +37,69 @@ std::string QueryValue(const std::string& target, const std::string& key) {
 
 }  // namespace
 
+/// One client, over a plain socket (ws://) or TLS (wss://): everything else is the same.
 class BridgeServer::Connection : public std::enable_shared_from_this<Connection> {
  public:
-  Connection(BridgeServer& server, tcp::socket socket)
+  virtual ~Connection() = default;
+  virtual void Start() = 0;
+  virtual void Offer(const std::string& topic, const std::string& publish_message) = 0;
+  virtual void Close() = 0;
+};
+
+template <class NextLayer>
+class BasicConnection : public BridgeServer::Connection {
+ public:
+  /// Plain: the accepted socket.
+  BasicConnection(BridgeServer& server, tcp::socket socket)
       : server_(server),
         ws_(std::move(socket)),
-        address_(ws_.next_layer().remote_endpoint().address().to_string()),
+        address_(RemoteAddress()),
+        session_(MakeAccess(), false) {}
+  /// TLS: the socket and the server's TLS context.
+  BasicConnection(BridgeServer& server, tcp::socket socket, boost::asio::ssl::context& tls)
+      : server_(server),
+        ws_(std::move(socket), tls),
+        address_(RemoteAddress()),
         session_(MakeAccess(), false) {}
 
-  void Start() {
-    auto self = shared_from_this();
+  void Start() override {
+    auto self = Self();
+    if constexpr (kTls) {
+      ws_.next_layer().async_handshake(boost::asio::ssl::stream_base::server,
+                                       [self](beast::error_code ec) {
+                                         if (ec) return self->Close();  // not TLS, or refused
+                                         self->ReadRequest();
+                                       });
+    } else {
+      ReadRequest();
+    }
+  }
+
+  void Offer(const std::string& topic, const std::string& publish_message) override {
+    session_.OfferSerialised(topic, publish_message, server_.clock_());
+    Queue(session_.TakeOutgoing());
+  }
+
+  void Close() override {
+    beast::error_code ignored;
+    beast::get_lowest_layer(ws_).close(ignored);
+    if (server_.device_owner_ == &session_) server_.device_owner_ = nullptr;
+    server_.connections_.erase(shared_from_this());
+  }
+
+ private:
+  static constexpr bool kTls = !std::is_same_v<NextLayer, tcp::socket>;
+
+  std::shared_ptr<BasicConnection> Self() {
+    return std::static_pointer_cast<BasicConnection>(shared_from_this());
+  }
+  std::string RemoteAddress() {
+    beast::error_code ec;
+    const auto endpoint = beast::get_lowest_layer(ws_).remote_endpoint(ec);
+    return ec ? "unknown" : endpoint.address().to_string();
+  }
+  void ReadRequest() {
+    auto self = Self();
     http::async_read(ws_.next_layer(), buffer_, request_,
                      [self](beast::error_code ec, std::size_t) {
                        if (ec) return self->Close();
@@ -52,19 +107,6 @@ class BridgeServer::Connection : public std::enable_shared_from_this<Connection>
                      });
   }
 
-  void Offer(const std::string& topic, const std::string& publish_message) {
-    session_.OfferSerialised(topic, publish_message, server_.clock_());
-    Queue(session_.TakeOutgoing());
-  }
-
-  void Close() {
-    beast::error_code ignored;
-    ws_.next_layer().close(ignored);
-    if (server_.device_owner_ == &session_) server_.device_owner_ = nullptr;
-    server_.connections_.erase(shared_from_this());
-  }
-
- private:
   Access MakeAccess() {
     Access access;
     access.check_token = [this](const std::string& token) {
@@ -104,7 +146,7 @@ class BridgeServer::Connection : public std::enable_shared_from_this<Connection>
       session_ = Session(MakeAccess(), true);
     }
     ws_.read_message_max(Session::MaxMessageBytes("/hololens/mesh") + 1024);
-    auto self = shared_from_this();
+    auto self = Self();
     ws_.async_accept(request_, [self](beast::error_code ec) {
       if (ec) return self->Close();
       self->Read();
@@ -116,13 +158,13 @@ class BridgeServer::Connection : public std::enable_shared_from_this<Connection>
     response->set(http::field::content_type, "text/plain");
     response->body() = why + "\n";
     response->prepare_payload();
-    auto self = shared_from_this();
+    auto self = Self();
     http::async_write(ws_.next_layer(), *response,
                       [self, response](beast::error_code, std::size_t) { self->Close(); });
   }
 
   void Read() {
-    auto self = shared_from_this();
+    auto self = Self();
     ws_.async_read(buffer_, [self](beast::error_code ec, std::size_t) {
       if (ec) return self->Close();  // closed, or a protocol violation Beast refused
       const double received =
@@ -151,7 +193,7 @@ class BridgeServer::Connection : public std::enable_shared_from_this<Connection>
       return;
     }
     writing_ = true;
-    auto self = shared_from_this();
+    auto self = Self();
     ws_.text(true);
     ws_.async_write(boost::asio::buffer(outgoing_.front()),
                     [self](beast::error_code ec, std::size_t) {
@@ -162,7 +204,7 @@ class BridgeServer::Connection : public std::enable_shared_from_this<Connection>
   }
 
   BridgeServer& server_;
-  websocket::stream<tcp::socket> ws_;
+  websocket::stream<NextLayer> ws_;
   std::string address_;
   Session session_;
   beast::flat_buffer buffer_;
@@ -185,6 +227,24 @@ BridgeServer::~BridgeServer() { Stop(); }
 
 Status BridgeServer::Start() {
   beast::error_code ec;
+  if (!options_.tls_certificate.empty() || !options_.tls_private_key.empty()) {
+    if (options_.tls_certificate.empty() || options_.tls_private_key.empty())
+      return Status::Failure("bridge: TLS needs both a certificate and a private key");
+    tls_ = std::make_unique<boost::asio::ssl::context>(boost::asio::ssl::context::tls_server);
+    tls_->set_options(boost::asio::ssl::context::default_workarounds |
+                      boost::asio::ssl::context::no_sslv2 | boost::asio::ssl::context::no_sslv3 |
+                      boost::asio::ssl::context::no_tlsv1 | boost::asio::ssl::context::no_tlsv1_1);
+    tls_->use_certificate_chain_file(options_.tls_certificate, ec);
+    if (ec) {
+      return Status::Failure("bridge: TLS certificate " + options_.tls_certificate + ": " +
+                             ec.message());
+    }
+    tls_->use_private_key_file(options_.tls_private_key, boost::asio::ssl::context::pem, ec);
+    if (ec) {
+      return Status::Failure("bridge: TLS private key " + options_.tls_private_key + ": " +
+                             ec.message());
+    }
+  }
   const auto address = boost::asio::ip::make_address(options_.address, ec);
   if (ec) return Status::Failure("bridge: bad listen address \"" + options_.address + "\"");
   const tcp::endpoint endpoint(address, options_.port);
@@ -204,7 +264,13 @@ Status BridgeServer::Start() {
 void BridgeServer::Accept() {
   acceptor_.async_accept([this](beast::error_code ec, tcp::socket socket) {
     if (ec) return;  // stopped
-    auto connection = std::make_shared<Connection>(*this, std::move(socket));
+    std::shared_ptr<Connection> connection;
+    if (tls_) {
+      connection = std::make_shared<BasicConnection<beast::ssl_stream<tcp::socket>>>(
+          *this, std::move(socket), *tls_);
+    } else {
+      connection = std::make_shared<BasicConnection<tcp::socket>>(*this, std::move(socket));
+    }
     connections_.insert(connection);
     connection->Start();
     Accept();

@@ -7,10 +7,13 @@
 //   - Text and binary frames are accepted; Beast reassembles fragmented messages (ROS# sends
 //     JSON in binary frames split into 1024-byte continuation frames).
 //   - Each connection's outgoing queue is bounded (a slow client loses old messages).
+//   - With a certificate and a private key (PEM files) every connection is TLS (wss://),
+//     TLS 1.2 or newer; a plain ws:// client is then dropped at the handshake.
 // Messages a session accepts are handed to `on_inbound` on the io_context's thread.
 
 #include <boost/asio/io_context.hpp>
 #include <boost/asio/ip/tcp.hpp>
+#include <boost/asio/ssl/context.hpp>
 #include <functional>
 #include <memory>
 #include <set>
@@ -23,11 +26,16 @@
 
 namespace holonav::bridge {
 
+template <class NextLayer>
+class BasicConnection;
+
 struct ServerOptions {
   std::string address = "0.0.0.0";
   unsigned short port = 9090;                ///< rosbridge's; 0 picks a free port (tests)
   std::vector<std::string> allowed_origins;  ///< browser origins allowed; none: browsers refused
   std::size_t max_outgoing_queue = 256;      ///< messages per connection
+  std::string tls_certificate;  ///< PEM certificate chain: with tls_private_key, wss://
+  std::string tls_private_key;  ///< PEM private key
 };
 
 class BridgeServer {
@@ -50,6 +58,9 @@ class BridgeServer {
  private:
   void Accept();
   friend class Connection;
+  template <class NextLayer>
+  friend class BasicConnection;
+  std::unique_ptr<boost::asio::ssl::context> tls_;  ///< set when TLS is configured
 
   boost::asio::io_context& io_;
   ServerOptions options_;

@@ -39,6 +39,13 @@ Result<std::unique_ptr<SimSystem>> SimSystem::Start(const SimSystemOptions& opti
   server_options.address = options.config.bridge.address;
   server_options.port = static_cast<unsigned short>(options.config.bridge.port);
   server_options.allowed_origins = options.config.bridge.allowed_origins;
+  server_options.tls_certificate = options.config.bridge.tls_certificate;
+  server_options.tls_private_key = options.config.bridge.tls_private_key;
+  if (!server_options.tls_certificate.empty() && options.companion) {
+    return Error{
+        "the bridge is configured for TLS (wss://), and the simulated companion app "
+        "speaks ws:// only: run with --no-companion and connect a wss:// client"};
+  }
   s->bridge_ = std::make_unique<bridge::BridgeServer>(
       s->io_, server_options, *s->pairing_, SteadySeconds,
       [raw, &service](const bridge::Inbound& in) {

@@ -4,10 +4,14 @@
 
 #include <atomic>
 #include <boost/asio/connect.hpp>
+#include <boost/asio/ssl.hpp>
 #include <boost/beast/core.hpp>
 #include <boost/beast/http.hpp>
+#include <boost/beast/ssl.hpp>
 #include <boost/beast/websocket.hpp>
 #include <chrono>
+#include <cstdlib>
+#include <filesystem>
 #include <future>
 #include <mutex>
 #include <thread>
@@ -32,6 +36,7 @@ class BridgeServerTest : public ::testing::Test {
     options.address = "127.0.0.1";
     options.port = 0;
     options.allowed_origins = {"http://127.0.0.1:8080"};
+    Configure(options);
     server_ = std::make_unique<BridgeServer>(
         io_, options, *pairing_, [] { return Now(); },
         [this](const Inbound& in) {
@@ -42,6 +47,7 @@ class BridgeServerTest : public ::testing::Test {
     ASSERT_TRUE(server_->Start().ok);
     thread_ = std::thread([this] { io_.run(); });
   }
+  virtual void Configure(ServerOptions&) {}
   void TearDown() override {
     boost::asio::post(io_, [this] { server_->Stop(); });
     io_.stop();
@@ -153,6 +159,77 @@ TEST(UnityFrames, RosToUnityInvertsUnityToRos) {
   const Eigen::Quaterniond q = geometry::RotationOf(
       geometry::RotationZ(0.7) * geometry::RotationY(-0.4) * geometry::RotationX(1.1));
   EXPECT_LT(geometry::AngleBetween(UnityToRos(RosToUnity(q)), q), 1e-12);
+}
+
+}  // namespace
+}  // namespace holonav::bridge
+
+namespace holonav::bridge {
+namespace {
+
+// wss://: a certificate made for the test (openssl, self-signed for 127.0.0.1).
+class BridgeServerTlsTest : public BridgeServerTest {
+ protected:
+  void SetUp() override {
+    dir_ = ::testing::TempDir() + "/bridge-tls";
+    std::filesystem::create_directories(dir_);
+    const std::string command =
+        "openssl req -x509 -newkey rsa:2048 -nodes -days 1 -subj /CN=127.0.0.1 -keyout " + dir_ +
+        "/key.pem -out " + dir_ + "/cert.pem 2>/dev/null";
+    ASSERT_EQ(std::system(command.c_str()), 0) << command;
+    BridgeServerTest::SetUp();
+  }
+  void Configure(ServerOptions& options) override {
+    options.tls_certificate = dir_ + "/cert.pem";
+    options.tls_private_key = dir_ + "/key.pem";
+  }
+  std::string dir_;
+};
+
+TEST_F(BridgeServerTlsTest, WssCarriesTheProtocolAndPlainClientsAreDropped) {
+  // A TLS client that trusts only the test's certificate.
+  boost::asio::ssl::context tls(boost::asio::ssl::context::tls_client);
+  tls.load_verify_file(dir_ + "/cert.pem");
+  tls.set_verify_mode(boost::asio::ssl::verify_peer);
+  websocket::stream<beast::ssl_stream<tcp::socket>> ws(client_io_, tls);
+  tcp::resolver resolver(client_io_);
+  boost::asio::connect(beast::get_lowest_layer(ws),
+                       resolver.resolve("127.0.0.1", std::to_string(server_->Port())));
+  ws.next_layer().handshake(boost::asio::ssl::stream_base::client);
+  ws.handshake("127.0.0.1", "/?token=" + pairing_->Token());
+  ws.write(
+      boost::asio::buffer(std::string(R"({"op":"subscribe","topic":"/holonav/device_pose"})")));
+  ws.write(boost::asio::buffer(Pose(7.0)));
+  beast::flat_buffer buffer;
+  ws.read(buffer);
+  const json reply = json::parse(beast::buffers_to_string(buffer.data()));
+  EXPECT_EQ(reply["topic"], "/holonav/device_pose");
+  EXPECT_EQ(reply["msg"]["header"]["stamp"]["secs"], 7);
+
+  // A plain ws:// client gets no upgrade, and the TLS client is still served.
+  beast::error_code ec;
+  auto plain = Connect("/?token=" + pairing_->Token(), ec);
+  EXPECT_TRUE(ec) << "a plain client must not be upgraded on a wss:// server";
+  ws.write(boost::asio::buffer(Pose(8.0)));
+  buffer.clear();
+  ws.read(buffer);
+  EXPECT_EQ(json::parse(beast::buffers_to_string(buffer.data()))["msg"]["header"]["stamp"]["secs"],
+            8);
+}
+
+TEST(BridgeServerTls, AMissingCertificateIsAClearError) {
+  boost::asio::io_context io;
+  auto pairing = Pairing::Open({::testing::TempDir() + "/bridge-tls-token", 300.0, 5});
+  ASSERT_TRUE(pairing.ok());
+  ServerOptions options;
+  options.port = 0;
+  options.tls_certificate = "/nonexistent/cert.pem";
+  options.tls_private_key = "/nonexistent/key.pem";
+  BridgeServer server(
+      io, options, pairing.value(), [] { return 0.0; }, nullptr);
+  const Status s = server.Start();
+  EXPECT_FALSE(s.ok);
+  EXPECT_NE(s.message.find("/nonexistent/cert.pem"), std::string::npos) << s.message;
 }
 
 }  // namespace
