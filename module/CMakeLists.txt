@@ -94,9 +94,13 @@ target_link_libraries(holonav_sim_service PUBLIC holonav_service holonav_sim PRI
 
 # The whole system on a PC: the service on the simulated Pepper, the bridge, the simulated
 # companion app (holonav --sim, tests, the headless demo).
+add_library(holonav_service_host tools/service_host.cc)
+target_include_directories(holonav_service_host PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(holonav_service_host PUBLIC holonav_service holonav_bridge_server PRIVATE holonav_warnings)
+
 add_library(holonav_sim_system tools/sim_system.cc)
 target_include_directories(holonav_sim_system PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(holonav_sim_system PUBLIC holonav_sim_service holonav_bridge_server
+target_link_libraries(holonav_sim_system PUBLIC holonav_sim_service holonav_service_host
   holonav_companion_sim PRIVATE holonav_warnings)
 
 # holonav: the service executable (`holonav --sim` on a PC).

@@ -6,17 +6,14 @@
 // Tests and the headless demo build it in process; the executable adds the command line.
 
 #include <atomic>
-#include <boost/asio/io_context.hpp>
 #include <memory>
 #include <mutex>
-#include <thread>
 
 #include "common/result.h"
 #include "companion-sim/companion_app.h"
-#include "protocol/pairing.h"
-#include "server/server.h"
 #include "service/service_config.h"
 #include "service/sim_service.h"
+#include "tools/service_host.h"
 
 namespace holonav::tools {
 
@@ -30,22 +27,23 @@ struct SimSystemOptions {
 
 class SimSystem {
  public:
-  /// Binds the servers, starts their thread, connects the app. Errors name what failed.
+  /// Starts the servers, connects the app. Errors name what failed.
   static Result<std::unique_ptr<SimSystem>> Start(const SimSystemOptions& options);
   ~SimSystem();
 
   service::SimService& Sim() { return *sim_; }
   service::HoloNavService& Service() { return sim_->Service(); }
-  unsigned short BridgePort() const { return bridge_port_; }
-  unsigned short HttpPort() const { return http_port_; }
-  std::string Token() const { return token_; }
+  unsigned short BridgePort() const { return host_->BridgePort(); }
+  unsigned short HttpPort() const { return host_->HttpPort(); }
+  std::string Token() const { return host_->Token(); }
 
   /// One robot-loop period (the caller's thread).
   void Step() { sim_->Service().Step(); }
   /// The app drops its connection (a device going away), or connects again.
   void DisconnectCompanion();
   Status ReconnectCompanion();
-  /// Stops the servers and joins their thread (also done by the destructor).
+  /// Stops the servers and joins their thread (also done by the destructor); stop calling
+  /// Step first.
   void Shutdown();
 
  private:
@@ -54,14 +52,7 @@ class SimSystem {
 
   SimSystemOptions options_;
   std::unique_ptr<service::SimService> sim_;
-  std::unique_ptr<bridge::Pairing> pairing_;
-  std::string token_;
-  boost::asio::io_context io_;
-  std::unique_ptr<bridge::BridgeServer> bridge_;
-  class Http;
-  std::unique_ptr<Http> http_;
-  std::thread io_thread_;
-  unsigned short bridge_port_ = 0, http_port_ = 0;
+  std::unique_ptr<ServiceHost> host_;
   std::atomic<double> robot_now_{0.0};  ///< the robot clock, for the servers' thread
 
   std::mutex app_mutex_;  // guards app_ (the robot loop publishes, tests reconnect)
@@ -69,8 +60,6 @@ class SimSystem {
   double next_floor_s_ = 0.0;
   bool last_tracking_ok_ = false;
   bool tracking_sent_ = false;
-  std::mutex path_mutex_;  // guards published_path_ (status listeners run on several threads)
-  std::vector<Eigen::Vector2d> published_path_;
 };
 
 }  // namespace holonav::tools

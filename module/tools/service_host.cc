@@ -1,0 +1,100 @@
+#include "tools/service_host.h"
+
+#include <boost/asio/post.hpp>
+#include <chrono>
+#include <future>
+
+#include "protocol/messages.h"
+#include "service/status_json.h"
+
+namespace holonav::tools {
+
+namespace {
+
+double SteadySeconds() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
+}  // namespace
+
+class HttpServer {};
+
+Result<std::unique_ptr<ServiceHost>> ServiceHost::Start(service::HoloNavService& service,
+                                                        const service::HoloNavConfig& config,
+                                                        std::function<double()> robot_now) {
+  std::unique_ptr<ServiceHost> h(new ServiceHost());
+  auto pairing = bridge::Pairing::Open({config.token_path, 300.0, 5});
+  if (!pairing) return Error{pairing.error()};
+  h->pairing_ = std::make_unique<bridge::Pairing>(std::move(pairing).value());
+  h->token_ = h->pairing_->Token();
+  ServiceHost* raw = h.get();
+
+  bridge::ServerOptions options;
+  options.address = config.bridge.address;
+  options.port = static_cast<unsigned short>(config.bridge.port);
+  options.allowed_origins = config.bridge.allowed_origins;
+  options.tls_certificate = config.bridge.tls_certificate;
+  options.tls_private_key = config.bridge.tls_private_key;
+  // The pairing code's 5 minutes are wall-clock minutes, whatever the robot clock does.
+  h->bridge_ = std::make_unique<bridge::BridgeServer>(
+      h->io_, options, *h->pairing_, SteadySeconds,
+      [raw, &service, robot_now](const bridge::Inbound& in) {
+        switch (in.kind) {
+          case bridge::Inbound::Kind::kDevicePose:
+            service.OnDevicePose(in.pose.stamp_s, robot_now(), in.pose.world_T_device);
+            raw->bridge_->Broadcast("/holonav/device_pose", bridge::PoseStampedToJson(in.pose));
+            break;
+          case bridge::Inbound::Kind::kFloor:
+            service.OnFloor(in.floor);
+            break;
+          case bridge::Inbound::Kind::kTracking:
+            service.OnTracking(bridge::TrackingStateName(in.tracking));
+            break;
+          case bridge::Inbound::Kind::kMesh:
+            service.OnMesh(in.mesh);
+            break;
+        }
+      });
+  if (Status st = h->bridge_->Start(); !st.ok) return Error{st.message};
+  h->bridge_port_ = h->bridge_->Port();
+
+  // The service's outputs onto the bridge's topics (posted: the bridge lives on its thread).
+  service.SetPairingCodeSource([raw]() -> Result<std::string> {
+    std::promise<std::string> code;
+    boost::asio::post(raw->io_, [&] { code.set_value(raw->pairing_->NewCode(SteadySeconds())); });
+    return code.get_future().get();
+  });
+  service.AddStatusListener([raw](const service::ServiceStatus& status) {
+    nlohmann::json text = bridge::StringToJson(service::StatusToJson(status).dump());
+    std::optional<nlohmann::json> path;
+    {
+      std::lock_guard<std::mutex> lock(raw->path_mutex_);
+      if (status.navigation.path != raw->published_path_) {
+        raw->published_path_ = status.navigation.path;
+        path = bridge::PathToJson(status.time_s, status.navigation.path);
+      }
+    }
+    boost::asio::post(raw->io_, [raw, text = std::move(text), path = std::move(path)] {
+      raw->bridge_->Broadcast("/holonav/status", text);
+      if (path) raw->bridge_->Broadcast("/holonav/path", *path);
+    });
+  });
+  service.AddFootPoseListener([raw](const localization::FootPose& foot) {
+    const bridge::PoseStamped out{foot.robot_time, "map", foot.map_T_foot};
+    boost::asio::post(raw->io_, [raw, json = bridge::PoseStampedToJson(out)] {
+      raw->bridge_->Broadcast("/holonav/foot_pose", json);
+    });
+  });
+  h->thread_ = std::thread([raw] { raw->io_.run(); });
+  return h;
+}
+
+ServiceHost::~ServiceHost() { Shutdown(); }
+
+void ServiceHost::Shutdown() {
+  if (!thread_.joinable()) return;
+  boost::asio::post(io_, [this] { bridge_->Stop(); });
+  thread_.join();
+}
+
+}  // namespace holonav::tools

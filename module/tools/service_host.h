@@ -1,0 +1,55 @@
+#pragma once
+// The service's network side, the same on the robot and on a PC: the rosbridge websocket
+// server for the companion app (with pairing; the service's outputs on /holonav/status,
+// /holonav/foot_pose, /holonav/path, /holonav/device_pose) and the web page's HTTP server.
+// Both run on one thread of their own; the service's robot loop stays on the caller's.
+
+#include <atomic>
+#include <boost/asio/io_context.hpp>
+#include <functional>
+#include <memory>
+#include <mutex>
+#include <thread>
+#include <vector>
+
+#include "common/result.h"
+#include "protocol/pairing.h"
+#include "server/server.h"
+#include "service/holonav_service.h"
+#include "service/service_config.h"
+
+namespace holonav::tools {
+
+class HttpServer;
+
+class ServiceHost {
+ public:
+  /// Binds the servers (ports 0: free ones) and starts their thread. `robot_now` is the robot
+  /// clock (device poses are stamped with it on receipt); it must be safe to call from the
+  /// servers' thread. Errors name what failed (a port in use, a bad TLS file, the token file).
+  static Result<std::unique_ptr<ServiceHost>> Start(service::HoloNavService& service,
+                                                    const service::HoloNavConfig& config,
+                                                    std::function<double()> robot_now);
+  ~ServiceHost();
+
+  unsigned short BridgePort() const { return bridge_port_; }
+  unsigned short HttpPort() const { return http_port_; }
+  std::string Token() const { return token_; }
+  /// Stops the servers and joins their thread.
+  void Shutdown();
+
+ private:
+  ServiceHost() = default;
+
+  std::unique_ptr<bridge::Pairing> pairing_;
+  std::string token_;
+  boost::asio::io_context io_;
+  std::unique_ptr<bridge::BridgeServer> bridge_;
+  std::unique_ptr<HttpServer> http_;
+  std::thread thread_;
+  unsigned short bridge_port_ = 0, http_port_ = 0;
+  std::mutex path_mutex_;  // guards published_path_ (status listeners run on several threads)
+  std::vector<Eigen::Vector2d> published_path_;
+};
+
+}  // namespace holonav::tools
