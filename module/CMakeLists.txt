@@ -103,9 +103,21 @@ target_include_directories(holonav_sim_system PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}
 target_link_libraries(holonav_sim_system PUBLIC holonav_sim_service holonav_service_host
   holonav_companion_sim PRIVATE holonav_warnings)
 
-# holonav: the service executable (`holonav --sim` on a PC).
-add_executable(holonav tools/holonav_main.cc)
-target_link_libraries(holonav PRIVATE holonav_sim_system holonav_tools_args holonav_warnings)
-target_compile_definitions(holonav PRIVATE
-  HOLONAV_DEFAULT_MAP="${HOLONAV_SHARED_DATA}/maps/willow-2010-02-18-0.10.yaml"
-  HOLONAV_WEB_ROOT="${CMAKE_SOURCE_DIR}/web")
+# holonav: the service executable. On a PC: `holonav --sim` (the mocked SDK). With
+# -DHOLONAV_WITH_NAOQI=ON (the NAOqi C++ SDK, Pepper's cross toolchain): the robot's holonav,
+# the libqi adapter in sdk/naoqi/ (not buildable on these machines: see the README).
+option(HOLONAV_WITH_NAOQI "Build the robot's holonav with the NAOqi adapter (needs the NAOqi C++ SDK)" OFF)
+if(HOLONAV_WITH_NAOQI)
+  find_package(qi REQUIRED)
+  add_library(holonav_naoqi sdk/naoqi/naoqi_robot.cc)
+  target_include_directories(holonav_naoqi PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+  target_link_libraries(holonav_naoqi PUBLIC holonav_behavior qi::qi nlohmann_json::nlohmann_json)
+  add_executable(holonav sdk/naoqi/holonav_qi.cc)
+  target_link_libraries(holonav PRIVATE holonav_naoqi holonav_service_host holonav_warnings)
+else()
+  add_executable(holonav tools/holonav_main.cc)
+  target_link_libraries(holonav PRIVATE holonav_sim_system holonav_tools_args holonav_warnings)
+  target_compile_definitions(holonav PRIVATE
+    HOLONAV_DEFAULT_MAP="${HOLONAV_SHARED_DATA}/maps/willow-2010-02-18-0.10.yaml"
+    HOLONAV_WEB_ROOT="${CMAKE_SOURCE_DIR}/web")
+endif()
