@@ -1,0 +1,85 @@
+#!/usr/bin/env python3
+"""Builds HoloNav's Pepper package (.pkg) as qipkg lays it out: a zip with manifest.xml at its
+root and every path the manifest names relative to that root.
+
+    make_pkg.py --source DIR --binary build/module/holonav --map M.yaml --out DIR
+
+Contents: manifest.xml, behaviors/ (the Choregraphe project), web/ (the page), bin/holonav,
+holonav.json (the robot's config, module/service/holonav.robot.json), maps/floor.yaml + .pgm.
+Exit status: 0 written, 1 a file is missing, 2 bad usage. The package is written to a
+temporary name and renamed, so a half-written .pkg never exists."""
+
+import argparse
+import os
+import re
+import sys
+import xml.etree.ElementTree as ET
+import zipfile
+
+
+def fail(message):
+    print("make_pkg: " + message, file=sys.stderr)
+    sys.exit(1)
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--source", required=True, help="the repository root")
+    parser.add_argument("--binary", required=True, help="the holonav executable")
+    parser.add_argument("--map", required=True, help="the floor map (map_server YAML)")
+    parser.add_argument("--out", required=True, help="folder for holonav-<version>.pkg")
+    args = parser.parse_args()
+
+    manifest_path = os.path.join(args.source, "manifest.xml")
+    try:
+        manifest = ET.parse(manifest_path).getroot()
+    except (OSError, ET.ParseError) as error:
+        fail("cannot read %s: %s" % (manifest_path, error))
+    version = manifest.get("version", "")
+    files = {"manifest.xml": manifest_path,
+             "holonav.json": os.path.join(args.source, "module/service/holonav.robot.json"),
+             "bin/holonav": args.binary}
+    for folder in ("behaviors", "web"):
+        root = os.path.join(args.source, folder)
+        for dirpath, dirnames, filenames in os.walk(root):
+            dirnames[:] = [d for d in dirnames if d not in ("__pycache__", "node_modules")]
+            for name in filenames:
+                full = os.path.join(dirpath, name)
+                files[os.path.relpath(full, args.source)] = full
+    # The map and its image (the YAML's `image:` relative to the YAML).
+    try:
+        with open(args.map) as f:
+            yaml_text = f.read()
+    except OSError as error:
+        fail("cannot read the map %s: %s" % (args.map, error))
+    image = re.search(r"^image:\s*(\S+)", yaml_text, re.M)
+    if not image:
+        fail("%s has no image: line" % args.map)
+    image_name = os.path.basename(image.group(1))
+    files["maps/floor.yaml"] = None  # written with the image renamed
+    files["maps/" + image_name] = os.path.join(os.path.dirname(args.map), image.group(1))
+
+    for arc, path in files.items():
+        if path is not None and not os.path.isfile(path):
+            fail("%s (for %s) is missing" % (path, arc))
+    os.makedirs(args.out, exist_ok=True)
+    target = os.path.join(args.out, "holonav-%s.pkg" % version)
+    temporary = target + ".tmp-%d" % os.getpid()
+    with zipfile.ZipFile(temporary, "w", zipfile.ZIP_DEFLATED) as pkg:
+        for arc, path in sorted(files.items()):
+            if arc == "maps/floor.yaml":
+                pkg.writestr(arc, re.sub(r"^image:\s*\S+", "image: " + image_name, yaml_text,
+                                         flags=re.M))
+                continue
+            info = zipfile.ZipInfo.from_file(path, arc)
+            info.compress_type = zipfile.ZIP_DEFLATED
+            if arc.startswith("bin/"):
+                info.external_attr = (0o755 << 16)
+            with open(path, "rb") as f:
+                pkg.writestr(info, f.read())
+    os.replace(temporary, target)
+    print(target)
+
+
+if __name__ == "__main__":
+    main()
