@@ -27,7 +27,7 @@ find_package(Ceres REQUIRED)
 find_package(Boost 1.74 REQUIRED)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(ompl REQUIRED)
-find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs calib3d)
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs calib3d objdetect)
 find_package(Threads REQUIRED)
 find_package(OpenSSL REQUIRED)  # the bridge's optional wss://
 if(HOLONAV_BUILD_TESTS)

@@ -94,9 +94,16 @@ target_link_libraries(holonav_sim_service PUBLIC holonav_service holonav_sim PRI
 
 # The whole system on a PC: the service on the simulated Pepper, the bridge, the simulated
 # companion app (holonav --sim, tests, the headless demo).
+# http: the web page's API and HTTP server (Beast).
+add_library(holonav_http http/api.cc http/http_server.cc)
+target_include_directories(holonav_http PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(holonav_http PUBLIC holonav_service Boost::boost Threads::Threads
+  opencv_imgcodecs opencv_imgproc opencv_objdetect PRIVATE holonav_warnings)
+
 add_library(holonav_service_host tools/service_host.cc)
 target_include_directories(holonav_service_host PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(holonav_service_host PUBLIC holonav_service holonav_bridge_server PRIVATE holonav_warnings)
+target_link_libraries(holonav_service_host PUBLIC holonav_service holonav_bridge_server holonav_http
+  PRIVATE holonav_warnings)
 
 add_library(holonav_sim_system tools/sim_system.cc)
 target_include_directories(holonav_sim_system PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})

@@ -89,6 +89,12 @@ if(HOLONAV_NODE)
   add_test(NAME node_ws_bridge COMMAND ${HOLONAV_NODE} --test bridge.test.mjs
            WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/node)
   set_tests_properties(node_ws_bridge PROPERTIES ENVIRONMENT "HOLONAV_BIN=$<TARGET_FILE:holonav>" TIMEOUT 120)
+  # The web page in Debian's Chromium (playwright-core); screenshots into build/artifacts/web.
+  # Timing-sensitive (the simulated robot runs at 10x the wall clock): run alone.
+  add_test(NAME web_browser COMMAND ${HOLONAV_NODE} --test web.test.mjs
+           WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/node)
+  set_tests_properties(web_browser PROPERTIES RUN_SERIAL TRUE TIMEOUT 300 ENVIRONMENT
+    "HOLONAV_BIN=$<TARGET_FILE:holonav>;HOLONAV_ARTIFACTS=${CMAKE_BINARY_DIR}/artifacts/web;CHROMIUM=/usr/bin/chromium")
 else()
   message(WARNING "node not found: the Node client tests are not registered")
 endif()
@@ -97,5 +103,18 @@ holonav_test(service_test unit/service_test.cc)
 target_link_libraries(service_test PRIVATE holonav_sim_service)
 
 # The whole system over real sockets in real time (bridge + service + simulated app).
-holonav_test(system_test unit/system_test.cc)
-target_link_libraries(system_test PRIVATE holonav_sim_system)
+# Timing-sensitive (a 200 ms bound on a shared machine): run alone.
+add_executable(system_test unit/system_test.cc)
+target_link_libraries(system_test PRIVATE GTest::gtest_main holonav_warnings holonav_sim_system)
+target_compile_definitions(system_test PRIVATE HOLONAV_SHARED_DATA="${HOLONAV_SHARED_DATA}"
+  HOLONAV_SOURCE_DIR="${CMAKE_SOURCE_DIR}" HOLONAV_BINARY_DIR="${CMAKE_BINARY_DIR}")
+gtest_discover_tests(system_test DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE)
+
+# The Pepper package: manifest, behaviors, box scripts, the adapter's registration, the .pkg.
+find_package(Python3 COMPONENTS Interpreter)
+if(Python3_FOUND)
+  add_test(NAME package_layout COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/package/package_test.py
+           ${CMAKE_SOURCE_DIR} $<TARGET_FILE:holonav> ${HOLONAV_SHARED_DATA})
+else()
+  message(WARNING "python3 not found: the package test is not registered")
+endif()

@@ -351,6 +351,8 @@ ServiceStatus HoloNavService::GetStatus() const {
   if (const auto p = MapTFootNow(); p && status_.alignment.aligned)
     s.localization.map_T_foot = Planar(*p);
   if (const auto w = WorldTFootNow()) s.localization.world_T_foot = Planar(*w);
+  if (world_T_device_latest_ && status_.alignment.aligned)
+    s.localization.map_T_device = Planar(map_T_world_ * *world_T_device_latest_);
   return s;
 }
 
@@ -680,10 +682,12 @@ void HoloNavService::ControlCycle(double now) {
     }
     const auto health = localizer_->HealthAt(now);
     const bool ok = health.state == LocalizationState::kOk;
+    // Taken once: a Stop() arriving after this acts on the next robot period.
+    const bool stop = stop_requested_.exchange(false);
     auto& nav = status_.navigation;
     std::string reason;
     if (nav.state != NavigationState::kIdle) {
-      if (stop_requested_) {
+      if (stop) {
         nav.state = NavigationState::kIdle;
         nav.last_result = "stopped";
         reason = "stopped by the user";
@@ -753,10 +757,9 @@ void HoloNavService::ControlCycle(double now) {
             break;
         }
       }
-    } else if (stop_requested_) {
+    } else if (stop) {
       action = Action::kStop;
     }
-    stop_requested_ = false;
     UpdateOverallLocked(now, reason);
   }
   // Motion outside the lock.

@@ -63,6 +63,7 @@ struct LocalizationStatus {
   std::string reason;
   std::optional<Eigen::Vector3d> map_T_foot;    ///< x, y, yaw on the map, now
   std::optional<Eigen::Vector3d> world_T_foot;  ///< x, y, yaw in the HoloLens world
+  std::optional<Eigen::Vector3d> map_T_device;  ///< the HoloLens on the map (aligned), now
 };
 
 struct NavigationStatus {

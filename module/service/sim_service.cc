@@ -28,6 +28,7 @@ Result<std::unique_ptr<SimService>> SimService::Create(const ServiceOptions& ser
       *s->grid_, s->world_->hololens.Options().MapTWorld().inverse(Eigen::Isometry),
       world_options.mesh);
   s->mesh_period_s_ = options.mesh_period_s;
+  s->mesh_update_radius_m_ = options.mesh_update_radius_m;
 
   SimService* raw = s.get();
   Robot robot{s->world_->pepper,
@@ -45,7 +46,8 @@ Result<std::unique_ptr<SimService>> SimService::Create(const ServiceOptions& ser
   s->world_->pepper.AddStepListener([raw](double now) {
     if (now + 1e-9 < raw->next_mesh_s_ || !raw->sink_.mesh) return;
     raw->next_mesh_s_ = now + raw->mesh_period_s_;
-    raw->sink_.mesh(raw->MeshSeenNow());
+    raw->sink_.mesh(raw->MeshSeenNow(raw->full_mesh_sent_ ? raw->mesh_update_radius_m_ : 0.0));
+    raw->full_mesh_sent_ = true;
   });
   s->world_->pepper.wakeUp();
   return s;
@@ -84,12 +86,29 @@ bool SimService::RunUntil(const std::function<bool()>& done, double timeout_s) {
   return true;
 }
 
-geometry::TriangleMesh SimService::MeshSeenNow() const {
+geometry::TriangleMesh SimService::MeshSeenNow(double radius_m) const {
   const Eigen::Isometry3d& E = world_->hololens.DriftTransform();
+  const Eigen::Vector2d device = world_->hololens.TrueWorldTDevice().translation().head<2>();
   geometry::TriangleMesh seen;
-  seen.vertices.reserve(mesh_in_world_.vertices.size());
-  for (const Eigen::Vector3d& x : mesh_in_world_.vertices) seen.vertices.push_back(E * x);
-  seen.triangles = mesh_in_world_.triangles;
+  std::vector<int> index(mesh_in_world_.vertices.size(), -1);
+  for (const auto& t : mesh_in_world_.triangles) {
+    if (radius_m > 0.0) {
+      const Eigen::Vector3d centroid =
+          (mesh_in_world_.vertices[t[0]] + mesh_in_world_.vertices[t[1]] +
+           mesh_in_world_.vertices[t[2]]) /
+          3.0;
+      if ((centroid.head<2>() - device).norm() > radius_m) continue;
+    }
+    auto& out = seen.triangles.emplace_back();
+    for (int k = 0; k < 3; ++k) {
+      const auto v = static_cast<std::size_t>(t[k]);
+      if (index[v] < 0) {
+        index[v] = static_cast<int>(seen.vertices.size());
+        seen.vertices.push_back(E * mesh_in_world_.vertices[v]);
+      }
+      out[k] = static_cast<std::uint32_t>(index[v]);
+    }
+  }
   return seen;
 }
 

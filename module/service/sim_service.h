@@ -25,6 +25,9 @@ struct SimServiceOptions {
   Eigen::Vector3d initial_map_pose = Eigen::Vector3d(40.0, 45.0, -2.0);  ///< willow's corridor
   Eigen::Vector3d map_T_world_planar = Eigen::Vector3d(1.0, 2.0, 0.3);   ///< the device's world
   double mesh_period_s = 5.0;  ///< the mesh (as seen through the drift) is resent this often
+  /// The first mesh is the whole map's; each resend holds the surfaces within this distance
+  /// of the device (a HoloLens updates what it sees): 0.4 MB instead of willow's 7.5 MB.
+  double mesh_update_radius_m = 8.0;
 };
 
 /// What the simulated HoloLens sends, as the companion app would.
@@ -51,8 +54,9 @@ class SimService {
   void RunFor(double seconds);
   /// Steps until `done` or `timeout_s`; true when done.
   bool RunUntil(const std::function<bool()>& done, double timeout_s);
-  /// The mesh as the device sees it now (true walls through its drift), world frame.
-  geometry::TriangleMesh MeshSeenNow() const;
+  /// The mesh as the device sees it now (true walls through its drift), world frame; with a
+  /// radius, only the triangles whose centroid is that close to the device (horizontally).
+  geometry::TriangleMesh MeshSeenNow(double radius_m = 0.0) const;
 
  private:
   SimService() = default;
@@ -63,6 +67,8 @@ class SimService {
   DeviceSink sink_;
   double next_mesh_s_ = 0.0;
   double mesh_period_s_ = 5.0;
+  double mesh_update_radius_m_ = 8.0;
+  bool full_mesh_sent_ = false;
   std::atomic<bool> interrupted_{false};
 };
 

@@ -4,6 +4,7 @@
 #include <chrono>
 #include <future>
 
+#include "http/http_server.h"
 #include "protocol/messages.h"
 #include "service/status_json.h"
 
@@ -16,8 +17,6 @@ double SteadySeconds() {
 }
 
 }  // namespace
-
-class HttpServer {};
 
 Result<std::unique_ptr<ServiceHost>> ServiceHost::Start(service::HoloNavService& service,
                                                         const service::HoloNavConfig& config,
@@ -60,6 +59,10 @@ Result<std::unique_ptr<ServiceHost>> ServiceHost::Start(service::HoloNavService&
 
   // The service's outputs onto the bridge's topics (posted: the bridge lives on its thread).
   service.SetPairingCodeSource([raw]() -> Result<std::string> {
+    // The pairing lives on the servers' thread: call it there (the web API already is).
+    if (raw->io_.get_executor().running_in_this_thread()) {
+      return raw->pairing_->NewCode(SteadySeconds());
+    }
     std::promise<std::string> code;
     boost::asio::post(raw->io_, [&] { code.set_value(raw->pairing_->NewCode(SteadySeconds())); });
     return code.get_future().get();
@@ -77,6 +80,7 @@ Result<std::unique_ptr<ServiceHost>> ServiceHost::Start(service::HoloNavService&
     boost::asio::post(raw->io_, [raw, text = std::move(text), path = std::move(path)] {
       raw->bridge_->Broadcast("/holonav/status", text);
       if (path) raw->bridge_->Broadcast("/holonav/path", *path);
+      raw->http_->PushState();
     });
   });
   service.AddFootPoseListener([raw](const localization::FootPose& foot) {
@@ -85,6 +89,16 @@ Result<std::unique_ptr<ServiceHost>> ServiceHost::Start(service::HoloNavService&
       raw->bridge_->Broadcast("/holonav/foot_pose", json);
     });
   });
+  // The web page.
+  h->api_ = std::make_unique<http::Api>(
+      service, http::ApiContext{h->bridge_port_, !options.tls_certificate.empty(), h->token_});
+  http::HttpServerOptions http_options;
+  http_options.address = config.http.address;
+  http_options.port = static_cast<unsigned short>(config.http.port);
+  http_options.web_root = config.http.web_root;
+  h->http_ = std::make_unique<http::HttpServer>(h->io_, http_options, *h->api_);
+  if (Status st = h->http_->Start(); !st.ok) return Error{st.message};
+  h->http_port_ = h->http_->Port();
   h->thread_ = std::thread([raw] { raw->io_.run(); });
   return h;
 }
@@ -93,7 +107,10 @@ ServiceHost::~ServiceHost() { Shutdown(); }
 
 void ServiceHost::Shutdown() {
   if (!thread_.joinable()) return;
-  boost::asio::post(io_, [this] { bridge_->Stop(); });
+  boost::asio::post(io_, [this] {
+    bridge_->Stop();
+    http_->Stop();
+  });
   thread_.join();
 }
 

@@ -18,9 +18,12 @@
 #include "service/holonav_service.h"
 #include "service/service_config.h"
 
-namespace holonav::tools {
-
+namespace holonav::http {
+class Api;
 class HttpServer;
+}  // namespace holonav::http
+
+namespace holonav::tools {
 
 class ServiceHost {
  public:
@@ -45,7 +48,8 @@ class ServiceHost {
   std::string token_;
   boost::asio::io_context io_;
   std::unique_ptr<bridge::BridgeServer> bridge_;
-  std::unique_ptr<HttpServer> http_;
+  std::unique_ptr<http::Api> api_;
+  std::unique_ptr<http::HttpServer> http_;
   std::thread thread_;
   unsigned short bridge_port_ = 0, http_port_ = 0;
   std::mutex path_mutex_;  // guards published_path_ (status listeners run on several threads)

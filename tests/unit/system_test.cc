@@ -87,7 +87,10 @@ TEST(System, DisconnectGoesStaleWithin200msOverTheWebsocketAndReconnectResumes) 
        {"calibration_file", dir + "/calibration.json"},
        {"token_file", dir + "/token"},
        {"bridge", {{"address", "127.0.0.1"}, {"port", 0}}},
-       {"http", {{"address", "127.0.0.1"}, {"port", 0}}}},
+       {"http",
+        {{"address", "127.0.0.1"},
+         {"port", 0},
+         {"web_root", std::string(HOLONAV_SOURCE_DIR) + "/web"}}}},
       "");
   ASSERT_TRUE(config.ok()) << config.error();
   SimSystemOptions options;

@@ -6,12 +6,11 @@
 // service/methods.h's kServiceMethods; each error Status becomes a qi error (a Python
 // RuntimeError with the message), never a crash.
 
+#include <atomic>
+#include <boost/make_shared.hpp>
 #include <qi/anyobject.hpp>
 #include <qi/applicationsession.hpp>
 #include <qi/log.hpp>
-
-#include <atomic>
-#include <boost/make_shared.hpp>
 #include <stdexcept>
 #include <thread>
 
@@ -90,9 +89,13 @@ int main(int argc, char** argv) {
     naoqi::SteadyRobotClock clock;
     service::ServiceOptions options = config->service;
     if (options.web_url.empty()) {
-      options.web_url = "http://" + tablet.robotIp() + ":" + std::to_string(config->http.port) + "/";
+      options.web_url =
+          "http://" + tablet.robotIp() + ":" + std::to_string(config->http.port) + "/";
     }
-    service::Robot robot{motion, memory, tablet, clock,
+    service::Robot robot{motion,
+                         memory,
+                         tablet,
+                         clock,
                          [&motion] {
                            motion.stopMove();
                            motion.killTasksUsingResources({"Head"});

@@ -145,8 +145,8 @@ std::vector<double> NaoqiMotion::getRobotVelocity() {
 
 std::vector<double> NaoqiMotion::getTransform(const std::string& name, sdk::Space space,
                                               bool use_sensors) {
-  return ToDoubles(motion_.call<std::vector<float>>("getTransform", name,
-                                                    static_cast<int>(space), use_sensors));
+  return ToDoubles(
+      motion_.call<std::vector<float>>("getTransform", name, static_cast<int>(space), use_sensors));
 }
 
 // ----------------------------------------------------------------------------- ALMemory
@@ -169,9 +169,9 @@ void NaoqiMemory::raiseEvent(const std::string& name, const sdk::MemoryValue& va
 std::unique_ptr<sdk::Subscriber> NaoqiMemory::subscriber(
     const std::string& event, std::function<void(const sdk::MemoryValue&)> callback) {
   qi::AnyObject sub = memory_.call<qi::AnyObject>("subscriber", event);
-  const qi::SignalLink link = sub.connect(
-      "signal", boost::function<void(qi::AnyValue)>(
-                    [callback](qi::AnyValue v) { callback(FromAnyValue(v)); }));
+  const qi::SignalLink link =
+      sub.connect("signal", boost::function<void(qi::AnyValue)>(
+                                [callback](qi::AnyValue v) { callback(FromAnyValue(v)); }));
   return std::make_unique<NaoqiSubscriber>(sub, link);
 }
 

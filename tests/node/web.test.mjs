@@ -1,0 +1,154 @@
+// The web page in a real browser (Debian's Chromium, driven by playwright-core; no browser
+// download) against `holonav --sim --fast` (the simulated Pepper at 10x the wall clock): pair,
+// calibrate and watch the progress reach done, align from a dragged guess, tap a goal and see
+// the robot arrive, press Stop while it moves and see it stop, and read an error on the page.
+// Screenshots of each page go to $HOLONAV_ARTIFACTS (default: ./artifacts).
+//   node --test web.test.mjs      (HOLONAV_BIN: the holonav executable; CHROMIUM: the browser)
+import { test, before, after } from 'node:test';
+import assert from 'node:assert/strict';
+import { spawn } from 'node:child_process';
+import { mkdirSync, mkdtempSync } from 'node:fs';
+import { tmpdir } from 'node:os';
+import { join } from 'node:path';
+import { chromium } from 'playwright-core';
+
+const holonavBin = process.env.HOLONAV_BIN ?? '../../build/module/holonav';
+const artifacts = process.env.HOLONAV_ARTIFACTS ?? 'artifacts';
+// The simulated robot starts here (SimServiceOptions' default: willow's long corridor).
+const START = { x: 40.0, y: 45.0, yaw: -2.0 };
+let server, browser, page, url;
+
+before(async () => {
+  mkdirSync(artifacts, { recursive: true });
+  const dir = mkdtempSync(join(tmpdir(), 'holonav-web-'));
+  server = spawn(holonavBin, ['--sim', '--fast', '--port', '0', '--http-port', '0', '--state-dir', dir]);
+  url = await new Promise((resolve, reject) => {
+    let out = '';
+    server.stdout.on('data', (d) => {
+      out += d;
+      const m = out.match(/open (http:\/\/127\.0\.0\.1:\d+\/)/);
+      if (m) resolve(m[1]);
+    });
+    server.on('exit', (code) => reject(new Error(`holonav exited (${code}): ${out}`)));
+  });
+  browser = await chromium.launch({
+    executablePath: process.env.CHROMIUM ?? '/usr/bin/chromium',
+    headless: true,
+    args: ['--no-sandbox', '--disable-gpu', '--disable-quic', '--no-first-run',
+      '--disable-background-networking', '--disable-component-update', '--disable-sync'],
+  });
+  page = await browser.newPage({ viewport: { width: 1280, height: 800 } });  // Pepper's tablet
+  await page.goto(url);
+});
+
+after(async () => {
+  await browser?.close();
+  server?.kill();
+});
+
+const state = () => page.evaluate(() => window.holonav.state());
+async function until(predicate, ms, what) {
+  const deadline = Date.now() + ms;
+  for (;;) {
+    const s = await state();
+    if (s && predicate(s)) return s;
+    if (Date.now() > deadline) {
+      const shown = await page.textContent('#error');
+      throw new Error(`timed out waiting for ${what}: ${s?.state} (${s?.reason}); the page says: ${shown}`);
+    }
+    await page.waitForTimeout(100);
+  }
+}
+async function drag(canvas, from, to) {
+  const a = await page.evaluate(([c, x, y]) => window.holonav.toClient(c, x, y), [canvas, ...from]);
+  const b = await page.evaluate(([c, x, y]) => window.holonav.toClient(c, x, y), [canvas, ...to]);
+  await page.mouse.move(a[0], a[1]);
+  await page.mouse.down();
+  for (let i = 1; i <= 10; ++i) await page.mouse.move(a[0] + ((b[0] - a[0]) * i) / 10, a[1] + ((b[1] - a[1]) * i) / 10);
+  await page.mouse.up();
+}
+const shot = (name) => page.screenshot({ path: join(artifacts, `${name}.png`) });
+
+test('pairing shows a 6-digit code and the QR code, and the device is connected', async () => {
+  await until((s) => s.device.connected, 10000, 'the simulated app');
+  await page.click('#pair');
+  await page.waitForFunction(() => /^\d{6}$/.test(document.getElementById('pair-code').textContent));
+  assert.equal(await page.isVisible('#pair-qr'), true);
+  assert.match(await page.textContent('#device-connected'), /^connected/);
+  assert.equal(await page.textContent('#device-tracking'), 'PositionalTrackingActive');
+  await shot('1-pairing');
+});
+
+test('calibration: start, the progress bar moves, the result appears', async () => {
+  await page.click('#tabs a[data-tab="calibration"]');
+  await page.check('input[value="two-rotation"]');
+  await page.click('#calibrate');
+  await until((s) => s.calibration.state === 'running' && s.calibration.progress > 0.2, 20000, 'progress');
+  const bar = await page.$eval('#calibration-bar', (e) => parseFloat(e.style.width));
+  assert.ok(bar > 0, `the bar is at ${bar} %`);
+  await shot('2-calibration-running');
+  const done = await until((s) => s.calibration.state !== 'running', 60000, 'the calibration');
+  assert.equal(done.calibration.state, 'done', done.calibration.last_error);
+  await page.waitForFunction(() => document.getElementById('calibration-translation').textContent.includes('mm'));
+  await shot('3-calibration-done');
+});
+
+test('alignment from a dragged guess', async () => {
+  await page.click('#tabs a[data-tab="alignment"]');
+  await page.waitForFunction(() => window.holonav.state().localization.world_T_foot !== null);
+  await page.waitForTimeout(500);  // the render arrives
+  // The guess starts at the map's centre, facing +x: drag it to about where the robot is,
+  // then turn the handle (1.5 m ahead) to about its heading.
+  const map = await page.evaluate(async () => (await fetch('/api/map')).json());
+  const centre = [map.width * map.resolution / 2, map.height * map.resolution / 2];
+  const rough = [START.x + 0.3, START.y - 0.25];
+  await drag('align-map', centre, rough);
+  await page.click('#align-zoom-in');  // zoom in on the guess to turn it precisely
+  await page.click('#align-zoom-in');
+  const handle = await page.evaluate(() => window.holonav.handle());
+  await drag('align-map', handle,
+    [rough[0] + 1.5 * Math.cos(START.yaw + 0.08), rough[1] + 1.5 * Math.sin(START.yaw + 0.08)]);
+  await shot('4-alignment-guess');
+  await page.click('#align');
+  const aligned = await until((s) => s.alignment.aligned, 10000, 'the alignment');
+  assert.ok(aligned.alignment.inlier_ratio > 0.5);
+  await page.waitForFunction(() => document.getElementById('alignment-score').textContent.startsWith('aligned'));
+  await shot('5-alignment-done');
+});
+
+test('navigation: tap a goal, the robot arrives', async () => {
+  await page.click('#accept-alignment');
+  await until((s) => s.state === 'idle', 10000, 'idle');
+  const goal = [33.0, 29.0];
+  await drag('nav-map', goal, [goal[0] - 1.0, goal[1] - 1.2]);  // tap, drag for the heading
+  await until((s) => s.navigation.state === 'navigating', 5000, 'navigating');
+  await page.waitForTimeout(1500);
+  await shot('6-navigation-moving');
+  const done = await until((s) => s.navigation.state === 'idle', 120000, 'the goal');
+  assert.equal(done.navigation.last_result, 'goal reached');
+  const p = done.localization.map_T_foot;
+  assert.ok(Math.hypot(p[0] - goal[0], p[1] - goal[1]) < 0.15, `ended at ${p}`);
+  await shot('7-navigation-arrived');
+});
+
+test('Stop while moving stops the robot', async () => {
+  await drag('nav-map', [40.0, 45.0], [40.0, 46.0]);
+  await until((s) => s.navigation.state === 'navigating', 5000, 'navigating');
+  await page.waitForTimeout(1000);
+  await page.click('#stop');
+  const stopped = await until((s) => s.navigation.state === 'idle', 2000, 'the stop');
+  assert.equal(stopped.navigation.last_result, 'stopped');
+  await page.waitForTimeout(1000);  // 10 s of robot time: the base has decelerated
+  const a = (await state()).localization.map_T_foot;
+  await page.waitForTimeout(500);
+  const b = (await state()).localization.map_T_foot;
+  assert.ok(Math.hypot(a[0] - b[0], a[1] - b[1]) < 0.03, `still moving: ${a} -> ${b}`);
+  await shot('8-stopped');
+});
+
+test('an error from the service is readable on the page', async () => {
+  await drag('nav-map', [3.0, 50.0], [3.0, 50.0]);  // a goal in unknown space (an obstacle)
+  await page.waitForSelector('#error:not([hidden])');
+  assert.match(await page.textContent('#error'), /outside the floor map|obstacle/);
+  await shot('9-error');
+});
