@@ -124,7 +124,11 @@ if(HOLONAV_WITH_NAOQI)
 else()
   add_executable(holonav tools/holonav_main.cc)
   target_link_libraries(holonav PRIVATE holonav_sim_system holonav_tools_args holonav_warnings)
-  target_compile_definitions(holonav PRIVATE
-    HOLONAV_DEFAULT_MAP="${HOLONAV_SHARED_DATA}/maps/willow-2010-02-18-0.10.yaml"
-    HOLONAV_WEB_ROOT="${CMAKE_SOURCE_DIR}/web")
+  add_executable(holonav-demo tools/holonav_demo.cc)
+  target_link_libraries(holonav-demo PRIVATE holonav_sim_system holonav_tools_args holonav_warnings)
+  foreach(tool holonav holonav-demo)
+    target_compile_definitions(${tool} PRIVATE
+      HOLONAV_DEFAULT_MAP="${HOLONAV_SHARED_DATA}/maps/willow-2010-02-18-0.10.yaml"
+      HOLONAV_WEB_ROOT="${CMAKE_SOURCE_DIR}/web")
+  endforeach()
 endif()

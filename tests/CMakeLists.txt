@@ -118,3 +118,12 @@ if(Python3_FOUND)
 else()
   message(WARNING "python3 not found: the package test is not registered")
 endif()
+
+# The headless demo (the paper's Fig. 7 as a script through the web API); fails unless every
+# target is met. Its report goes to build/artifacts/demo-report.json. Timing-sensitive: alone.
+add_test(NAME demo_headless COMMAND $<TARGET_FILE:holonav-demo> --report ${CMAKE_BINARY_DIR}/artifacts/demo-report.json
+         --state-dir ${CMAKE_BINARY_DIR}/test-tmp/demo)
+set_tests_properties(demo_headless PROPERTIES RUN_SERIAL TRUE TIMEOUT 600)
+
+holonav_test(http_test unit/http_test.cc)
+target_link_libraries(http_test PRIVATE holonav_http holonav_sim_service)

@@ -78,6 +78,13 @@ class Localizer {
   /// The alignment in use and the anchor's position in the world frame (re-anchoring hook).
   void SetMapTWorld(const Eigen::Isometry3d& map_T_world,
                     const Eigen::Vector3d& anchor_in_world = Eigen::Vector3d::Zero());
+  /// A new alignment the user made (not a drift correction): the next pose starts a new
+  /// track, so the step from the old alignment to the new one is not reported as a jump.
+  void ResetTrack() {
+    previous_.reset();
+    previous_odom_T_foot_.reset();
+    suspect_until_ = -1e300;
+  }
 
   void AddRobotSample(const RobotSample& sample);
   void AddDeviceSample(const DeviceSample& sample);

@@ -257,7 +257,8 @@ Result<AlignmentStatus> HoloNavService::SetInitialPose(double x, double y, doubl
                                 : Vector2d::Zero();
     reanchorer_->SetAnchor(map_T_world_, anchor, now);
     localizer_->SetMapTWorld(map_T_world_, Vector3d(anchor.x(), anchor.y(), 0.0));
-    latest_foot_.reset();  // it was on the previous alignment: wait for the next pose
+    localizer_->ResetTrack();  // the step to the new alignment is not a jump
+    latest_foot_.reset();      // it was on the previous alignment: wait for the next pose
     status_.alignment.aligned = true;
     status_.alignment.map_T_world = Vector3d(result.x, result.y, result.yaw);
     status_.alignment.inlier_ratio = result.inlier_ratio;

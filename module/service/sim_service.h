@@ -50,6 +50,11 @@ class SimService {
 
   sim::SimWorld& World() { return *world_; }
   HoloNavService& Service() { return *service_; }
+  /// The whole mesh goes out again at the next step (an app that (re)connects sends its map).
+  void ResendFullMesh() {
+    full_mesh_sent_ = false;
+    next_mesh_s_ = 0.0;
+  }
   /// Steps the service's robot loop for `seconds` of robot time.
   void RunFor(double seconds);
   /// Steps until `done` or `timeout_s`; true when done.
@@ -65,10 +70,10 @@ class SimService {
   std::unique_ptr<HoloNavService> service_;
   geometry::TriangleMesh mesh_in_world_;  ///< without drift
   DeviceSink sink_;
-  double next_mesh_s_ = 0.0;
+  std::atomic<double> next_mesh_s_{0.0};  // atomics: ResendFullMesh may come from another thread
   double mesh_period_s_ = 5.0;
   double mesh_update_radius_m_ = 8.0;
-  bool full_mesh_sent_ = false;
+  std::atomic<bool> full_mesh_sent_{false};
   std::atomic<bool> interrupted_{false};
 };
 

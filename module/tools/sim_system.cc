@@ -22,9 +22,11 @@ Result<std::unique_ptr<SimSystem>> SimSystem::Start(const SimSystemOptions& opti
   s->host_ = std::move(host).value();
 
   if (options.companion) {
-    if (Status st = s->ReconnectCompanion(); !st.ok) {
-      s->Shutdown();
-      return Error{"the simulated companion app could not connect: " + st.message};
+    if (!options.companion_waits_for_code) {
+      if (Status st = s->ReconnectCompanion(); !st.ok) {
+        s->Shutdown();
+        return Error{"the simulated companion app could not connect: " + st.message};
+      }
     }
     s->sim_->SetDeviceSink({[raw](const sim::DeviceMeasurement& m) { raw->PublishFromDevice(m); },
                             [raw](const geometry::TriangleMesh& mesh) {
@@ -40,6 +42,7 @@ Result<std::unique_ptr<SimSystem>> SimSystem::Start(const SimSystemOptions& opti
 SimSystem::~SimSystem() { Shutdown(); }
 
 void SimSystem::PublishFromDevice(const sim::DeviceMeasurement& m) {
+  if (tap_) tap_(m);
   std::lock_guard<std::mutex> lock(app_mutex_);
   if (!app_) return;
   const double now = m.sample.received;
@@ -61,17 +64,22 @@ void SimSystem::DisconnectCompanion() {
   app_.reset();
 }
 
-Status SimSystem::ReconnectCompanion() {
+Status SimSystem::ReconnectCompanion(const std::string& pairing_code) {
   bridge::CompanionOptions app_options;
   app_options.port = host_->BridgePort();
-  app_options.token = host_->Token();
+  if (pairing_code.empty()) {
+    app_options.token = host_->Token();
+  } else {
+    app_options.pairing_code = pairing_code;
+  }
   app_options.ros_sharp_frames = options_.ros_sharp_frames;
   auto app = std::make_unique<bridge::CompanionApp>(app_options);
   if (Status s = app->Connect(); !s.ok) return s;
   std::lock_guard<std::mutex> lock(app_mutex_);
   app_ = std::move(app);
   tracking_sent_ = false;
-  next_floor_s_ = 0.0;  // the floor at once; the mesh with the next periodic resend
+  next_floor_s_ = 0.0;  // the floor at once, and the whole mesh with the next step
+  if (sim_) sim_->ResendFullMesh();
   return Status::Ok();
 }
 

@@ -20,7 +20,10 @@ namespace holonav::tools {
 struct SimSystemOptions {
   service::HoloNavConfig config;  ///< ports 0: pick free ones (tests)
   service::SimServiceOptions sim;
-  bool companion = true;         ///< simulate the companion app (else an outside client is)
+  bool companion = true;  ///< simulate the companion app (else an outside client is)
+  /// The app connects only when given a pairing code (ReconnectCompanion(code)), as a first
+  /// pairing does; otherwise at start, with the robot's token.
+  bool companion_waits_for_code = false;
   bool ros_sharp_frames = true;  ///< the app's frames: ROS# binary fragments, or roslibjs text
   double floor_period_s = 1.0;   ///< the app republishes the floor plane this often
 };
@@ -39,9 +42,15 @@ class SimSystem {
 
   /// One robot-loop period (the caller's thread).
   void Step() { sim_->Service().Step(); }
-  /// The app drops its connection (a device going away), or connects again.
+  /// The app drops its connection (a device going away), or connects again: with the token
+  /// it holds, or (a first pairing) by exchanging a pairing code the page showed.
   void DisconnectCompanion();
-  Status ReconnectCompanion();
+  Status ReconnectCompanion(const std::string& pairing_code = "");
+  /// Called with every measurement the simulated HoloLens sends (truth included), on the
+  /// robot's thread: the demo's ground truth.
+  void SetMeasurementTap(std::function<void(const sim::DeviceMeasurement&)> tap) {
+    tap_ = std::move(tap);
+  }
   /// Stops the servers and joins their thread (also done by the destructor); stop calling
   /// Step first.
   void Shutdown();
@@ -60,6 +69,7 @@ class SimSystem {
   double next_floor_s_ = 0.0;
   bool last_tracking_ok_ = false;
   bool tracking_sent_ = false;
+  std::function<void(const sim::DeviceMeasurement&)> tap_;
 };
 
 }  // namespace holonav::tools

@@ -1,0 +1,316 @@
+// holonav-demo: the paper's demonstration (Fig. 7) played as a script on the whole simulated
+// system, through the web page's HTTP API as a user's taps would drive it:
+//   pair (the page's code, exchanged by the simulated companion app over the websocket),
+//   calibrate (two-rotation), align from a rough guess, navigate down willow's long corridor,
+//   turn at the corner and enter a room;
+// then prints a report against the truth the simulation knows.
+//   holonav-demo [--report report.json] [--speed X] [--seed N] [--map M.yaml] [--state-dir D]
+// --speed: times the wall clock (default 10; 1 = real time). Report keys: reached,
+// goal_error_m, goal_error_deg, collisions, localization_error_max_m,
+// localization_error_rms_m, calibration_error_mm, calibration_error_mrad, alignment_error_m,
+// alignment_error_deg, duration_s (robot time), wall_s. Exit status: 0 all targets met
+// (goal within 0.10 m and 5 deg, no collision, localization error <= 10 cm), 1 not,
+// 2 bad usage.
+
+#include <atomic>
+#include <boost/asio/connect.hpp>
+#include <boost/asio/ip/tcp.hpp>
+#include <boost/beast/core.hpp>
+#include <boost/beast/http.hpp>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <map>
+#include <mutex>
+#include <thread>
+
+#include "common/atomic_file.h"
+#include "geometry/rigid_transform.h"
+#include "tools/args.h"
+#include "tools/sim_system.h"
+#include "tools/tool_main.h"
+
+namespace holonav {
+namespace {
+
+namespace beast = boost::beast;
+namespace bhttp = beast::http;
+using Eigen::Isometry3d;
+using Eigen::Vector3d;
+using nlohmann::json;
+
+constexpr const char* kTool = "holonav-demo";
+constexpr const char* kUsage =
+    "usage: holonav-demo [--report report.json] [--speed X] [--seed N] [--map M.yaml] "
+    "[--state-dir D]\n";
+
+/// One JSON request to the page's API, as the browser sends it.
+Result<json> Call(unsigned short port, bhttp::verb verb, const std::string& target,
+                  const json& body = nullptr) {
+  try {
+    boost::asio::io_context io;
+    beast::tcp_stream stream(io);
+    boost::asio::ip::tcp::resolver resolver(io);
+    stream.connect(resolver.resolve("127.0.0.1", std::to_string(port)));
+    bhttp::request<bhttp::string_body> request(verb, target, 11);
+    request.set(bhttp::field::host, "127.0.0.1:" + std::to_string(port));
+    request.set(bhttp::field::origin, "http://127.0.0.1:" + std::to_string(port));
+    request.set(bhttp::field::content_type, "application/json");
+    if (!body.is_null()) request.body() = body.dump();
+    request.prepare_payload();
+    bhttp::write(stream, request);
+    beast::flat_buffer buffer;
+    bhttp::response<bhttp::string_body> response;
+    bhttp::read(stream, buffer, response);
+    json j = json::parse(response.body(), nullptr, false);
+    if (response.result_int() >= 300) {
+      return Error{target + ": " + std::to_string(response.result_int()) + " " +
+                   (j.is_object() ? j.value("error", response.body()) : response.body())};
+    }
+    return j;
+  } catch (const std::exception& e) {
+    return Error{target + ": " + e.what()};
+  }
+}
+
+Vector3d Planar(const Isometry3d& T) {
+  return Vector3d(T.translation().x(), T.translation().y(), *geometry::YawOnFloor(T));
+}
+
+int Main(int argc, char** argv) {
+  auto args = tools::Args::Parse(argc, argv, 1, {"report", "speed", "seed", "map", "state-dir"},
+                                 {"headless", "help"});
+  if (!args) return tools::Usage(kTool, args.error(), kUsage);
+  if (args->Has("help")) {
+    std::printf("%s", kUsage);
+    return 0;
+  }
+  auto speed = args->Number("speed", 10.0);
+  if (!speed || *speed <= 0.0 || *speed > 100.0)
+    return tools::Usage(kTool, "--speed must be in (0, 100]", kUsage);
+  auto seed = args->Integer("seed", 1);
+  if (!seed || *seed < 0) return tools::Usage(kTool, "--seed must be >= 0", kUsage);
+  const std::string state_dir =
+      args->Get("state-dir", (std::filesystem::temp_directory_path() / "holonav-demo").string());
+  std::error_code ec;
+  std::filesystem::remove_all(state_dir, ec);  // a fresh robot: no calibration, no token
+  std::filesystem::create_directories(state_dir, ec);
+  if (ec) return tools::Fail(kTool, "cannot create " + state_dir + ": " + ec.message());
+
+  auto config = service::ConfigFromJson(
+      {{"map", args->Get("map", HOLONAV_DEFAULT_MAP)},
+       {"calibration_file", state_dir + "/calibration.json"},
+       {"token_file", state_dir + "/token"},
+       {"bridge", {{"address", "127.0.0.1"}, {"port", 0}}},
+       {"http", {{"address", "127.0.0.1"}, {"port", 0}, {"web_root", HOLONAV_WEB_ROOT}}}},
+      "");
+  if (!config) return tools::Usage(kTool, config.error(), kUsage);
+  tools::SimSystemOptions options;
+  options.config = *config;
+  options.sim.seed = static_cast<std::uint64_t>(*seed);
+  options.sim.real_time = *speed == 1.0;
+  options.sim.time_scale = *speed;
+  options.companion_waits_for_code = true;
+  auto started = tools::SimSystem::Start(options);
+  if (!started) return tools::Fail(kTool, started.error());
+  tools::SimSystem& system = **started;
+  sim::SimWorld& world = system.Sim().World();
+  const unsigned short port = system.HttpPort();
+  const auto wall_start = std::chrono::steady_clock::now();
+  const double robot_start = world.pepper.Now();
+
+  // Ground truth by device stamp, and the localization error of every foot pose while driving.
+  std::mutex truth_mutex;
+  std::map<double, Isometry3d> truth_at;
+  system.SetMeasurementTap([&](const sim::DeviceMeasurement& m) {
+    std::lock_guard<std::mutex> lock(truth_mutex);
+    truth_at[m.sample.stamp] = m.true_map_T_foot;
+    while (truth_at.size() > 2000) truth_at.erase(truth_at.begin());
+  });
+  std::atomic<bool> driving{false};
+  double max_error = 0.0, sum_sq = 0.0;
+  std::size_t count = 0;
+  system.Service().AddFootPoseListener([&](const localization::FootPose& foot) {
+    if (!driving || foot.state != localization::LocalizationState::kOk) return;
+    std::lock_guard<std::mutex> lock(truth_mutex);
+    // The stamp crossed the websocket as secs/nsecs: match the nearest within 1 ms.
+    auto it = truth_at.lower_bound(foot.device_stamp - 1e-3);
+    if (it == truth_at.end() || std::abs(it->first - foot.device_stamp) > 1e-3) return;
+    const double e = (foot.map_T_foot.translation() - it->second.translation()).head<2>().norm();
+    max_error = std::max(max_error, e);
+    sum_sq += e * e;
+    ++count;
+  });
+
+  std::atomic<bool> stop{false};
+  std::thread robot([&] {
+    while (!stop) system.Step();
+  });
+  auto state = [&] { return Call(port, bhttp::verb::get, "/api/state"); };
+  auto wait_for = [&](const std::function<bool(const json&)>& done, double robot_seconds) {
+    const double end = world.pepper.Now() + robot_seconds;
+    while (world.pepper.Now() < end) {
+      if (auto s = state(); s && done(*s)) return true;
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    }
+    return false;
+  };
+  std::string failure;
+  auto step = [](const char* what) {
+    std::printf("holonav-demo: %s\n", what);
+    std::fflush(stdout);
+  };
+
+  // 1. Pair: the page shows a code; the companion app exchanges it for the token.
+  step("1/5 pairing the companion app with the page's code");
+  auto pair = Call(port, bhttp::verb::post, "/api/pair");
+  if (!pair) failure = pair.error();
+  if (failure.empty()) {
+    if (Status s = system.ReconnectCompanion((*pair)["code"]); !s.ok)
+      failure = "pairing: " + s.message;
+  }
+  if (failure.empty() &&
+      !wait_for([](const json& s) { return s["device"]["connected"] == true; }, 10.0))
+    failure = "the companion app never streamed";
+
+  // 2. Calibrate (two-rotation).
+  if (failure.empty()) {
+    step("2/5 calibrating: the head turns and nods (two-rotation)");
+    if (auto r = Call(port, bhttp::verb::post, "/api/calibration", {{"method", "two-rotation"}});
+        !r)
+      failure = r.error();
+  }
+  if (failure.empty() &&
+      !wait_for([](const json& s) { return s["calibration"]["state"] != "running"; }, 300.0))
+    failure = "the calibration did not end";
+  const Isometry3d true_mount = world.hololens.Options().head_T_device;
+  double calibration_mm = NAN, calibration_mrad = NAN;
+  if (failure.empty()) {
+    const auto c = system.Service().GetCalibration();
+    if (!c.result) {
+      failure = "calibration failed: " + c.last_error;
+    } else {
+      const Isometry3d e = c.result->head_T_device.inverse(Eigen::Isometry) * true_mount;
+      calibration_mm = 1000.0 * e.translation().norm();
+      calibration_mrad = 1000.0 * geometry::ToRotationVector(geometry::RotationOf(e)).norm();
+    }
+  }
+
+  // 3. Align from a rough guess: the user drops the robot 0.4 m and 6 degrees off.
+  double alignment_m = NAN, alignment_deg = NAN;
+  if (failure.empty()) {
+    step("3/5 aligning the HoloLens map to the floor map from a rough guess");
+    const Vector3d truth = Planar(world.pepper.TrueMapTFoot());
+    const Vector3d guess = truth + Vector3d(0.3, -0.25, 6.0 * M_PI / 180.0);
+    if (auto r = Call(port, bhttp::verb::post, "/api/alignment",
+                      {{"x", guess.x()}, {"y", guess.y()}, {"yaw", guess.z()}});
+        !r) {
+      failure = r.error();
+    } else {
+      // The error of map_T_world where the device is (its drift is ~0 this early).
+      const Vector3d est((*r)["map_T_world"][0], (*r)["map_T_world"][1], (*r)["map_T_world"][2]);
+      const Isometry3d T_est = geometry::FromPlanar(est.x(), est.y(), est.z());
+      const Isometry3d T_true = world.hololens.Options().MapTWorld();
+      const Vector3d device = world.hololens.TrueWorldTDevice().translation();
+      alignment_m = ((T_est * device) - (T_true * device)).head<2>().norm();
+      alignment_deg = std::abs(geometry::WrapAngle(est.z() - Planar(T_true).z())) * 180.0 / M_PI;
+      std::printf("holonav-demo: map_T_world (%.4f, %.4f, %.5f), truth (%.4f, %.4f, %.5f)\n",
+                  est.x(), est.y(), est.z(), Planar(T_true).x(), Planar(T_true).y(),
+                  Planar(T_true).z());
+    }
+  }
+
+  // 4-5. Down the long corridor to its corner, then into the room.
+  struct Leg {
+    const char* what;
+    Vector3d goal;
+  };
+  const Leg legs[] = {{"4/5 navigating down the long corridor to the corner", {33.0, 29.0, -2.2}},
+                      {"5/5 turning at the corner and entering the room", {25.0, 18.0, -2.3}}};
+  bool reached = failure.empty();
+  for (const Leg& leg : legs) {
+    if (!failure.empty()) break;
+    step(leg.what);
+    wait_for([](const json& s) { return s["state"] == "idle"; }, 5.0);
+    driving = true;
+    if (auto r = Call(port, bhttp::verb::post, "/api/goal",
+                      {{"x", leg.goal.x()}, {"y", leg.goal.y()}, {"yaw", leg.goal.z()}});
+        !r) {
+      failure = r.error();
+      break;
+    }
+    if (!wait_for([](const json& s) { return s["navigation"]["state"] == "idle"; }, 400.0)) {
+      failure = std::string("did not finish: ") + leg.what;
+      break;
+    }
+    const auto s = state();
+    if (!s || (*s)["navigation"]["last_result"] != "goal reached") {
+      failure = "navigation ended: " +
+                (s ? (*s)["navigation"]["last_result"].get<std::string>() : s.error());
+      break;
+    }
+  }
+  driving = false;
+  reached = reached && failure.empty();
+  stop = true;
+  robot.join();
+
+  const Vector3d final_pose = Planar(world.pepper.TrueMapTFoot());
+  const Vector3d goal = legs[1].goal;
+  json report{
+      {"reached", reached},
+      {"goal_error_m", (final_pose.head<2>() - goal.head<2>()).norm()},
+      {"goal_error_deg", std::abs(geometry::WrapAngle(final_pose.z() - goal.z())) * 180.0 / M_PI},
+      {"collisions", world.pepper.CollisionCount()},
+      {"localization_error_max_m", max_error},
+      {"localization_error_rms_m", count ? std::sqrt(sum_sq / count) : NAN},
+      {"localization_samples", count},
+      {"calibration_error_mm", calibration_mm},
+      {"calibration_error_mrad", calibration_mrad},
+      {"alignment_error_m", alignment_m},
+      {"alignment_error_deg", alignment_deg},
+      {"reanchors", system.Service().GetStatus().alignment.reanchors},
+      {"duration_s", world.pepper.Now() - robot_start},
+      {"wall_s",
+       std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count()},
+      {"speed", *speed},
+      {"failure", failure}};
+  system.Shutdown();
+  for (auto& [key, value] : report.items()) {
+    if (value.is_number_float() && !std::isfinite(value.get<double>())) value = nullptr;
+  }
+  const bool met = reached && report["goal_error_m"].get<double>() <= 0.10 &&
+                   report["goal_error_deg"].get<double>() <= 5.0 && report["collisions"] == 0 &&
+                   max_error <= 0.10;
+  std::printf(
+      "\nHoloNav demo report (willow, seed %lld, %.0fx real time)\n"
+      "  reached the room            %s%s\n"
+      "  goal error                  %.3f m, %.2f deg   (target <= 0.10 m, 5 deg)\n"
+      "  collisions                  %d                (target 0)\n"
+      "  localization error          max %.3f m, RMS %.3f m over %zu poses (target <= 0.10 m)\n"
+      "  calibration error           %.2f mm, %.2f mrad\n"
+      "  alignment error             %.4f m, %.3f deg (at the device)\n"
+      "  re-anchorings               %d\n"
+      "  duration                    %.0f s robot time, %.0f s wall\n"
+      "  targets                     %s\n",
+      static_cast<long long>(*seed), *speed, reached ? "yes" : "no",
+      failure.empty() ? "" : (" (" + failure + ")").c_str(), report["goal_error_m"].get<double>(),
+      report["goal_error_deg"].get<double>(), world.pepper.CollisionCount(), max_error,
+      count ? std::sqrt(sum_sq / count) : NAN, count, calibration_mm, calibration_mrad, alignment_m,
+      alignment_deg, report["reanchors"].get<int>(), report["duration_s"].get<double>(),
+      report["wall_s"].get<double>(), met ? "met" : "NOT met");
+  if (args->Has("report")) {
+    if (Status s = common::WriteFileAtomically(args->Get("report", ""), report.dump(2) + "\n");
+        !s.ok)
+      return tools::Fail(kTool, s.message);
+  }
+  return met ? 0 : 1;
+}
+
+}  // namespace
+}  // namespace holonav
+
+int main(int argc, char** argv) {
+  return holonav::tools::RunTool(holonav::kTool, [&] { return holonav::Main(argc, argv); });
+}

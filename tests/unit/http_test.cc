@@ -1,0 +1,225 @@
+// The web page's API and HTTP server (the web issue): bodies validated before anything changes
+// (400, the service's state refusals 409), static files from the web root only (no traversal,
+// no listings, content types), the origin rule for state-changing requests, the body limit,
+// malformed requests answered while the server goes on, and /api/events.
+#include <gtest/gtest.h>
+
+#include <boost/asio/connect.hpp>
+#include <boost/beast/core.hpp>
+#include <boost/beast/http.hpp>
+#include <boost/beast/websocket.hpp>
+#include <filesystem>
+#include <fstream>
+#include <thread>
+
+#include "http/api.h"
+#include "http/http_server.h"
+#include "service/sim_service.h"
+
+namespace holonav::http {
+namespace {
+
+namespace beast = boost::beast;
+namespace bhttp = beast::http;
+using tcp = boost::asio::ip::tcp;
+using nlohmann::json;
+
+std::unique_ptr<service::SimService> MakeSim(const std::string& name) {
+  const std::string dir = std::string(HOLONAV_BINARY_DIR) + "/test-tmp/http/" + name;
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  service::ServiceOptions options;
+  options.map_yaml = std::string(HOLONAV_SHARED_DATA) + "/maps/willow-2010-02-18-0.10.yaml";
+  options.calibration_path = dir + "/calibration.json";
+  auto sim = service::SimService::Create(options, {});
+  EXPECT_TRUE(sim.ok()) << sim.error();
+  (*sim)->RunFor(1.0);
+  return std::move(sim).value();
+}
+
+TEST(Api, BadBodiesAre400AndChangeNothing) {
+  auto sim = MakeSim("api");
+  Api api(sim->Service(), {});
+  auto error_of = [](const ApiResponse& r) { return json::parse(r.body).value("error", ""); };
+  const std::string before = api.StateJson();
+  struct Case {
+    const char* method;
+    const char* path;
+    const char* body;
+    const char* error;
+  };
+  const Case cases[] = {
+      {"POST", "/api/goal", "{", "not JSON"},
+      {"POST", "/api/goal", "[1, 2]", "JSON object"},
+      {"POST", "/api/goal", R"({"x": 30})", "y: missing"},
+      {"POST", "/api/goal", R"({"x": "far", "y": 1})", "x: must be a number"},
+      {"POST", "/api/goal", R"({"x": 1e6, "y": 2})", "outside the floor map"},
+      {"POST", "/api/goal", R"({"x": 3, "y": 50})", "obstacle"},
+      {"POST", "/api/goal", R"({"x": 33, "y": 29, "yaw": "north"})", "yaw: must be a number"},
+      {"POST", "/api/calibration", R"({"method": "spin"})", "unknown"},
+      {"POST", "/api/calibration", R"({})", "method: missing"},
+      {"POST", "/api/alignment", R"({"x": 1, "y": 2})", "yaw: missing"},
+      {"POST", "/api/alignment", R"({"x": -50, "y": 2, "yaw": 0})", "outside the floor map"},
+  };
+  for (const Case& c : cases) {
+    const ApiResponse r = api.Handle(c.method, c.path, c.body);
+    EXPECT_EQ(r.status, 400) << c.path << " " << c.body;
+    EXPECT_NE(error_of(r).find(c.error), std::string::npos) << c.body << ": " << error_of(r);
+  }
+  sim->RunFor(0.2);
+  const json after = json::parse(api.StateJson());
+  EXPECT_EQ(after["navigation"]["state"], "idle");
+  EXPECT_EQ(after["calibration"]["state"], "none");
+  EXPECT_EQ(after["alignment"]["aligned"], false);
+  // Valid bodies the service refuses in its state: 409 with its reason.
+  const ApiResponse goal = api.Handle("POST", "/api/goal", R"({"x": 33, "y": 29})");
+  EXPECT_EQ(goal.status, 409);
+  EXPECT_NE(error_of(goal).find("not calibrated"), std::string::npos);
+  EXPECT_EQ(api.Handle("DELETE", "/api/calibration", "").status, 409);
+  EXPECT_EQ(api.Handle("POST", "/api/pair", "").status, 409) << "no bridge in this test";
+  EXPECT_EQ(api.Handle("GET", "/api/nothing", "").status, 404);
+  EXPECT_EQ(api.Handle("POST", "/api/state", "").status, 405);
+  EXPECT_EQ(api.Handle("POST", "/api/stop", "").status, 200);
+  // The map and its image.
+  const json map = json::parse(api.Handle("GET", "/api/map", "").body);
+  EXPECT_EQ(map["width"], sim->Service().Map().width);
+  const ApiResponse png = api.Handle("GET", "/api/map.png", "");
+  EXPECT_EQ(png.content_type, "image/png");
+  EXPECT_EQ(png.body.substr(1, 3), "PNG");
+  EXPECT_GT(json::parse(api.Handle("GET", "/api/render", "").body)["points"].size(), 100u);
+}
+
+class HttpServerTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    root_ = std::string(HOLONAV_BINARY_DIR) + "/test-tmp/http/root";
+    std::filesystem::remove_all(root_);
+    std::filesystem::create_directories(root_ + "/web/sub");
+    std::ofstream(root_ + "/web/index.html") << "<!doctype html><title>t</title>";
+    std::ofstream(root_ + "/web/app.js") << "'use strict';";
+    std::ofstream(root_ + "/secret.txt") << "outside the web root";
+    std::filesystem::create_symlink(root_ + "/secret.txt", root_ + "/web/link.txt");
+    sim_ = MakeSim("server");
+    api_ = std::make_unique<Api>(sim_->Service(), ApiContext{});
+    HttpServerOptions options;
+    options.address = "127.0.0.1";
+    options.port = 0;
+    options.web_root = root_ + "/web";
+    server_ = std::make_unique<HttpServer>(io_, options, *api_);
+    ASSERT_TRUE(server_->Start().ok);
+    thread_ = std::thread([this] { io_.run(); });
+  }
+  void TearDown() override {
+    boost::asio::post(io_, [this] { server_->Stop(); });
+    thread_.join();
+  }
+  /// One request over a fresh connection; `raw` sends bytes as they are.
+  bhttp::response<bhttp::string_body> Request(bhttp::verb verb, const std::string& target,
+                                              const std::string& body = "",
+                                              const std::string& origin = "",
+                                              const std::string& type = "application/json") {
+    boost::asio::io_context io;
+    beast::tcp_stream stream(io);
+    stream.connect(tcp::endpoint(boost::asio::ip::make_address("127.0.0.1"), server_->Port()));
+    bhttp::request<bhttp::string_body> req(verb, target, 11);
+    req.set(bhttp::field::host, "127.0.0.1:" + std::to_string(server_->Port()));
+    if (!origin.empty()) req.set(bhttp::field::origin, origin);
+    if (!type.empty()) req.set(bhttp::field::content_type, type);
+    req.body() = body;
+    req.prepare_payload();
+    bhttp::write(stream, req);
+    beast::flat_buffer buffer;
+    bhttp::response<bhttp::string_body> res;
+    bhttp::read(stream, buffer, res);
+    return res;
+  }
+  std::string Raw(const std::string& bytes) {
+    boost::asio::io_context io;
+    tcp::socket socket(io);
+    socket.connect(tcp::endpoint(boost::asio::ip::make_address("127.0.0.1"), server_->Port()));
+    boost::asio::write(socket, boost::asio::buffer(bytes));
+    std::string reply;
+    beast::error_code ec;
+    char chunk[4096];
+    while (!ec) {
+      const std::size_t n = socket.read_some(boost::asio::buffer(chunk), ec);
+      reply.append(chunk, n);
+    }
+    return reply;
+  }
+  std::string Own() const { return "http://127.0.0.1:" + std::to_string(server_->Port()); }
+
+  std::string root_;
+  std::unique_ptr<service::SimService> sim_;
+  std::unique_ptr<Api> api_;
+  boost::asio::io_context io_;
+  std::unique_ptr<HttpServer> server_;
+  std::thread thread_;
+};
+
+TEST_F(HttpServerTest, StaticFilesFromTheWebRootOnlyWithTheirTypes) {
+  auto index = Request(bhttp::verb::get, "/");
+  EXPECT_EQ(index.result_int(), 200);
+  EXPECT_EQ(index[bhttp::field::content_type], "text/html; charset=utf-8");
+  EXPECT_EQ(Request(bhttp::verb::get, "/app.js")[bhttp::field::content_type],
+            "text/javascript; charset=utf-8");
+  for (const char* target : {"/../secret.txt", "/%2e%2e/secret.txt", "/sub/../../secret.txt",
+                             "/link.txt", "/sub", "/sub/", "/missing.html"}) {
+    const auto r = Request(bhttp::verb::get, target);
+    EXPECT_EQ(r.result_int(), 404) << target;
+    EXPECT_EQ(r.body().find("outside the web root"), std::string::npos) << target;
+  }
+  EXPECT_EQ(Request(bhttp::verb::get, "/%zz").result_int(), 400);
+  EXPECT_EQ(Request(bhttp::verb::post, "/index.html", "{}", Own()).result_int(), 405);
+}
+
+TEST_F(HttpServerTest, StateChangesComeFromThePagesOwnOrigin) {
+  EXPECT_EQ(Request(bhttp::verb::post, "/api/stop", "", "http://evil.example").result_int(), 403);
+  EXPECT_EQ(Request(bhttp::verb::post, "/api/stop", "", "", "text/plain").result_int(), 403)
+      << "a cross-site form (no Origin, no JSON type) is refused";
+  EXPECT_EQ(Request(bhttp::verb::post, "/api/stop", "", Own()).result_int(), 200);
+  EXPECT_EQ(Request(bhttp::verb::post, "/api/stop", "").result_int(), 200) << "curl with JSON";
+  EXPECT_EQ(Request(bhttp::verb::get, "/api/state", "", "http://evil.example").result_int(), 200)
+      << "reading is allowed";
+}
+
+TEST_F(HttpServerTest, OversizedAndMalformedRequestsAreAnsweredAndTheServerGoesOn) {
+  const auto big = Request(bhttp::verb::post, "/api/goal", std::string(70000, ' '), Own());
+  EXPECT_EQ(big.result_int(), 413);
+  EXPECT_NE(Raw("NOT HTTP AT ALL\r\n\r\n").find("400"), std::string::npos);
+  EXPECT_NE(Raw("GET / HTTP/1.1\r\nContent-Length: zebra\r\n\r\n").find("400"), std::string::npos);
+  const auto bad = Request(bhttp::verb::post, "/api/goal", "{\"x\":", Own());
+  EXPECT_EQ(bad.result_int(), 400);
+  EXPECT_NE(json::parse(bad.body())["error"].get<std::string>().find("not JSON"),
+            std::string::npos);
+  EXPECT_EQ(Request(bhttp::verb::get, "/api/state").result_int(), 200) << "still serving";
+}
+
+TEST_F(HttpServerTest, EventsStreamTheStateToThePageOnly) {
+  namespace websocket = beast::websocket;
+  boost::asio::io_context io;
+  auto open = [&](const std::string& origin, beast::error_code& ec) {
+    auto ws = std::make_unique<websocket::stream<tcp::socket>>(io);
+    ws->next_layer().connect(
+        tcp::endpoint(boost::asio::ip::make_address("127.0.0.1"), server_->Port()));
+    ws->set_option(websocket::stream_base::decorator(
+        [origin](websocket::request_type& req) { req.set(bhttp::field::origin, origin); }));
+    ws->handshake("127.0.0.1:" + std::to_string(server_->Port()), "/api/events", ec);
+    return ws;
+  };
+  beast::error_code ec;
+  open("http://evil.example", ec);
+  EXPECT_TRUE(ec) << "a foreign page may not watch the robot";
+  auto ws = open(Own(), ec);
+  ASSERT_FALSE(ec) << ec.message();
+  for (int i = 0; i < 3; ++i) {  // at once, then at 5 Hz
+    beast::flat_buffer buffer;
+    ws->read(buffer);
+    const json state = json::parse(beast::buffers_to_string(buffer.data()));
+    EXPECT_TRUE(state.contains("calibration"));
+    EXPECT_TRUE(state.contains("navigation"));
+  }
+}
+
+}  // namespace
+}  // namespace holonav::http
