@@ -9,6 +9,8 @@
 #include <chrono>
 #include <deque>
 
+#include "common/listen.h"
+
 namespace holonav::bridge {
 
 namespace beast = boost::beast;
@@ -245,18 +247,9 @@ Status BridgeServer::Start() {
                              ec.message());
     }
   }
-  const auto address = boost::asio::ip::make_address(options_.address, ec);
-  if (ec) return Status::Failure("bridge: bad listen address \"" + options_.address + "\"");
-  const tcp::endpoint endpoint(address, options_.port);
-  acceptor_.open(endpoint.protocol(), ec);
-  if (!ec) acceptor_.set_option(boost::asio::socket_base::reuse_address(true), ec);
-  if (!ec) acceptor_.bind(endpoint, ec);
-  if (!ec) acceptor_.listen(boost::asio::socket_base::max_listen_connections, ec);
-  if (ec) {
-    return Status::Failure("bridge: cannot listen on " + options_.address + ":" +
-                           std::to_string(options_.port) + ": " + ec.message());
-  }
-  port_ = acceptor_.local_endpoint().port();
+  auto port = common::Listen(acceptor_, options_.address, options_.port, "bridge");
+  if (!port) return Status::Failure(port.error());
+  port_ = *port;
   Accept();
   return Status::Ok();
 }

@@ -9,6 +9,8 @@
 #include <filesystem>
 #include <fstream>
 
+#include "common/listen.h"
+
 namespace holonav::http {
 
 namespace beast = boost::beast;
@@ -233,19 +235,9 @@ Status HttpServer::Start() {
   if (fs_error || !std::filesystem::is_directory(root))
     return Status::Failure("http: the web root " + options_.web_root + " is not a folder");
   canonical_root_ = root.string();
-  beast::error_code ec;
-  const auto address = boost::asio::ip::make_address(options_.address, ec);
-  if (ec) return Status::Failure("http: bad listen address \"" + options_.address + "\"");
-  const tcp::endpoint endpoint(address, options_.port);
-  acceptor_.open(endpoint.protocol(), ec);
-  if (!ec) acceptor_.set_option(boost::asio::socket_base::reuse_address(true), ec);
-  if (!ec) acceptor_.bind(endpoint, ec);
-  if (!ec) acceptor_.listen(boost::asio::socket_base::max_listen_connections, ec);
-  if (ec) {
-    return Status::Failure("http: cannot listen on " + options_.address + ":" +
-                           std::to_string(options_.port) + ": " + ec.message());
-  }
-  port_ = acceptor_.local_endpoint().port();
+  auto port = common::Listen(acceptor_, options_.address, options_.port, "http");
+  if (!port) return Status::Failure(port.error());
+  port_ = *port;
   Accept();
   Tick();
   return Status::Ok();

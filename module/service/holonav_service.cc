@@ -653,7 +653,9 @@ void HoloNavService::ControlCycle(double now) {
   {
     std::lock_guard<std::mutex> lock(mutex_);
     if (options_.reanchoring && status_.alignment.aligned && mesh_ && floor_plane_ &&
-        world_T_device_latest_ && localizer_->NeedsReanchor() && mesh_changed_) {
+        world_T_device_latest_ && mesh_changed_ &&
+        (world_T_device_latest_->translation().head<2>() - reanchorer_->AnchorInWorld()).norm() >
+            options_.reanchor.distance_m) {
       mesh = mesh_;
       floor = *floor_plane_;
       device = world_T_device_latest_->translation().head<2>();

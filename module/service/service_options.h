@@ -50,7 +50,13 @@ struct ServiceOptions {
   }();
   nav::AlignmentOptions alignment;
   bool reanchoring = true;
-  nav::ReanchorOptions reanchor;
+  /// Re-anchor every 2.5 m (the re-anchoring issue's 4 m leaves 7-9 cm of drift between
+  /// anchors; the demo's 10 cm bound along a route needs margin: docs/benchmarks.md).
+  nav::ReanchorOptions reanchor = [] {
+    nav::ReanchorOptions o;
+    o.distance_m = 2.5;
+    return o;
+  }();
 
   double robot_sample_period_s = 0.01;  ///< encoders and odometry into the localizer (100 Hz)
   double device_timeout_s = 1.0;        ///< no pose for this long: the device is not connected

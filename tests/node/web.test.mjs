@@ -123,7 +123,11 @@ test('navigation: tap a goal, the robot arrives', async () => {
   await drag('nav-map', goal, [goal[0] - 1.0, goal[1] - 1.2]);  // tap, drag for the heading
   await until((s) => s.navigation.state === 'navigating', 5000, 'navigating');
   await page.waitForTimeout(1500);
+  await page.click('#nav-zoom-in');  // follow the robot for the picture, then the whole map again
+  await page.click('#nav-zoom-in');
   await shot('6-navigation-moving');
+  await page.click('#nav-zoom-out');
+  await page.click('#nav-zoom-out');
   const done = await until((s) => s.navigation.state === 'idle', 120000, 'the goal');
   assert.equal(done.navigation.last_result, 'goal reached');
   const p = done.localization.map_T_foot;

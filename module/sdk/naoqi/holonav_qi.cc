@@ -8,6 +8,7 @@
 
 #include <atomic>
 #include <boost/make_shared.hpp>
+#include <filesystem>
 #include <qi/anyobject.hpp>
 #include <qi/applicationsession.hpp>
 #include <qi/log.hpp>
@@ -79,6 +80,10 @@ int main(int argc, char** argv) {
   if (!config) {
     std::fprintf(stderr, "holonav: config: %s\n", config.error().c_str());
     return 2;
+  }
+  for (const std::string& file : {config->service.calibration_path, config->token_path}) {
+    std::error_code ec;  // the state files' folder (kept across package updates)
+    std::filesystem::create_directories(std::filesystem::path(file).parent_path(), ec);
   }
   try {
     app.startSession();
