@@ -33,6 +33,7 @@ Status DwaOptions::Validate() const {
   }
   if (!(goal_tolerance_m > 0 && goal_tolerance_rad > 0))
     return Status::Failure("DWA goal tolerances must be > 0");
+  if (!(stop_margin_m >= 0)) return Status::Failure("DWA stop_margin_m must be >= 0");
   return Status::Ok();
 }
 
@@ -154,6 +155,19 @@ DwaCommand DwaController::Compute(const Eigen::Vector3d& pose, const Eigen::Vect
   }
   double best_score = std::numeric_limits<double>::infinity();
   const std::size_t path_to = std::min(path_.size() - 1, carrot_segment + 1);
+  // The costliest cell the global path itself crosses up to the carrot: following the path
+  // through a doorway is not penalised, only going closer to the walls than it does. (Scoring
+  // the absolute cost made a doorway's first inflated cell a local minimum: every move forward
+  // from standstill cost more than it gained, and the robot stopped in front of the door.)
+  std::uint8_t path_cost = CostAt(position.x(), position.y());
+  for (std::size_t i = progress_; i < path_to; ++i) {
+    const double length = (path_[i + 1] - path_[i]).norm();
+    const int n = std::max(1, static_cast<int>(std::ceil(length / costmap_.Resolution())));
+    for (int k = 0; k <= n; ++k) {
+      const Eigen::Vector2d p = path_[i] + (path_[i + 1] - path_[i]) * (static_cast<double>(k) / n);
+      path_cost = std::max(path_cost, std::min(CostAt(p.x(), p.y()), kInscribedCost));
+    }
+  }
   for (int i = 0; i < options_.vx_samples; ++i) {
     const double vx = sample(vx_lo, vx_hi, i, options_.vx_samples);
     for (int j = 0; j < options_.vy_samples; ++j) {
@@ -164,24 +178,35 @@ DwaCommand DwaController::Compute(const Eigen::Vector3d& pose, const Eigen::Vect
         ++command.evaluated;
         double x = pose.x(), y = pose.y();
         std::uint8_t worst = 0;
-        bool collides = false;
+        int free_steps = steps;  // steps before the roll-out would touch an obstacle
         for (int s = 0; s < steps; ++s) {
           const double c = cos_table[k * steps + s], sn = sin_table[k * steps + s];
-          x += (c * vx - sn * vy) * dt;
-          y += (sn * vx + c * vy) * dt;
-          const std::uint8_t cost = CostAt(x, y);
+          const double nx = x + (c * vx - sn * vy) * dt, ny = y + (sn * vx + c * vy) * dt;
+          const std::uint8_t cost = CostAt(nx, ny);
           if (cost >= kInscribedCost) {
-            collides = true;
+            free_steps = s;
             break;
           }
+          x = nx;
+          y = ny;
           worst = std::max(worst, cost);
         }
-        if (collides) continue;
+        if (free_steps < steps) {
+          // Fox et al.'s admissible velocities: a roll-out that would touch an obstacle later
+          // is still allowed when the base can stop before it (the next cycle chooses again).
+          // Through a doorway every constant-velocity arc hits a wall within 1.5 s; requiring
+          // them all to be free stalled the robot in front of the door.
+          const double speed = std::hypot(vx, vy);
+          const double free_distance = speed * free_steps * dt;
+          const double braking = speed * speed / (2.0 * options_.linear_accel);
+          if (free_steps == 0 || free_distance < braking + options_.stop_margin_m) continue;
+          worst = kInscribedCost - 1;  // scored as the costliest free cell
+        }
         const Eigen::Vector2d end(x, y);
         const double yaw_end = pose.z() + wz * options_.sim_time_s;
         const double score = options_.path_weight * DistanceToPath(end, progress_, path_to) +
                              options_.goal_weight * (end - carrot).norm() +
-                             options_.obstacle_weight * worst / 252.0 +
+                             options_.obstacle_weight * std::max(0, worst - path_cost) / 252.0 +
                              options_.heading_weight * std::abs(Wrap(wanted_heading - yaw_end));
         if (score < best_score) {
           best_score = score;

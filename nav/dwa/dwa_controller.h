@@ -2,11 +2,12 @@
 // The Dynamic Window Approach (Fox, Burgard, Thrun 1997) for Pepper's holonomic base.
 // Every control cycle: sample (vx, vy, wz) in the window reachable within one control period
 // under the acceleration limits (and inside the velocity limits), roll each sample forward
-// at constant velocity for sim_time_s, drop those that enter an inscribed or lethal cell, and
-// score the rest (lower is better):
+// at constant velocity for sim_time_s, drop those that enter an inscribed or lethal cell before
+// the base could stop (braking at linear_accel, plus stop_margin_m: Fox et al.'s admissible
+// velocities; the roll-out then ends where it would touch), and score the rest (lower is better):
 //   path_weight * distance of the end point to the global path
 //   + goal_weight * distance of the end point to the local goal (lookahead_m along the path)
-//   + obstacle_weight * the highest cost crossed / 252
+//   + obstacle_weight * (the highest cost crossed - the highest the global path crosses) / 252
 //   + heading_weight * |heading at the end - the wanted heading| (the path direction; the
 //     goal's heading near the goal)
 // Stops at once when localization is not ok; reports blocked (so the caller replans) when no
@@ -37,6 +38,9 @@ struct DwaOptions {
   double obstacle_weight = 0.3;
   double heading_weight = 0.3;
   double lookahead_m = 1.0;
+  /// A roll-out that touches an obstacle is admissible when the base, braking at
+  /// linear_accel, stops at least this far before it.
+  double stop_margin_m = 0.05;
   double goal_tolerance_m = 0.10;
   double goal_tolerance_rad = 0.10;
   Status Validate() const;

@@ -269,6 +269,19 @@ TEST(Dwa, DrivesPepperFromACorridorIntoAWillowRoom) {
   EXPECT_LT(std::abs(geometry::WrapAngle(r.pose.z() - M_PI / 2)), 0.1 + 0.02);
 }
 
+// The willow leg that used to stall (session 1's note): from the room at the corridor's end,
+// through its door and a second doorway, into the west wing.
+TEST(Dwa, ThreadsTwoDoorwaysFromTheRoomIntoTheWestWing) {
+  auto grid = LoadMapServerMap(kData + "/maps/willow-2010-02-18-0.10.yaml");
+  ASSERT_TRUE(grid.ok());
+  const Costmap costmap(*grid, CostmapOptions{});
+  const Eigen::Vector2d goal(12.0, 30.0);
+  const DriveResult r = Drive(costmap, {25.0, 18.0, M_PI / 2}, goal, M_PI);
+  EXPECT_TRUE(r.reached) << "ended at " << r.pose.transpose() << " after " << r.seconds << " s";
+  EXPECT_EQ(r.collisions, 0);
+  EXPECT_LT((r.pose.head<2>() - goal).norm(), 0.10 + 0.02);
+}
+
 TEST(Dwa, StopsAtOnceWhenLocalizationIsLost) {
   const Costmap costmap(Grid(std::vector<std::string>(50, std::string(50, '.')), 0.1),
                         CostmapOptions{});
