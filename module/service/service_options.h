@@ -30,11 +30,11 @@ struct ServiceOptions {
 
   nav::CostmapOptions costmap;  ///< Pepper's radius 0.25 m, inflation 0.55 m
   /// Pepper's speeds; the goal tolerances are tighter than DWA's 0.10 m / 0.10 rad defaults
-  /// (0.07 m / 0.07 rad, as localized) so that with ~3 cm / 0.5 deg of localization error the
-  /// true pose ends within 0.10 m and 5 deg of the goal.
+  /// (0.05 m / 0.07 rad, as localized) so that with 3-6 cm / 0.5 deg of localization error
+  /// the true pose ends within 0.10 m and 5 deg of the goal.
   nav::DwaOptions dwa = [] {
     nav::DwaOptions o;
-    o.goal_tolerance_m = 0.07;
+    o.goal_tolerance_m = 0.05;
     o.goal_tolerance_rad = 0.07;
     return o;
   }();

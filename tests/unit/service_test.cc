@@ -403,7 +403,7 @@ TEST(ServiceConfig, DefaultsUnknownKeysAndBadValues) {
   EXPECT_EQ(ok->service.map_yaml, "/robot/holonav/maps/x.yaml");
   EXPECT_EQ(ok->bridge.port, 9090);
   EXPECT_EQ(ok->http.port, 8080);
-  EXPECT_EQ(ok->service.dwa.goal_tolerance_m, 0.07);
+  EXPECT_EQ(ok->service.dwa.goal_tolerance_m, 0.05);
   auto error = [](const nlohmann::json& j) { return ConfigFromJson(j, "").error(); };
   EXPECT_NE(error(nlohmann::json::object()).find("map: missing"), std::string::npos);
   EXPECT_NE(error({{"map", "m.yaml"}, {"brigde", {}}}).find("brigde: unknown key"),
