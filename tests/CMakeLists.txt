@@ -2,14 +2,20 @@
 include(GoogleTest)
 
 
+# holonav_test(name [SERIAL] sources...): SERIAL runs its tests alone (timing-sensitive ones).
 function(holonav_test name)
-  add_executable(${name} ${ARGN})
+  cmake_parse_arguments(PARSE_ARGV 1 ARG "SERIAL" "" "")
+  add_executable(${name} ${ARG_UNPARSED_ARGUMENTS})
   target_link_libraries(${name} PRIVATE GTest::gtest_main holonav_warnings)
   target_compile_definitions(${name} PRIVATE
     HOLONAV_SHARED_DATA="${HOLONAV_SHARED_DATA}"
     HOLONAV_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
     HOLONAV_BINARY_DIR="${CMAKE_BINARY_DIR}")
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+  set(serial FALSE)
+  if(ARG_SERIAL)
+    set(serial TRUE)
+  endif()
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 RUN_SERIAL ${serial})
 endfunction()
 
 holonav_test(geometry_test unit/geometry_test.cc)
@@ -104,11 +110,8 @@ target_link_libraries(service_test PRIVATE holonav_sim_service)
 
 # The whole system over real sockets in real time (bridge + service + simulated app).
 # Timing-sensitive (a 200 ms bound on a shared machine): run alone.
-add_executable(system_test unit/system_test.cc)
-target_link_libraries(system_test PRIVATE GTest::gtest_main holonav_warnings holonav_sim_system)
-target_compile_definitions(system_test PRIVATE HOLONAV_SHARED_DATA="${HOLONAV_SHARED_DATA}"
-  HOLONAV_SOURCE_DIR="${CMAKE_SOURCE_DIR}" HOLONAV_BINARY_DIR="${CMAKE_BINARY_DIR}")
-gtest_discover_tests(system_test DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE)
+holonav_test(system_test SERIAL unit/system_test.cc)
+target_link_libraries(system_test PRIVATE holonav_sim_system)
 
 # The Pepper package: manifest, behaviors, box scripts, the adapter's registration, the .pkg.
 find_package(Python3 COMPONENTS Interpreter)

@@ -14,14 +14,6 @@ using Eigen::Isometry3d;
 
 namespace {
 
-Isometry3d FromRowMajor(const std::vector<double>& m) {
-  Isometry3d a_T_b = Isometry3d::Identity();
-  for (int r = 0; r < 3; ++r) {
-    for (int c = 0; c < 4; ++c) a_T_b.matrix()(r, c) = m.at(4 * r + c);
-  }
-  return a_T_b;
-}
-
 const Error kCancelled{"cancelled"};
 
 }  // namespace
@@ -100,9 +92,11 @@ Result<Station> CalibrationMotions::RecordStation(bool with_floor, const CancelC
   const double period = 1.0 / options_.robot_rate_hz;
   while (clock_.Now() - t0 < options_.record_s) {
     if (cancelled && cancelled()) return kCancelled;
-    odom_T_head.push_back(FromRowMajor(motion_.getTransform("Head", sdk::Space::kWorld, true)));
-    head_T_foot.push_back(FromRowMajor(motion_.getTransform("Head", sdk::Space::kRobot, true))
-                              .inverse(Eigen::Isometry));
+    odom_T_head.push_back(
+        geometry::FromRowMajor(motion_.getTransform("Head", sdk::Space::kWorld, true)));
+    head_T_foot.push_back(
+        geometry::FromRowMajor(motion_.getTransform("Head", sdk::Space::kRobot, true))
+            .inverse(Eigen::Isometry));
     clock_.Sleep(period);
   }
   const double t1 = clock_.Now();

@@ -39,6 +39,19 @@ Isometry3d FromPlanar(double x, double y, double yaw_rad) {
   return a_T_b;
 }
 
+Vector3d ToPlanar(const Isometry3d& a_T_b) {
+  return Vector3d(a_T_b.translation().x(), a_T_b.translation().y(),
+                  YawOnFloor(a_T_b).value_or(0.0));
+}
+
+Isometry3d FromRowMajor(const std::vector<double>& row_major) {
+  Isometry3d a_T_b = Isometry3d::Identity();
+  for (int r = 0; r < 3; ++r) {
+    for (int c = 0; c < 4; ++c) a_T_b.matrix()(r, c) = row_major.at(4 * r + c);
+  }
+  return a_T_b;
+}
+
 Quaterniond RotationOf(const Isometry3d& a_T_b) {
   Quaterniond q(a_T_b.rotation());
   q.normalize();

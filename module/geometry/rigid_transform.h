@@ -27,6 +27,12 @@ Isometry3d RotationZ(double angle_rad);
 
 /// Planar pose (x, y, yaw about z) as a 3D transform; z = 0.
 Isometry3d FromPlanar(double x, double y, double yaw_rad);
+/// The pose on the floor (x, y, yaw) of a transform of a gravity-aligned frame a: the inverse
+/// of FromPlanar for planar transforms. Yaw is YawOnFloor's, 0 when b's x axis is vertical.
+Vector3d ToPlanar(const Isometry3d& a_T_b);
+/// A transform from ALMotion's layout: a 4x4 matrix as 16 numbers, row-major (the last row is
+/// not read). Throws std::out_of_range for fewer than 12 numbers (a programmer error).
+Isometry3d FromRowMajor(const std::vector<double>& row_major);
 
 /// The rotation part as a unit quaternion with w >= 0 (a canonical sign).
 Quaterniond RotationOf(const Isometry3d& a_T_b);

@@ -22,19 +22,6 @@ using localization::LocalizationState;
 
 namespace {
 
-Vector3d Planar(const Isometry3d& a_T_b) {
-  return Vector3d(a_T_b.translation().x(), a_T_b.translation().y(),
-                  geometry::YawOnFloor(a_T_b).value_or(0.0));
-}
-
-Isometry3d FromRowMajor(const std::vector<double>& m) {
-  Isometry3d a_T_b = Isometry3d::Identity();
-  for (int r = 0; r < 3; ++r) {
-    for (int c = 0; c < 4; ++c) a_T_b.matrix()(r, c) = m.at(4 * r + c);
-  }
-  return a_T_b;
-}
-
 Vector3d Vector3OrNan(const nlohmann::json& j) {
   Vector3d v = Vector3d::Constant(NAN);
   if (!j.is_array() || j.size() != 3) return v;
@@ -234,14 +221,14 @@ Result<AlignmentStatus> HoloNavService::SetInitialPose(double x, double y, doubl
   }
   // The guess: the robot stands at (x, y, theta) on the map, so map_T_world = map_T_foot ·
   // world_T_foot⁻¹ (planar).
-  const Vector3d world_foot = Planar(world_T_foot);
+  const Vector3d world_foot = geometry::ToPlanar(world_T_foot);
   const Isometry3d guess_T =
       geometry::FromPlanar(x, y, theta) *
       geometry::FromPlanar(world_foot.x(), world_foot.y(), world_foot.z()).inverse(Eigen::Isometry);
   nav::AlignmentOptions alignment_options = options_.alignment;
   alignment_options.pivot_in_world = world_foot.head<2>();  // the guess is about the robot
   const nav::AlignmentResult result =
-      nav::Align(*mesh, floor, *chamfer_, Planar(guess_T), alignment_options);
+      nav::Align(*mesh, floor, *chamfer_, geometry::ToPlanar(guess_T), alignment_options);
   if (!result.accepted) {
     RaiseError("alignment refused: " + result.reason);
     return Error{"setInitialPose: alignment refused: " + result.reason +
@@ -302,7 +289,7 @@ Status HoloNavService::NavigateTo(double x, double y, double theta) {
       return Status::Failure("navigateTo: localization is not ok (" +
                              std::string(localization::StateName(health.state)) +
                              (health.reason.empty() ? "" : ": " + health.reason) + ")");
-    const nav::Plan plan = planner_->PlanPath(Planar(*pose).head<2>(), Vector2d(x, y));
+    const nav::Plan plan = planner_->PlanPath(geometry::ToPlanar(*pose).head<2>(), Vector2d(x, y));
     if (!plan.found()) return Status::Failure("navigateTo: no path: " + plan.reason);
     dwa_ = std::make_unique<nav::DwaController>(*costmap_, options_.dwa);
     dwa_->SetPath(plan.path, theta);
@@ -342,7 +329,7 @@ Result<Eigen::Vector3d> HoloNavService::GetRobotPositionInMap() const {
   if (health.state == LocalizationState::kLost || !pose)
     return Error{"getRobotPositionInMap: not localized (" +
                  std::string(localization::StateName(health.state)) + ")"};
-  return Planar(*pose);
+  return geometry::ToPlanar(*pose);
 }
 
 ServiceStatus HoloNavService::GetStatus() const {
@@ -350,10 +337,10 @@ ServiceStatus HoloNavService::GetStatus() const {
   ServiceStatus s = status_;
   s.time_s = robot_.clock.Now();
   if (const auto p = MapTFootNow(); p && status_.alignment.aligned)
-    s.localization.map_T_foot = Planar(*p);
-  if (const auto w = WorldTFootNow()) s.localization.world_T_foot = Planar(*w);
+    s.localization.map_T_foot = geometry::ToPlanar(*p);
+  if (const auto w = WorldTFootNow()) s.localization.world_T_foot = geometry::ToPlanar(*w);
   if (world_T_device_latest_ && status_.alignment.aligned)
-    s.localization.map_T_device = Planar(map_T_world_ * *world_T_device_latest_);
+    s.localization.map_T_device = geometry::ToPlanar(map_T_world_ * *world_T_device_latest_);
   return s;
 }
 
@@ -571,7 +558,7 @@ Status HoloNavService::CheckHorizontalSpace() const {
         "(setInitialPose) so that free space can be checked");
   const auto pose = MapTFootNow();
   if (!pose) return Status::Failure("the robot is not localized on the map");
-  const Vector3d p = Planar(*pose);
+  const Vector3d p = geometry::ToPlanar(*pose);
   const double needed = options_.costmap.inscribed_radius_m + options_.calibration_clearance_m;
   auto clear_at = [&](const Vector2d& q) {
     const auto cell = map_.CellAt(q.x(), q.y());
@@ -612,7 +599,7 @@ void HoloNavService::Step() {
   }
   const double now = robot_.clock.Now();
   const Isometry3d foot_T_head =
-      FromRowMajor(robot_.motion.getTransform("Head", sdk::Space::kRobot, true));
+      geometry::FromRowMajor(robot_.motion.getTransform("Head", sdk::Space::kRobot, true));
   const std::vector<double> odom = robot_.motion.getRobotPosition(true);
   const localization::RobotSample sample{now, foot_T_head.inverse(Eigen::Isometry),
                                          geometry::FromPlanar(odom.at(0), odom.at(1), odom.at(2))};
@@ -681,7 +668,7 @@ void HoloNavService::ControlCycle(double now) {
       map_T_world_ = reanchorer_->MapTWorld(now);
       const Vector2d anchor = reanchorer_->AnchorInWorld();
       localizer_->SetMapTWorld(map_T_world_, Vector3d(anchor.x(), anchor.y(), 0.0));
-      status_.alignment.map_T_world = Planar(map_T_world_);
+      status_.alignment.map_T_world = geometry::ToPlanar(map_T_world_);
     }
     const auto health = localizer_->HealthAt(now);
     const bool ok = health.state == LocalizationState::kOk;
@@ -726,7 +713,7 @@ void HoloNavService::ControlCycle(double now) {
           reason = "localization ok again: navigation resumed";
         }
         const auto pose = MapTFootNow();
-        command = dwa_->Compute(Planar(*pose), velocity, true);
+        command = dwa_->Compute(geometry::ToPlanar(*pose), velocity, true);
         switch (command.status) {
           case nav::DwaCommand::Status::kGoalReached:
             nav.state = NavigationState::kIdle;
@@ -737,7 +724,8 @@ void HoloNavService::ControlCycle(double now) {
             finish_reason = "goal reached";
             break;
           case nav::DwaCommand::Status::kBlocked: {
-            const nav::Plan plan = planner_->PlanPath(Planar(*pose).head<2>(), nav.goal->head<2>());
+            const nav::Plan plan =
+                planner_->PlanPath(geometry::ToPlanar(*pose).head<2>(), nav.goal->head<2>());
             if (plan.found()) {
               dwa_->SetPath(plan.path, nav.goal->z());
               nav.path = plan.path;

@@ -74,10 +74,6 @@ Result<json> Call(unsigned short port, bhttp::verb verb, const std::string& targ
   }
 }
 
-Vector3d Planar(const Isometry3d& T) {
-  return Vector3d(T.translation().x(), T.translation().y(), *geometry::YawOnFloor(T));
-}
-
 int Main(int argc, char** argv) {
   auto args = tools::Args::Parse(argc, argv, 1, {"report", "speed", "seed", "map", "state-dir"},
                                  {"headless", "help"});
@@ -201,7 +197,7 @@ int Main(int argc, char** argv) {
   double alignment_m = NAN, alignment_deg = NAN;
   if (failure.empty()) {
     step("3/5 aligning the HoloLens map to the floor map from a rough guess");
-    const Vector3d truth = Planar(world.pepper.TrueMapTFoot());
+    const Vector3d truth = geometry::ToPlanar(world.pepper.TrueMapTFoot());
     const Vector3d guess = truth + Vector3d(0.3, -0.25, 6.0 * M_PI / 180.0);
     if (auto r = Call(port, bhttp::verb::post, "/api/alignment",
                       {{"x", guess.x()}, {"y", guess.y()}, {"yaw", guess.z()}});
@@ -214,10 +210,11 @@ int Main(int argc, char** argv) {
       const Isometry3d T_true = world.hololens.Options().MapTWorld();
       const Vector3d device = world.hololens.TrueWorldTDevice().translation();
       alignment_m = ((T_est * device) - (T_true * device)).head<2>().norm();
-      alignment_deg = std::abs(geometry::WrapAngle(est.z() - Planar(T_true).z())) * 180.0 / M_PI;
+      alignment_deg =
+          std::abs(geometry::WrapAngle(est.z() - geometry::ToPlanar(T_true).z())) * 180.0 / M_PI;
       std::printf("holonav-demo: map_T_world (%.4f, %.4f, %.5f), truth (%.4f, %.4f, %.5f)\n",
-                  est.x(), est.y(), est.z(), Planar(T_true).x(), Planar(T_true).y(),
-                  Planar(T_true).z());
+                  est.x(), est.y(), est.z(), geometry::ToPlanar(T_true).x(),
+                  geometry::ToPlanar(T_true).y(), geometry::ToPlanar(T_true).z());
     }
   }
 
@@ -256,7 +253,7 @@ int Main(int argc, char** argv) {
   stop = true;
   robot.join();
 
-  const Vector3d final_pose = Planar(world.pepper.TrueMapTFoot());
+  const Vector3d final_pose = geometry::ToPlanar(world.pepper.TrueMapTFoot());
   const Vector3d goal = legs[1].goal;
   json report{
       {"reached", reached},

@@ -3,25 +3,20 @@
 #include <cmath>
 #include <sstream>
 
+#include "geometry/rigid_transform.h"
+
 namespace holonav::nav {
 
 using Eigen::Isometry3d;
 using Eigen::Vector2d;
 using Eigen::Vector3d;
 
-namespace {
-Vector3d Planar(const Isometry3d& T) {
-  const Eigen::Vector3d x_axis = T.linear().col(0);
-  return {T.translation().x(), T.translation().y(), std::atan2(x_axis.y(), x_axis.x())};
-}
-}  // namespace
-
 Reanchorer::Reanchorer(const ChamferField& field, const ReanchorOptions& options)
     : field_(field), options_(options) {}
 
 void Reanchorer::SetAnchor(const Isometry3d& map_T_world, const Eigen::Vector2d& anchor_in_world,
                            double now) {
-  from_ = to_ = Planar(map_T_world);
+  from_ = to_ = geometry::ToPlanar(map_T_world);
   height_ = map_T_world.translation().z();
   anchor_ = anchor_in_world;
   blend_start_ = now - options_.blend_s;
@@ -51,7 +46,7 @@ Reanchorer::Attempt Reanchorer::Update(double now, const Eigen::Vector2d& device
   o.local_centre_in_world = device;
   o.pivot_in_world = device;
   const Isometry3d current = MapTWorld(now);
-  const Vector3d guess = Planar(current);
+  const Vector3d guess = geometry::ToPlanar(current);
   attempt.alignment = Align(mesh, floor_plane, field_, guess, o);
   if (!attempt.alignment.accepted) {
     attempt.reason = "re-anchoring refused: " + attempt.alignment.reason;

@@ -79,10 +79,7 @@ DriveReport DriveWillowRoute(bool reanchoring, std::uint64_t seed, const std::st
 
   nav::GridPlanner planner(costmap);
   nav::DwaController dwa(costmap);
-  auto true_pose = [&] {
-    const Isometry3d T = world.pepper.TrueMapTFoot();
-    return Vector3d(T.translation().x(), T.translation().y(), *geometry::YawOnFloor(T));
-  };
+  auto true_pose = [&] { return geometry::ToPlanar(world.pepper.TrueMapTFoot()); };
   double sum_sq = 0.0;
   std::size_t count = 0;
   Vector2d last_position = true_pose().head<2>();

@@ -113,6 +113,28 @@ TEST(Yaw, OfXAxisProjectedOnTheFloor) {
   EXPECT_NEAR(WrapAngle(-0.5), -0.5, 1e-15);
 }
 
+TEST_F(RandomPoses, ToPlanarInvertsFromPlanar) {
+  std::uniform_real_distribution<double> u(-M_PI, M_PI);
+  for (int i = 0; i < 100; ++i) {
+    const Vector3d p(10.0 * u(rng_), 10.0 * u(rng_), u(rng_));
+    const Vector3d back = ToPlanar(FromPlanar(p.x(), p.y(), p.z()));
+    EXPECT_NEAR(back.x(), p.x(), 1e-12);
+    EXPECT_NEAR(back.y(), p.y(), 1e-12);
+    EXPECT_NEAR(WrapAngle(back.z() - p.z()), 0.0, 1e-12);
+  }
+  EXPECT_EQ(ToPlanar(RotationY(-M_PI / 2)).z(), 0.0) << "no heading: 0";
+}
+
+TEST_F(RandomPoses, FromRowMajorReadsALMotionsLayout) {
+  const Isometry3d T = Random();
+  std::vector<double> row_major(16);
+  for (int r = 0; r < 4; ++r) {
+    for (int c = 0; c < 4; ++c) row_major[4 * r + c] = T.matrix()(r, c);
+  }
+  EXPECT_TRUE(FromRowMajor(row_major).isApprox(T, 1e-15));
+  EXPECT_THROW(FromRowMajor({1.0, 2.0}), std::out_of_range);
+}
+
 TEST_F(RandomPoses, AverageOfIdenticalPosesIsThatPose) {
   for (int i = 0; i < 50; ++i) {
     const Isometry3d pose = Random();

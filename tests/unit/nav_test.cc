@@ -226,11 +226,7 @@ DriveResult Drive(const Costmap& costmap, const Eigen::Vector3d& start, const Ei
   pepper.wakeUp();
   GridPlanner planner(costmap);
   DwaController dwa(costmap);
-  auto pose_now = [&] {
-    const Eigen::Isometry3d map_T_foot = pepper.TrueMapTFoot();
-    return Eigen::Vector3d(map_T_foot.translation().x(), map_T_foot.translation().y(),
-                           *geometry::YawOnFloor(map_T_foot));
-  };
+  auto pose_now = [&] { return geometry::ToPlanar(pepper.TrueMapTFoot()); };
   Plan plan = planner.PlanPath(start.head<2>(), goal);
   EXPECT_TRUE(plan.found()) << plan.reason;
   dwa.SetPath(plan.path, goal_yaw);

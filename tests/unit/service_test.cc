@@ -65,10 +65,7 @@ struct Fixture {
   }
   HoloNavService& service() { return s->Service(); }
   Isometry3d TrueMount() { return s->World().hololens.Options().head_T_device; }
-  Vector3d TruePose() {
-    const Isometry3d T = s->World().pepper.TrueMapTFoot();
-    return Vector3d(T.translation().x(), T.translation().y(), *geometry::YawOnFloor(T));
-  }
+  Vector3d TruePose() { return geometry::ToPlanar(s->World().pepper.TrueMapTFoot()); }
   /// Aligns from a guess off the truth by (0.3 m, -0.2 m, 0.1 rad).
   void Align() {
     const Vector3d guess = TruePose() + Vector3d(0.3, -0.2, 0.1);
