@@ -7,6 +7,7 @@
 #include "geometry/rigid_transform.h"
 #include "map/map_io.h"
 #include "sdk/sim/spatial_mesh.h"
+#include "test_dir.h"
 
 namespace holonav::nav {
 namespace {
@@ -103,7 +104,7 @@ TEST(MapCapture, RoundTripsThroughTheMapLoaderAndMatchesTheWalls) {
   const OccupancyGrid map = Willow();
   auto captured = CaptureMap(MeshOf(map, Vector3d::Zero()), kFloor, {0.1, 0.1, 2.0, 0.1});
   ASSERT_TRUE(captured.ok()) << captured.error();
-  const std::string yaml = ::testing::TempDir() + "/captured.yaml";
+  const std::string yaml = holonav::testing::FreshTestDir() + "/captured.yaml";
   ASSERT_TRUE(WriteMapServerMap(*captured, yaml).ok);
   auto loaded = LoadMapServerMap(yaml);
   ASSERT_TRUE(loaded.ok()) << loaded.error();

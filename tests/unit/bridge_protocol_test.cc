@@ -6,6 +6,7 @@
 #include "geometry/rigid_transform.h"
 #include "protocol/messages.h"
 #include "protocol/pairing.h"
+#include "test_dir.h"
 
 namespace holonav::bridge {
 namespace {
@@ -63,7 +64,7 @@ TEST(Messages, BadPosesAreErrorsNamingTheField) {
 }
 
 TEST(Pairing, TokenPersistsWithMode0600AndCodesAreSingleUse) {
-  const std::string path = ::testing::TempDir() + "/holonav-token";
+  const std::string path = holonav::testing::FreshTestDir() + "/holonav-token";
   std::remove(path.c_str());
   auto pairing = Pairing::Open({path, 300.0, 5});
   ASSERT_TRUE(pairing.ok()) << pairing.error();
@@ -87,7 +88,7 @@ TEST(Pairing, TokenPersistsWithMode0600AndCodesAreSingleUse) {
 }
 
 TEST(Pairing, FailuresFromOneAddressAreRateLimited) {
-  const std::string path = ::testing::TempDir() + "/holonav-token-2";
+  const std::string path = holonav::testing::FreshTestDir() + "/holonav-token-2";
   std::remove(path.c_str());
   auto pairing = Pairing::Open({path, 300.0, 5});
   ASSERT_TRUE(pairing.ok());
@@ -102,7 +103,7 @@ TEST(Pairing, FailuresFromOneAddressAreRateLimited) {
 }
 
 TEST(Pairing, ABrokenTokenFileIsAClearError) {
-  const std::string path = ::testing::TempDir() + "/holonav-token-bad";
+  const std::string path = holonav::testing::FreshTestDir() + "/holonav-token-bad";
   ASSERT_TRUE(common::WriteFileAtomically(path, "not a token").ok);
   auto pairing = Pairing::Open({path, 300.0, 5});
   ASSERT_FALSE(pairing.ok());

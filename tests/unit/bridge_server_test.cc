@@ -17,6 +17,7 @@
 #include <thread>
 
 #include "server/server.h"
+#include "test_dir.h"
 
 namespace holonav::bridge {
 namespace {
@@ -29,7 +30,7 @@ using nlohmann::json;
 class BridgeServerTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    const std::string path = ::testing::TempDir() + "/bridge-server-token";
+    const std::string path = holonav::testing::FreshTestDir("pairing") + "/bridge-server-token";
     std::remove(path.c_str());
     pairing_.emplace(*Pairing::Open({path, 300.0, 5}));
     ServerOptions options;
@@ -171,8 +172,7 @@ namespace {
 class BridgeServerTlsTest : public BridgeServerTest {
  protected:
   void SetUp() override {
-    dir_ = ::testing::TempDir() + "/bridge-tls";
-    std::filesystem::create_directories(dir_);
+    dir_ = holonav::testing::FreshTestDir("tls");
     const std::string command =
         "openssl req -x509 -newkey rsa:2048 -nodes -days 1 -subj /CN=127.0.0.1 -keyout " + dir_ +
         "/key.pem -out " + dir_ + "/cert.pem 2>/dev/null";
@@ -219,7 +219,7 @@ TEST_F(BridgeServerTlsTest, WssCarriesTheProtocolAndPlainClientsAreDropped) {
 
 TEST(BridgeServerTls, AMissingCertificateIsAClearError) {
   boost::asio::io_context io;
-  auto pairing = Pairing::Open({::testing::TempDir() + "/bridge-tls-token", 300.0, 5});
+  auto pairing = Pairing::Open({holonav::testing::FreshTestDir() + "/bridge-tls-token", 300.0, 5});
   ASSERT_TRUE(pairing.ok());
   ServerOptions options;
   options.port = 0;

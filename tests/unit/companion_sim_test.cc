@@ -13,6 +13,7 @@
 #include "geometry/rigid_transform.h"
 #include "sdk/sim/sim_world.h"
 #include "server/server.h"
+#include "test_dir.h"
 
 namespace holonav::bridge {
 namespace {
@@ -20,7 +21,7 @@ namespace {
 TEST(CompanionSim, StreamsTheSimulatedHoloLensInBothFrameStyles) {
   for (bool ros_sharp : {true, false}) {
     boost::asio::io_context io;
-    const std::string path = ::testing::TempDir() + "/companion-token";
+    const std::string path = holonav::testing::FreshTestDir() + "/companion-token";
     std::remove(path.c_str());
     auto pairing = Pairing::Open({path, 300.0, 5});
     ASSERT_TRUE(pairing.ok());

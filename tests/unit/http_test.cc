@@ -15,6 +15,7 @@
 #include "http/api.h"
 #include "http/http_server.h"
 #include "service/sim_service.h"
+#include "test_dir.h"
 
 namespace holonav::http {
 namespace {
@@ -25,9 +26,7 @@ using tcp = boost::asio::ip::tcp;
 using nlohmann::json;
 
 std::unique_ptr<service::SimService> MakeSim(const std::string& name) {
-  const std::string dir = std::string(HOLONAV_BINARY_DIR) + "/test-tmp/http/" + name;
-  std::filesystem::remove_all(dir);
-  std::filesystem::create_directories(dir);
+  const std::string dir = holonav::testing::FreshTestDir(name);
   service::ServiceOptions options;
   options.map_yaml = std::string(HOLONAV_SHARED_DATA) + "/maps/willow-2010-02-18-0.10.yaml";
   options.calibration_path = dir + "/calibration.json";
@@ -92,8 +91,7 @@ TEST(Api, BadBodiesAre400AndChangeNothing) {
 class HttpServerTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    root_ = std::string(HOLONAV_BINARY_DIR) + "/test-tmp/http/root";
-    std::filesystem::remove_all(root_);
+    root_ = holonav::testing::FreshTestDir("root");
     std::filesystem::create_directories(root_ + "/web/sub");
     std::ofstream(root_ + "/web/index.html") << "<!doctype html><title>t</title>";
     std::ofstream(root_ + "/web/app.js") << "'use strict';";

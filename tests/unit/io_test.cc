@@ -15,6 +15,7 @@
 #include "io/mesh_json.h"
 #include "io/pose_json.h"
 #include "io/stream_json.h"
+#include "test_dir.h"
 
 namespace holonav::io {
 namespace {
@@ -200,7 +201,7 @@ TEST(MeshJson, RoundTripsAndChecksIndices) {
 }
 
 TEST(AtomicFile, ReplacesWholeAndKeepsModeAndOldFileOnFailure) {
-  const std::string dir = ::testing::TempDir();
+  const std::string dir = holonav::testing::FreshTestDir();
   const std::string path = dir + "/atomic_test.json";
   ASSERT_TRUE(common::WriteFileAtomically(path, "old", 0600).ok);
   ASSERT_TRUE(common::WriteFileAtomically(path, "new contents", 0600).ok);

@@ -14,6 +14,7 @@
 #include "planning/ompl_planner.h"
 #include "sdk/sim/sim_memory.h"
 #include "sdk/sim/sim_pepper.h"
+#include "test_dir.h"
 
 namespace holonav::nav {
 namespace {
@@ -49,7 +50,7 @@ TEST(MovingAi, LoadsMapsAndScenarios) {
   auto problems = LoadMovingAiScenarios(kData + "/movingai/arena.map.scen");
   ASSERT_TRUE(problems.ok()) << problems.error();
   EXPECT_EQ(problems->size(), 160u);
-  const std::string bad = ::testing::TempDir() + "/bad.map";
+  const std::string bad = holonav::testing::FreshTestDir() + "/bad.map";
   std::ofstream(bad) << "type octile\nheight 3\nwidth 4\nmap\n....\n.X..\n";
   auto error = LoadMovingAiMap(bad);
   ASSERT_FALSE(error.ok());

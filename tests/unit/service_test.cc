@@ -21,6 +21,7 @@
 #include "service/service_config.h"
 #include "service/sim_service.h"
 #include "service/status_json.h"
+#include "test_dir.h"
 
 namespace holonav::service {
 namespace {
@@ -29,13 +30,6 @@ using Eigen::Isometry3d;
 using Eigen::Vector3d;
 
 const std::string kWillow = std::string(HOLONAV_SHARED_DATA) + "/maps/willow-2010-02-18-0.10.yaml";
-
-std::string TempDir(const std::string& name) {
-  const std::string dir = std::string(HOLONAV_BINARY_DIR) + "/test-tmp/service/" + name;
-  std::filesystem::remove_all(dir);
-  std::filesystem::create_directories(dir);
-  return dir;
-}
 
 std::string Slurp(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
@@ -51,7 +45,7 @@ std::pair<double, double> MountError(const Isometry3d& a, const Isometry3d& b) {
 struct Fixture {
   explicit Fixture(const std::string& name, std::uint64_t seed = 5,
                    Vector3d initial = Vector3d(40.0, 45.0, -2.0)) {
-    dir = TempDir(name);
+    dir = holonav::testing::FreshTestDir(name);
     options.map_yaml = kWillow;
     options.calibration_path = dir + "/calibration.json";
     sim.seed = seed;
@@ -373,7 +367,7 @@ TEST(Service, ABrokenCalibrationFileIsReportedAndKeptUntilReplaced) {
 
 // A kill at a random moment during repeated saves leaves the old or the new file, whole.
 TEST(Service, AKillDuringTheWriteLeavesTheOldOrTheNewFile) {
-  const std::string dir = TempDir("kill");
+  const std::string dir = holonav::testing::FreshTestDir();
   const std::string path = dir + "/calibration.json";
   const std::string a = std::string(400000, 'a') + "\n";
   const std::string b = std::string(400000, 'b') + "\n";

@@ -14,6 +14,7 @@
 #include <filesystem>
 #include <thread>
 
+#include "test_dir.h"
 #include "tools/sim_system.h"
 
 namespace holonav::tools {
@@ -79,9 +80,7 @@ class StatusWatcher {
 };
 
 TEST(System, DisconnectGoesStaleWithin200msOverTheWebsocketAndReconnectResumes) {
-  const std::string dir = std::string(HOLONAV_BINARY_DIR) + "/test-tmp/system/disconnect";
-  std::filesystem::remove_all(dir);
-  std::filesystem::create_directories(dir);
+  const std::string dir = holonav::testing::FreshTestDir();
   auto config = service::ConfigFromJson(
       {{"map", std::string(HOLONAV_SHARED_DATA) + "/maps/willow-2010-02-18-0.10.yaml"},
        {"calibration_file", dir + "/calibration.json"},

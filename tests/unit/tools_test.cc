@@ -14,6 +14,7 @@
 #include "io/mesh_json.h"
 #include "io/pose_json.h"
 #include "io/stream_json.h"
+#include "test_dir.h"
 
 namespace holonav {
 namespace {
@@ -48,7 +49,13 @@ CommandResult PlanTool(const std::string& args) {
   return {WEXITSTATUS(::pclose(pipe)), output};
 }
 
-std::string Tmp(const std::string& name) { return ::testing::TempDir() + "/" + name; }
+// A file in the running test's own directory (created on first use in each test).
+std::string Tmp(const std::string& name) {
+  static std::string dir, owner;
+  const std::string test = ::testing::UnitTest::GetInstance()->current_test_info()->name();
+  if (owner != test) dir = holonav::testing::FreshTestDir(), owner = test;
+  return dir + "/" + name;
+}
 
 TEST(HolonavSim, CalibLogWritesALogAndTheTruth) {
   const CommandResult run = Sim("calib-log --method two-rotation --seed 3 --out " +
