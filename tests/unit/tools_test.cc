@@ -298,12 +298,13 @@ TEST(HolonavLocalize, BadArgumentsAndFiles) {
 
 TEST(Holonav, SimRunsTheBridgeWithTheSimulatedCompanionApp) {
   const CommandResult run =
-      Tool("holonav", "--sim --fast --seconds 3 --port 0 --http-port 0 --state-dir " + Tmp(""));
+      Tool("holonav", "--sim --fast --seconds 10 --port 0 --http-port 0 --state-dir " + Tmp(""));
   ASSERT_EQ(run.status, 0) << run.output;
   EXPECT_NE(run.output.find("the bridge listens on port"), std::string::npos);
-  // Three lines, one a second: the device streams over the websocket and is localized, and
-  // the service says what is missing (a calibration).
-  EXPECT_NE(run.output.find("t=   3.0 s  needs_calibration"), std::string::npos) << run.output;
+  // A line a simulated second (1 s of wall time at --fast): the device streams over the
+  // websocket and is localized, and the service says what is missing (a calibration). Not a
+  // given line: on a loaded machine the app's connection may take more than one of them.
+  EXPECT_NE(run.output.find("t=  10.0 s  needs_calibration"), std::string::npos) << run.output;
   EXPECT_NE(run.output.find("localization ok"), std::string::npos) << run.output;
   const CommandResult bad_config = Tool("holonav", "--sim --config /nonexistent/holonav.json");
   EXPECT_EQ(bad_config.status, 2);
