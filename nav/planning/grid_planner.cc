@@ -12,12 +12,16 @@ namespace {
 
 constexpr double kSqrt2 = 1.4142135623730951;
 constexpr std::uint32_t kNoParent = 0xffffffffu;
+constexpr std::uint32_t kMaxGeneration = 0x7ffffffeu;  // 2·generation + 1 must fit in 32 bits
 
-double Octile(int dx, int dy) {
-  dx = std::abs(dx);
-  dy = std::abs(dy);
-  return (dx + dy) + (kSqrt2 - 2.0) * std::min(dx, dy);
-}
+// Path costs in fixed point, 2^32 units a cell. Integer sums are exact, so paths of equal cost
+// tie exactly (doubles summed in different orders differ in their last bits) and the
+// tie-break of the open list works. Rounding a step costs at most 2^-33 cells: over a
+// 10,000-step path, 1e-9 cells, far below the 1e-6 to which the lattice optimum is checked.
+constexpr double kUnitsPerCell = 4294967296.0;
+constexpr std::uint64_t kStraightUnits = 4294967296ull;
+const std::uint64_t kDiagonalUnits =
+    static_cast<std::uint64_t>(std::llround(kSqrt2 * kUnitsPerCell));
 
 double Millis(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
@@ -39,9 +43,23 @@ GridPlanner::GridPlanner(const Costmap& costmap, const GridPlannerOptions& optio
   const std::size_t n = static_cast<std::size_t>(costmap.Width()) * costmap.Height();
   g_.resize(n);
   parent_.resize(n);
-  seen_.assign(n, 0);
-  closed_.assign(n, 0);
+  stamp_.assign(n, 0);
   heap_.reserve(1024);
+  // A step of length l into a cell of cost c costs l (1 + cost_weight c / 252) cells.
+  const double weight = options_.cost_weight / 252.0;
+  for (int c = 0; c < 256; ++c) {
+    step_units_[0][c] =
+        static_cast<std::uint64_t>(std::llround(kUnitsPerCell * (1.0 + weight * c)));
+    step_units_[1][c] =
+        static_cast<std::uint64_t>(std::llround(kSqrt2 * kUnitsPerCell * (1.0 + weight * c)));
+  }
+}
+
+bool GridPlanner::ExpandsLater(const OpenCell& a, const OpenCell& b) {
+  // Smallest f first; among equal f, the cell nearest the goal (smallest h, largest g): on an
+  // open floor every cell between start and goal has the same f, and without this A* expands
+  // all of them instead of running along one optimal path.
+  return a.f > b.f || (a.f == b.f && a.h > b.h);
 }
 
 Plan GridPlanner::PlanPath(const Eigen::Vector2d& start, const Eigen::Vector2d& goal) {
@@ -77,37 +95,49 @@ Plan GridPlanner::PlanCells(const Cell& start, const Cell& goal) {
     return Failure(PlanStatus::kGoalOccupied,
                    "the goal is in an obstacle (or too close to one for the robot)", begin);
   }
-  if (++generation_ == 0) {  // wrapped: forget everything once
-    std::fill(seen_.begin(), seen_.end(), 0);
-    std::fill(closed_.begin(), closed_.end(), 0);
-    generation_ = 1;
+  // One stamp per cell: 2·generation while open (g_ valid), 2·generation + 1 once expanded.
+  if (generation_ >= kMaxGeneration) {  // about to wrap: forget everything once
+    std::fill(stamp_.begin(), stamp_.end(), 0);
+    generation_ = 0;
   }
-  const int width = costmap_.Width();
+  ++generation_;
+  const std::uint32_t open = 2 * generation_, closed = open + 1;
+  const int width = costmap_.Width(), height = costmap_.Height();
   const std::uint8_t* cost = costmap_.Data();
   auto index = [width](int x, int y) { return static_cast<std::uint32_t>(y) * width + x; };
   const std::uint32_t start_index = index(start.x, start.y);
   const std::uint32_t goal_index = index(goal.x, goal.y);
-  const double weight = options_.cost_weight / 252.0;
-  const double h_weight = options_.heuristic_weight;
-  heap_.clear();
-  auto push = [&](std::uint32_t i, double f) {
-    heap_.emplace_back(-f, i);  // max-heap on -f
-    std::push_heap(heap_.begin(), heap_.end());
+  auto heuristic = [&](int x, int y) {
+    const std::uint64_t dx = std::abs(goal.x - x), dy = std::abs(goal.y - y);
+    const std::uint64_t h =
+        kDiagonalUnits * std::min(dx, dy) + kStraightUnits * (std::max(dx, dy) - std::min(dx, dy));
+    return options_.heuristic_weight == 1.0
+               ? h
+               : static_cast<std::uint64_t>(
+                     std::llround(options_.heuristic_weight * static_cast<double>(h)));
   };
-  g_[start_index] = 0.0;
+  heap_.clear();
+  auto push = [this](std::uint64_t f, std::uint64_t h, std::uint32_t i) {
+    heap_.push_back({f, h, i});
+    std::push_heap(heap_.begin(), heap_.end(), ExpandsLater);
+  };
+  g_[start_index] = 0;
   parent_[start_index] = kNoParent;
-  seen_[start_index] = generation_;
-  push(start_index, h_weight * Octile(goal.x - start.x, goal.y - start.y));
+  stamp_[start_index] = open;
+  const std::uint64_t start_h = heuristic(start.x, start.y);
+  push(start_h, start_h, start_index);
   expanded_ = 0;
   static const int kDx[8] = {1, -1, 0, 0, 1, 1, -1, -1};
   static const int kDy[8] = {0, 0, 1, -1, 1, -1, 1, -1};
+  const std::ptrdiff_t offset[8] = {1,         -1,        width,     -width,
+                                    width + 1, 1 - width, width - 1, -width - 1};
   bool found = false;
   while (!heap_.empty()) {
-    std::pop_heap(heap_.begin(), heap_.end());
-    const std::uint32_t current = heap_.back().second;
+    std::pop_heap(heap_.begin(), heap_.end(), ExpandsLater);
+    const std::uint32_t current = heap_.back().index;
     heap_.pop_back();
-    if (closed_[current] == generation_) continue;
-    closed_[current] = generation_;
+    if (stamp_[current] == closed) continue;  // a stale copy: expanded with a smaller g
+    stamp_[current] = closed;
     ++expanded_;
     if (current == goal_index) {
       found = true;
@@ -115,25 +145,25 @@ Plan GridPlanner::PlanCells(const Cell& start, const Cell& goal) {
     }
     const int cx = static_cast<int>(current % width);
     const int cy = static_cast<int>(current / width);
+    const bool border = cx == 0 || cy == 0 || cx == width - 1 || cy == height - 1;
+    const std::uint64_t g_current = g_[current];
     for (int k = 0; k < 8; ++k) {
-      const Cell next{cx + kDx[k], cy + kDy[k]};
-      if (!costmap_.Contains(next)) continue;
-      const std::uint32_t ni = index(next.x, next.y);
+      if (border && !costmap_.Contains({cx + kDx[k], cy + kDy[k]})) continue;
+      const std::uint32_t ni = static_cast<std::uint32_t>(current + offset[k]);
       const std::uint8_t c = cost[ni];
-      if (c >= kInscribedCost || closed_[ni] == generation_) continue;
-      double length = 1.0;
-      if (k >= 4) {  // diagonal: no corner cutting
-        if (cost[index(cx + kDx[k], cy)] >= kInscribedCost ||
-            cost[index(cx, cy + kDy[k])] >= kInscribedCost)
-          continue;
-        length = kSqrt2;
-      }
-      const double g = g_[current] + length * (1.0 + weight * c);
-      if (seen_[ni] == generation_ && g >= g_[ni]) continue;
-      seen_[ni] = generation_;
+      if (c >= kInscribedCost || stamp_[ni] == closed) continue;
+      const bool diagonal = k >= 4;
+      // No corner cutting: a diagonal step needs both side cells traversable.
+      if (diagonal && (cost[current + kDx[k]] >= kInscribedCost ||
+                       cost[current + offset[k] - kDx[k]] >= kInscribedCost))
+        continue;
+      const std::uint64_t g = g_current + step_units_[diagonal][c];
+      if (stamp_[ni] == open && g >= g_[ni]) continue;
+      stamp_[ni] = open;
       g_[ni] = g;
       parent_[ni] = current;
-      push(ni, g + h_weight * Octile(goal.x - next.x, goal.y - next.y));
+      const std::uint64_t h = heuristic(cx + kDx[k], cy + kDy[k]);
+      push(g + h, h, ni);
     }
   }
   if (!found)

@@ -36,14 +36,21 @@ class GridPlanner {
   bool LineTraversable(const Cell& a, const Cell& b, std::uint8_t max_cost) const;
   std::vector<Cell> Smooth(const std::vector<Cell>& cells) const;
 
+  struct OpenCell {
+    std::uint64_t f;  ///< g + h, fixed-point cells (grid_planner.cc)
+    std::uint64_t h;
+    std::uint32_t index;
+  };
+  static bool ExpandsLater(const OpenCell& a, const OpenCell& b);
+
   const Costmap& costmap_;
   GridPlannerOptions options_;
-  std::vector<double> g_;
+  std::uint64_t step_units_[2][256];  ///< [diagonal][cell cost]: a step's cost, fixed point
+  std::vector<std::uint64_t> g_;      ///< fixed point; valid where stamp_ says open or closed
   std::vector<std::uint32_t> parent_;
-  std::vector<std::uint32_t> seen_;    ///< generation in which g_ was set
-  std::vector<std::uint32_t> closed_;  ///< generation in which the cell was expanded
+  std::vector<std::uint32_t> stamp_;  ///< 2·generation: open; 2·generation + 1: expanded
   std::uint32_t generation_ = 0;
-  std::vector<std::pair<double, std::uint32_t>> heap_;
+  std::vector<OpenCell> heap_;
   std::size_t expanded_ = 0;
 };
 
