@@ -64,6 +64,7 @@ void Costmap::Reinflate() {
       cost_[i] = kUnknownCost;
     }
   }
+  ++revision_;
 }
 
 std::uint8_t Costmap::CostAt(double x, double y) const {

@@ -55,6 +55,8 @@ class Costmap {
   void ClearObstacles();
   /// Recomputes the costs from the static and run-time layers.
   void Reinflate();
+  /// Changes whenever the costs may have (each Reinflate): for caches built from them.
+  std::uint64_t Revision() const { return revision_; }
   std::size_t Index(const Cell& c) const { return static_cast<std::size_t>(c.y) * width_ + c.x; }
 
  private:
@@ -65,6 +67,7 @@ class Costmap {
   std::vector<std::uint8_t> runtime_obstacle_;
   std::vector<std::uint8_t> cost_;
   std::vector<float> distance_m_;
+  std::uint64_t revision_ = 0;
 };
 
 /// The Nav2 inflation cost for an obstacle distance d (m).

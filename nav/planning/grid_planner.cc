@@ -39,7 +39,11 @@ Plan Failure(PlanStatus status, std::string reason, std::chrono::steady_clock::t
 }  // namespace
 
 GridPlanner::GridPlanner(const Costmap& costmap, const GridPlannerOptions& options)
-    : costmap_(costmap), options_(options) {
+    : costmap_(costmap),
+      options_(options),
+      width_(costmap.Width()),
+      height_(costmap.Height()),
+      cost_(costmap.Data()) {
   const std::size_t n = static_cast<std::size_t>(costmap.Width()) * costmap.Height();
   g_.resize(n);
   parent_.resize(n);
@@ -95,83 +99,27 @@ Plan GridPlanner::PlanCells(const Cell& start, const Cell& goal) {
     return Failure(PlanStatus::kGoalOccupied,
                    "the goal is in an obstacle (or too close to one for the robot)", begin);
   }
-  // One stamp per cell: 2·generation while open (g_ valid), 2·generation + 1 once expanded.
-  if (generation_ >= kMaxGeneration) {  // about to wrap: forget everything once
-    std::fill(stamp_.begin(), stamp_.end(), 0);
-    generation_ = 0;
-  }
-  ++generation_;
-  const std::uint32_t open = 2 * generation_, closed = open + 1;
-  const int width = costmap_.Width(), height = costmap_.Height();
-  const std::uint8_t* cost = costmap_.Data();
-  auto index = [width](int x, int y) { return static_cast<std::uint32_t>(y) * width + x; };
-  const std::uint32_t start_index = index(start.x, start.y);
-  const std::uint32_t goal_index = index(goal.x, goal.y);
-  auto heuristic = [&](int x, int y) {
-    const std::uint64_t dx = std::abs(goal.x - x), dy = std::abs(goal.y - y);
-    const std::uint64_t h =
-        kDiagonalUnits * std::min(dx, dy) + kStraightUnits * (std::max(dx, dy) - std::min(dx, dy));
-    return options_.heuristic_weight == 1.0
-               ? h
-               : static_cast<std::uint64_t>(
-                     std::llround(options_.heuristic_weight * static_cast<double>(h)));
-  };
-  heap_.clear();
-  auto push = [this](std::uint64_t f, std::uint64_t h, std::uint32_t i) {
-    heap_.push_back({f, h, i});
-    std::push_heap(heap_.begin(), heap_.end(), ExpandsLater);
-  };
-  g_[start_index] = 0;
-  parent_[start_index] = kNoParent;
-  stamp_[start_index] = open;
-  const std::uint64_t start_h = heuristic(start.x, start.y);
-  push(start_h, start_h, start_index);
-  expanded_ = 0;
-  static const int kDx[8] = {1, -1, 0, 0, 1, 1, -1, -1};
-  static const int kDy[8] = {0, 0, 1, -1, 1, -1, 1, -1};
-  const std::ptrdiff_t offset[8] = {1,         -1,        width,     -width,
-                                    width + 1, 1 - width, width - 1, -width - 1};
-  bool found = false;
-  while (!heap_.empty()) {
-    std::pop_heap(heap_.begin(), heap_.end(), ExpandsLater);
-    const std::uint32_t current = heap_.back().index;
-    heap_.pop_back();
-    if (stamp_[current] == closed) continue;  // a stale copy: expanded with a smaller g
-    stamp_[current] = closed;
-    ++expanded_;
-    if (current == goal_index) {
-      found = true;
-      break;
-    }
-    const int cx = static_cast<int>(current % width);
-    const int cy = static_cast<int>(current / width);
-    const bool border = cx == 0 || cy == 0 || cx == width - 1 || cy == height - 1;
-    const std::uint64_t g_current = g_[current];
-    for (int k = 0; k < 8; ++k) {
-      if (border && !costmap_.Contains({cx + kDx[k], cy + kDy[k]})) continue;
-      const std::uint32_t ni = static_cast<std::uint32_t>(current + offset[k]);
-      const std::uint8_t c = cost[ni];
-      if (c >= kInscribedCost || stamp_[ni] == closed) continue;
-      const bool diagonal = k >= 4;
-      // No corner cutting: a diagonal step needs both side cells traversable.
-      if (diagonal && (cost[current + kDx[k]] >= kInscribedCost ||
-                       cost[current + offset[k] - kDx[k]] >= kInscribedCost))
-        continue;
-      const std::uint64_t g = g_current + step_units_[diagonal][c];
-      if (stamp_[ni] == open && g >= g_[ni]) continue;
-      stamp_[ni] = open;
-      g_[ni] = g;
-      parent_[ni] = current;
-      const std::uint64_t h = heuristic(cx + kDx[k], cy + kDy[k]);
-      push(g + h, h, ni);
-    }
-  }
+  BeginSearch(start, goal);
+  const bool found = UsesJumpPoints() ? SearchJumpPoints() : SearchNeighbours();
   if (!found)
     return Failure(PlanStatus::kNoPath, "no path: the goal cannot be reached from the start",
                    begin);
-  std::vector<Cell> cells;
-  for (std::uint32_t i = goal_index; i != kNoParent; i = parent_[i]) {
-    cells.push_back({static_cast<int>(i % width), static_cast<int>(i / width)});
+  // The parent chain, goal first: neighbours (A*) or the ends of straight and diagonal runs
+  // (jump points); each run is filled in cell by cell.
+  const int width = costmap_.Width();
+  auto cell_of = [width](std::uint32_t i) {
+    return Cell{static_cast<int>(i % width), static_cast<int>(i / width)};
+  };
+  std::vector<Cell> cells = {cell_of(goal_index_)};
+  for (std::uint32_t i = goal_index_; parent_[i] != kNoParent; i = parent_[i]) {
+    const Cell to = cell_of(parent_[i]);
+    Cell c = cells.back();
+    const int sx = to.x > c.x ? 1 : (to.x < c.x ? -1 : 0);
+    const int sy = to.y > c.y ? 1 : (to.y < c.y ? -1 : 0);
+    while (c.x != to.x || c.y != to.y) {
+      c = {c.x + sx, c.y + sy};
+      cells.push_back(c);
+    }
   }
   std::reverse(cells.begin(), cells.end());
   Plan plan;
@@ -188,6 +136,184 @@ Plan GridPlanner::PlanCells(const Cell& start, const Cell& goal) {
   return plan;
 }
 
+bool GridPlanner::UsesJumpPoints() const {
+  // Jump points prune only paths of equal cost, which needs every step of a given length to
+  // cost the same: cell costs must not count.
+  return options_.jump_points && options_.cost_weight == 0.0;
+}
+
+void GridPlanner::BeginSearch(const Cell& start, const Cell& goal) {
+  if (generation_ >= kMaxGeneration) {  // about to wrap: forget everything once
+    std::fill(stamp_.begin(), stamp_.end(), 0);
+    generation_ = 0;
+  }
+  ++generation_;
+  open_ = 2 * generation_;
+  closed_ = open_ + 1;
+  goal_ = goal;
+  goal_index_ = Index(goal.x, goal.y);
+  cost_ = costmap_.Data();
+  const std::uint32_t start_index = Index(start.x, start.y);
+  heap_.clear();
+  g_[start_index] = 0;
+  parent_[start_index] = kNoParent;
+  stamp_[start_index] = open_;
+  const std::uint64_t h = Heuristic(start.x, start.y);
+  Push(h, h, start_index);
+  expanded_ = 0;
+}
+
+std::uint64_t GridPlanner::Heuristic(int x, int y) const {
+  // Octile distance in the same fixed point as the steps: the exact cost of the shortest
+  // obstacle-free path, so admissible and consistent (cell costs only add to it).
+  const std::uint64_t dx = std::abs(goal_.x - x), dy = std::abs(goal_.y - y);
+  const std::uint64_t h =
+      kDiagonalUnits * std::min(dx, dy) + kStraightUnits * (std::max(dx, dy) - std::min(dx, dy));
+  if (options_.heuristic_weight == 1.0) return h;
+  return static_cast<std::uint64_t>(
+      std::llround(options_.heuristic_weight * static_cast<double>(h)));
+}
+
+void GridPlanner::Push(std::uint64_t f, std::uint64_t h, std::uint32_t index) {
+  heap_.push_back({f, h, index});
+  std::push_heap(heap_.begin(), heap_.end(), ExpandsLater);
+}
+
+bool GridPlanner::PopOpen(std::uint32_t* index) {
+  while (!heap_.empty()) {
+    std::pop_heap(heap_.begin(), heap_.end(), ExpandsLater);
+    const std::uint32_t i = heap_.back().index;
+    heap_.pop_back();
+    if (stamp_[i] == closed_) continue;  // a stale copy: expanded with a smaller g already
+    stamp_[i] = closed_;
+    ++expanded_;
+    *index = i;
+    return true;
+  }
+  return false;
+}
+
+void GridPlanner::Relax(std::uint32_t from, std::uint32_t to, std::uint64_t step) {
+  if (stamp_[to] == closed_) return;
+  const std::uint64_t g = g_[from] + step;
+  if (stamp_[to] == open_ && g >= g_[to]) return;
+  stamp_[to] = open_;
+  g_[to] = g;
+  parent_[to] = from;
+  const std::uint64_t h =
+      Heuristic(static_cast<int>(to % costmap_.Width()), static_cast<int>(to / costmap_.Width()));
+  Push(g + h, h, to);
+}
+
+bool GridPlanner::SearchNeighbours() {
+  const int width = costmap_.Width(), height = costmap_.Height();
+  const std::uint8_t* cost = costmap_.Data();
+  static const int kDx[8] = {1, -1, 0, 0, 1, 1, -1, -1};
+  static const int kDy[8] = {0, 0, 1, -1, 1, -1, 1, -1};
+  const std::ptrdiff_t offset[8] = {1,         -1,        width,     -width,
+                                    width + 1, 1 - width, width - 1, -width - 1};
+  std::uint32_t current = 0;
+  while (PopOpen(&current)) {
+    if (current == goal_index_) return true;
+    const int cx = static_cast<int>(current % width);
+    const int cy = static_cast<int>(current / width);
+    const bool border = cx == 0 || cy == 0 || cx == width - 1 || cy == height - 1;
+    for (int k = 0; k < 8; ++k) {
+      if (border && !costmap_.Contains({cx + kDx[k], cy + kDy[k]})) continue;
+      const std::uint32_t next = static_cast<std::uint32_t>(current + offset[k]);
+      const std::uint8_t c = cost[next];
+      if (c >= kInscribedCost) continue;
+      const bool diagonal = k >= 4;
+      // No corner cutting: a diagonal step needs both side cells traversable.
+      if (diagonal && (cost[current + kDx[k]] >= kInscribedCost ||
+                       cost[current + offset[k] - kDx[k]] >= kInscribedCost))
+        continue;
+      Relax(current, next, step_units_[diagonal][c]);
+    }
+  }
+  return false;
+}
+
+// Jump Point Search (Harabor & Grastien, AAAI 2011) without corner cutting. Among paths of
+// equal cost it keeps one canonical path, diagonal steps first, and expands only the cells
+// where that path can turn: the jump points. The rules without corner cutting:
+//  - a diagonal run (dx, dy) goes on to (dx, 0), (0, dy) and (dx, dy) only: every other
+//    neighbour is reached as cheaply without passing through the cell;
+//  - a straight run (dx, 0) goes on to (dx, 0); a side cell (0, s) is forced (and with it
+//    (dx, s)) when it is free and the cell behind it, (-dx, s), is not: no diagonal step from
+//    the previous cell reaches it.
+// A diagonal run stops where a straight run in one of its two components finds a jump point.
+int GridPlanner::JumpDiagonal(int x, int y, int dx, int dy) const {
+  for (int n = 1;; ++n) {
+    if (!Free(x + dx, y) || !Free(x, y + dy) || !Free(x + dx, y + dy)) return 0;
+    x += dx;
+    y += dy;
+    if ((x == goal_.x && y == goal_.y) || runs_.Run(x, y, dx, 0, goal_.x, goal_.y) > 0 ||
+        runs_.Run(x, y, 0, dy, goal_.x, goal_.y) > 0)
+      return n;
+  }
+}
+
+bool GridPlanner::SearchJumpPoints() {
+  runs_.Update(costmap_);
+  const int width = costmap_.Width();
+  auto sign = [](int v) { return (v > 0) - (v < 0); };
+  std::uint32_t current = 0;
+  while (PopOpen(&current)) {
+    if (current == goal_index_) return true;
+    const int x = static_cast<int>(current % width), y = static_cast<int>(current / width);
+    // The directions to run in: all eight from the start, else the pruned set for the run
+    // that arrived here.
+    int directions[8][2];
+    int count = 0;
+    auto add = [&](int dx, int dy) {
+      directions[count][0] = dx;
+      directions[count][1] = dy;
+      ++count;
+    };
+    if (parent_[current] == kNoParent) {
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx)
+          if (dx != 0 || dy != 0) add(dx, dy);
+    } else {
+      const int px = static_cast<int>(parent_[current] % width);
+      const int py = static_cast<int>(parent_[current] / width);
+      const int dx = sign(x - px), dy = sign(y - py);
+      if (dx != 0 && dy != 0) {
+        add(dx, 0);
+        add(0, dy);
+        add(dx, dy);
+      } else if (dx != 0) {
+        add(dx, 0);
+        for (int s : {-1, 1}) {
+          if (Free(x, y + s) && !Free(x - dx, y + s)) {
+            add(0, s);
+            add(dx, s);
+          }
+        }
+      } else {
+        add(0, dy);
+        for (int s : {-1, 1}) {
+          if (Free(x + s, y) && !Free(x + s, y - dy)) {
+            add(s, 0);
+            add(s, dy);
+          }
+        }
+      }
+    }
+    for (int k = 0; k < count; ++k) {
+      const int dx = directions[k][0], dy = directions[k][1];
+      const bool diagonal = dx != 0 && dy != 0;
+      const int n =
+          diagonal ? JumpDiagonal(x, y, dx, dy) : runs_.Run(x, y, dx, dy, goal_.x, goal_.y);
+      if (n == 0) continue;
+      Relax(current, Index(x + n * dx, y + n * dy),
+            static_cast<std::uint64_t>(n) * (diagonal ? kDiagonalUnits : kStraightUnits));
+    }
+  }
+  return false;
+}
+
 bool GridPlanner::LineTraversable(const Cell& a, const Cell& b, std::uint8_t max_cost) const {
   const OccupancyGrid& map = costmap_.Map();
   return SegmentTraversable(costmap_, map.CellCenter(a), map.CellCenter(b), max_cost);
@@ -196,18 +322,35 @@ bool GridPlanner::LineTraversable(const Cell& a, const Cell& b, std::uint8_t max
 std::vector<Cell> GridPlanner::Smooth(const std::vector<Cell>& cells) const {
   if (cells.size() <= 2) return cells;
   std::vector<Cell> out = {cells.front()};
+  std::vector<std::uint8_t> max_cost;  // max_cost[k]: the costliest of cells[i..i+k]
   std::size_t i = 0;
   while (i + 1 < cells.size()) {
-    std::size_t j = i + 1;
-    std::uint8_t max_cost = std::max(costmap_.Cost(cells[i]), costmap_.Cost(cells[j]));
-    while (j + 1 < cells.size()) {
-      const std::uint8_t next_max = std::max(max_cost, costmap_.Cost(cells[j + 1]));
-      if (!LineTraversable(cells[i], cells[j + 1], next_max)) break;
-      max_cost = next_max;
-      ++j;
+    // The furthest cell the segment from cells[i] reaches, found by doubling the reach, then
+    // bisecting between the last that worked and the first that did not: O(n log n) cell
+    // checks for a run of n cells where trying each in turn took O(n^2) (long straight runs
+    // from the jump points made that the larger part of a plan).
+    max_cost.assign(1, costmap_.Cost(cells[i]));
+    auto reaches = [&](std::size_t j) {
+      while (max_cost.size() <= j - i)
+        max_cost.push_back(std::max(max_cost.back(), costmap_.Cost(cells[i + max_cost.size()])));
+      return LineTraversable(cells[i], cells[j], max_cost[j - i]);
+    };
+    const std::size_t last = cells.size() - 1;
+    std::size_t good = i + 1, bad = last + 1;  // cells[i] reaches its neighbour: a lattice step
+    for (std::size_t step = 2; good < last; step *= 2) {
+      const std::size_t j = std::min(i + step, last);
+      if (!reaches(j)) {
+        bad = j;
+        break;
+      }
+      good = j;
     }
-    out.push_back(cells[j]);
-    i = j;
+    while (bad - good > 1) {
+      const std::size_t mid = good + (bad - good) / 2;
+      (reaches(mid) ? good : bad) = mid;
+    }
+    out.push_back(cells[good]);
+    i = good;
   }
   return out;
 }

@@ -13,6 +13,7 @@
 
 #include "costmap/costmap.h"
 #include "planning/plan.h"
+#include "planning/run_bits.h"
 
 namespace holonav::nav {
 
@@ -20,6 +21,9 @@ struct GridPlannerOptions {
   double cost_weight = 3.0;       ///< 0: shortest path; larger: more clearance
   double heuristic_weight = 1.0;  ///< 1: A*; 0: Dijkstra (NavFn)
   bool smooth = true;
+  /// With cost_weight 0 every step of a given length costs the same, and the search runs on
+  /// jump points (Jump Point Search): the same optimal cost, far fewer cells expanded.
+  bool jump_points = true;
 };
 
 class GridPlanner {
@@ -36,6 +40,27 @@ class GridPlanner {
   bool LineTraversable(const Cell& a, const Cell& b, std::uint8_t max_cost) const;
   std::vector<Cell> Smooth(const std::vector<Cell>& cells) const;
 
+  std::uint32_t Index(int x, int y) const {
+    return static_cast<std::uint32_t>(y) * static_cast<std::uint32_t>(width_) +
+           static_cast<std::uint32_t>(x);
+  }
+  bool UsesJumpPoints() const;
+  // The search: BeginSearch, then one of the two; the path is the parent_ chain from the goal.
+  void BeginSearch(const Cell& start, const Cell& goal);
+  bool SearchNeighbours();  ///< A* over the eight neighbours
+  bool SearchJumpPoints();  ///< A* over jump points (uniform step costs only)
+  std::uint64_t Heuristic(int x, int y) const;
+  void Push(std::uint64_t f, std::uint64_t h, std::uint32_t index);
+  bool PopOpen(std::uint32_t* index);  ///< the next cell to expand, now closed
+  void Relax(std::uint32_t from, std::uint32_t to, std::uint64_t step);
+  /// Inside and traversable (the casts fold the four bounds checks into two).
+  bool Free(int x, int y) const {
+    return static_cast<unsigned>(x) < static_cast<unsigned>(width_) &&
+           static_cast<unsigned>(y) < static_cast<unsigned>(height_) &&
+           cost_[Index(x, y)] < kInscribedCost;
+  }
+  int JumpDiagonal(int x, int y, int dx, int dy) const;  ///< steps to the jump point; 0: none
+
   struct OpenCell {
     std::uint64_t f;  ///< g + h, fixed-point cells (grid_planner.cc)
     std::uint64_t h;
@@ -45,12 +70,17 @@ class GridPlanner {
 
   const Costmap& costmap_;
   GridPlannerOptions options_;
-  std::uint64_t step_units_[2][256];  ///< [diagonal][cell cost]: a step's cost, fixed point
-  std::vector<std::uint64_t> g_;      ///< fixed point; valid where stamp_ says open or closed
+  int width_, height_;                  ///< the costmap's, fixed
+  const std::uint8_t* cost_ = nullptr;  ///< the costmap's cells, read at each search
+  std::uint64_t step_units_[2][256];    ///< [diagonal][cell cost]: a step's cost, fixed point
+  std::vector<std::uint64_t> g_;        ///< fixed point; valid where stamp_ says open or closed
   std::vector<std::uint32_t> parent_;
   std::vector<std::uint32_t> stamp_;  ///< 2·generation: open; 2·generation + 1: expanded
-  std::uint32_t generation_ = 0;
+  std::uint32_t generation_ = 0, open_ = 0, closed_ = 0;  ///< this search's stamps
+  Cell goal_{0, 0};
+  std::uint32_t goal_index_ = 0;
   std::vector<OpenCell> heap_;
+  RunBits runs_;  ///< jump point search's straight runs, rebuilt when the costmap changes
   std::size_t expanded_ = 0;
 };
 

@@ -26,6 +26,7 @@
 #include "map/map_io.h"
 #include "planning/grid_planner.h"
 #include "planning/ompl_planner.h"
+#include "planning/run_bits.h"
 #include "stats.h"
 
 namespace holonav::nav {
@@ -75,7 +76,7 @@ void MovingAi(int ompl_per_map, double ompl_limit) {
       "| map | planner | problems | found | valid | raw = optimal (max abs diff) | smoothed / "
       "optimal (median, max) | time median (ms) | time p95 (ms) |\n");
   std::printf("|---|---|---|---|---|---|---|---|---|\n");
-  std::vector<double> all_times;
+  std::vector<double> all_times, all_a_star_times;
   std::size_t total = 0, total_found = 0, total_valid = 0;
   for (const char* name : maps) {
     auto grid = LoadMovingAiMap(kData + "/movingai/" + name + ".map");
@@ -89,30 +90,39 @@ void MovingAi(int ompl_per_map, double ompl_limit) {
     o.inscribed_radius_m = 0.0;
     o.inflation_radius_m = 0.0;
     const Costmap costmap(*grid, o);
-    GridPlanner planner(costmap, {0.0, 1.0, true});
-    std::vector<double> times, ratios;
-    std::size_t found = 0, valid = 0;
-    double max_diff = 0.0, max_ratio = 0.0;
-    for (const MovingAiProblem& p : *problems) {
-      const Plan plan = planner.PlanCells(MovingAiToCell(*grid, p.start_x, p.start_y),
-                                          MovingAiToCell(*grid, p.goal_x, p.goal_y));
-      times.push_back(plan.plan_ms);
-      if (!plan.found()) continue;
-      ++found;
-      valid += ValidPath(*grid, plan.path) && plan.length <= plan.raw_length + 1e-9;
-      max_diff = std::max(max_diff, std::abs(plan.raw_length - p.optimal_length));
-      const double ratio = p.optimal_length > 0 ? plan.length / p.optimal_length : 1.0;
-      ratios.push_back(ratio);
-      max_ratio = std::max(max_ratio, ratio);
+    // Cost weight 0 (every free cell costs the same here): jump point search, and plain A* on
+    // the same problems for comparison.
+    for (const bool jump_points : {true, false}) {
+      GridPlanner planner(costmap, {0.0, 1.0, true, jump_points});
+      std::vector<double> times, ratios;
+      std::size_t found = 0, valid = 0;
+      double max_diff = 0.0, max_ratio = 0.0;
+      for (const MovingAiProblem& p : *problems) {
+        const Plan plan = planner.PlanCells(MovingAiToCell(*grid, p.start_x, p.start_y),
+                                            MovingAiToCell(*grid, p.goal_x, p.goal_y));
+        times.push_back(plan.plan_ms);
+        if (!plan.found()) continue;
+        ++found;
+        valid += ValidPath(*grid, plan.path) && plan.length <= plan.raw_length + 1e-9;
+        max_diff = std::max(max_diff, std::abs(plan.raw_length - p.optimal_length));
+        const double ratio = p.optimal_length > 0 ? plan.length / p.optimal_length : 1.0;
+        ratios.push_back(ratio);
+        max_ratio = std::max(max_ratio, ratio);
+      }
+      if (jump_points) {
+        total += problems->size();
+        total_found += found;
+        total_valid += valid;
+        all_times.insert(all_times.end(), times.begin(), times.end());
+      } else {
+        all_a_star_times.insert(all_a_star_times.end(), times.begin(), times.end());
+      }
+      std::printf("| %s | %s | %zu | %.1f %% | %.1f %% | %.2g | %.4f, %.4f | %.3f | %.3f |\n", name,
+                  jump_points ? "grid (jump points)" : "grid (A*)", problems->size(),
+                  100.0 * found / problems->size(), 100.0 * valid / std::max<std::size_t>(1, found),
+                  max_diff, Percentile(ratios, 0.5), max_ratio, Percentile(times, 0.5),
+                  Percentile(times, 0.95));
     }
-    total += problems->size();
-    total_found += found;
-    total_valid += valid;
-    all_times.insert(all_times.end(), times.begin(), times.end());
-    std::printf("| %s | grid (A*) | %zu | %.1f %% | %.1f %% | %.2g | %.4f, %.4f | %.3f | %.3f |\n",
-                name, problems->size(), 100.0 * found / problems->size(),
-                100.0 * valid / std::max<std::size_t>(1, found), max_diff, Percentile(ratios, 0.5),
-                max_ratio, Percentile(times, 0.5), Percentile(times, 0.95));
     // OMPL on an even sample of the problems.
     for (OmplPlannerType type : kOmpl) {
       if (ompl_per_map <= 0) break;
@@ -143,11 +153,13 @@ void MovingAi(int ompl_per_map, double ompl_limit) {
     }
   }
   std::printf(
-      "\nGrid planner over all %zu MovingAI scenarios: found %.1f %%, valid %.1f %%, time median "
-      "%.3f ms, p95 %.3f ms.\n\n",
+      "\nGrid planner (jump points) over all %zu MovingAI scenarios: found %.1f %%, valid %.1f "
+      "%%, time median %.3f ms, p95 %.3f ms; plain A* on the same: median %.3f ms, p95 %.3f "
+      "ms.\n\n",
       total, 100.0 * total_found / total,
       100.0 * total_valid / std::max<std::size_t>(1, total_found), Percentile(all_times, 0.5),
-      Percentile(all_times, 0.95));
+      Percentile(all_times, 0.95), Percentile(all_a_star_times, 0.5),
+      Percentile(all_a_star_times, 0.95));
 }
 
 void RealMaps(int ompl_pairs, double ompl_limit) {
@@ -182,27 +194,52 @@ void RealMaps(int ompl_pairs, double ompl_limit) {
     // The grid planner as HoloNav runs it (cost-aware: keeps clear of walls), and for the
     // shortest path (cost weight 0), the objective OMPL's planners minimise: OMPL is compared
     // with the latter, on its length.
+    // The grid planner as HoloNav runs it (cost-aware: keeps clear of walls, A*), and for the
+    // shortest path (cost weight 0), the objective OMPL's planners minimise, with jump points
+    // and with plain A*. OMPL is compared with the shortest, on its length.
     GridPlanner planner(costmap);
-    GridPlanner shortest(costmap, {0.0, 1.0, true});
-    std::vector<double> times, lengths, shortest_times, shortest_lengths;
+    GridPlanner shortest(costmap, {0.0, 1.0, true, true});
+    GridPlanner shortest_a_star(costmap, {0.0, 1.0, true, false});
+    // The jump points' run bitmaps are built once for a costmap (and after each change of it):
+    // timed apart, then the queries.
+    const auto build_start = std::chrono::steady_clock::now();
+    RunBits runs;
+    runs.Update(costmap);
+    const double build_ms =
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - build_start)
+            .count();
+    shortest.PlanPath(pairs[0].first, pairs[0].first);
+    std::vector<double> times, lengths, shortest_times, shortest_lengths, a_star_times;
     std::vector<std::pair<std::size_t, double>> solved;  // pair index, shortest grid length
+    std::vector<double> solved_times;                    // the shortest grid's, for those pairs
     for (std::size_t i = 0; i < pairs.size(); ++i) {
       const Plan plan = planner.PlanPath(pairs[i].first, pairs[i].second);
       times.push_back(plan.plan_ms);
       if (plan.found()) lengths.push_back(plan.length);
       const Plan s = shortest.PlanPath(pairs[i].first, pairs[i].second);
       shortest_times.push_back(s.plan_ms);
+      a_star_times.push_back(shortest_a_star.PlanPath(pairs[i].first, pairs[i].second).plan_ms);
       if (s.found()) {
         shortest_lengths.push_back(s.length);
         solved.push_back({i, s.length});
+        solved_times.push_back(s.plan_ms);
       }
     }
     std::printf("| %s | %d | grid (A*, cost-aware) | %zu / 100 | %.2f | %.2f | %.2f | - |\n", name,
                 grid->width * grid->height, lengths.size(), Percentile(times, 0.5),
                 Percentile(times, 0.95), Percentile(lengths, 0.5));
     std::printf("| %s | | grid (A*, shortest) | %zu / 100 | %.2f | %.2f | %.2f | - |\n", name,
-                solved.size(), Percentile(shortest_times, 0.5), Percentile(shortest_times, 0.95),
+                solved.size(), Percentile(a_star_times, 0.5), Percentile(a_star_times, 0.95),
                 Percentile(shortest_lengths, 0.5));
+    std::printf(
+        "| %s | | grid (jump points, shortest; run bitmaps built once in %.1f ms) | %zu / 100 | "
+        "%.3f | %.3f | %.2f | - |\n",
+        name, build_ms, solved.size(), Percentile(shortest_times, 0.5),
+        Percentile(shortest_times, 0.95), Percentile(shortest_lengths, 0.5));
+    // The grid's median on the pairs OMPL runs on, for the ratio.
+    std::vector<double> ompl_pair_times(
+        solved_times.begin(),
+        solved_times.begin() + std::min<std::size_t>(solved_times.size(), std::max(0, ompl_pairs)));
     double fastest_ompl = INFINITY;
     const char* fastest_name = "";
     for (OmplPlannerType type : kOmpl) {
@@ -232,9 +269,10 @@ void RealMaps(int ompl_pairs, double ompl_limit) {
     }
     if (ompl_pairs > 0) {
       std::printf(
-          "| %s | | **grid (shortest) vs fastest OMPL (%s)** | | **%.1fx faster** (median) | | | "
+          "| %s | | **grid (jump points) vs fastest OMPL (%s), same pairs** | | **%.1fx faster** "
+          "(median) | | | "
           "|\n",
-          name, fastest_name, fastest_ompl / Percentile(shortest_times, 0.5));
+          name, fastest_name, fastest_ompl / Percentile(ompl_pair_times, 0.5));
     }
   }
   std::printf("\n");

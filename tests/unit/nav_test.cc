@@ -12,6 +12,8 @@
 #include "map/map_io.h"
 #include "planning/grid_planner.h"
 #include "planning/ompl_planner.h"
+#include "planning/run_bits.h"
+#include "planning/segment.h"
 #include "sdk/sim/sim_memory.h"
 #include "sdk/sim/sim_pepper.h"
 #include "test_dir.h"
@@ -173,6 +175,125 @@ TEST(GridPlanner, ArenaScenariosAreOptimalAndSmoothingNeverLengthens) {
     for (std::size_t i = 1; i < plan.path.size(); ++i)
       EXPECT_TRUE(SegmentTraversable(costmap, plan.path[i - 1], plan.path[i]));
   }
+}
+
+/// A random grid: blocked cells with probability `density`, plus a few long walls with gaps, so
+/// runs are long, cross 64-cell words, and end at forced neighbours.
+OccupancyGrid RandomGrid(std::mt19937_64& rng, int width, int height, double density,
+                         int walls = 3) {
+  OccupancyGrid g;
+  g.width = width;
+  g.height = height;
+  g.resolution = 1.0;
+  g.data.assign(static_cast<std::size_t>(width) * height, kFree);
+  std::bernoulli_distribution blocked(density);
+  for (auto& v : g.data) v = blocked(rng) ? kOccupied : kFree;
+  std::uniform_int_distribution<int> column(0, width - 1), row(0, height - 1);
+  for (int k = 0; k < walls; ++k) {
+    const int x = column(rng), y = row(rng);
+    for (int i = 0; i < width; ++i)
+      if (i % 17 != 5) g.At({i, y}) = kOccupied;
+    for (int j = 0; j < height; ++j)
+      if (j % 13 != 3) g.At({x, j}) = kOccupied;
+  }
+  return g;
+}
+
+// The runs of jump point search read 64 cells a word; stepping a cell at a time is the
+// reference, in all four directions, on widths either side of a word.
+TEST(RunBits, WordScansEqualStepByStep) {
+  std::mt19937_64 rng(61);
+  for (const int width : {1, 2, 63, 64, 65, 130, 200})
+    for (const double density : {0.001, 0.08}) {
+      const Costmap costmap(RandomGrid(rng, width, 70, density, density < 0.01 ? 0 : 3),
+                            NoInflation());
+      RunBits runs;
+      runs.Update(costmap);
+      auto free = [&](int x, int y) { return costmap.Traversable({x, y}); };
+      auto reference = [&](int x, int y, int dx, int dy, int gx, int gy) {
+        for (int n = 1;; ++n) {
+          x += dx;
+          y += dy;
+          if (!free(x, y)) return 0;
+          if (x == gx && y == gy) return n;
+          const bool forced = dx != 0 ? (free(x, y - 1) && !free(x - dx, y - 1)) ||
+                                            (free(x, y + 1) && !free(x - dx, y + 1))
+                                      : (free(x - 1, y) && !free(x - 1, y - dy)) ||
+                                            (free(x + 1, y) && !free(x + 1, y - dy));
+          if (forced) return n;
+        }
+      };
+      std::uniform_int_distribution<int> column(0, width - 1), row(0, 69);
+      const int kDirections[4][2] = {{1, 0}, {-1, 0}, {0, 1}, {0, -1}};
+      int long_runs = 0;
+      for (int k = 0; k < 3000; ++k) {
+        const int x = column(rng), y = row(rng);
+        // Half the goals on the run's line, so reaching the goal is tested too.
+        const int gx = k % 2 ? column(rng) : x, gy = k % 4 == 1 ? y : row(rng);
+        for (const auto& d : kDirections) {
+          const int expected = reference(x, y, d[0], d[1], gx, gy);
+          ASSERT_EQ(runs.Run(x, y, d[0], d[1], gx, gy), expected)
+              << "width " << width << " from (" << x << ", " << y << ") towards (" << d[0] << ", "
+              << d[1] << "), goal (" << gx << ", " << gy << ")";
+          long_runs += expected > 64;
+        }
+      }
+      if (width >= 130 && density < 0.01) {
+        EXPECT_GT(long_runs, 0) << "no run crossed a whole word";
+      }
+    }
+}
+
+// Jump point search keeps A*'s optimum: on random grids both find a path or neither, of the
+// same lattice length, and the smoothed path stays in free cells and is never longer.
+TEST(GridPlanner, JumpPointsFindTheSameOptimumAsAStarOnRandomGrids) {
+  std::mt19937_64 rng(62);
+  int solved = 0, fewer_expanded = 0, trials = 0;
+  for (int map = 0; map < 12; ++map) {
+    const int width = 20 + 23 * map, height = 30 + 11 * map;
+    const Costmap costmap(RandomGrid(rng, width, height, 0.05 + 0.025 * map), NoInflation());
+    GridPlanner jump(costmap, {0.0, 1.0, true, true});
+    GridPlanner a_star(costmap, {0.0, 1.0, true, false});
+    std::uniform_int_distribution<int> column(0, width - 1), row(0, height - 1);
+    for (int k = 0; k < 60; ++k) {
+      const Cell start{column(rng), row(rng)}, goal{column(rng), row(rng)};
+      if (!costmap.Traversable(start) || !costmap.Traversable(goal)) continue;
+      ++trials;
+      const Plan expected = a_star.PlanCells(start, goal);
+      const Plan plan = jump.PlanCells(start, goal);
+      ASSERT_EQ(plan.status, expected.status) << "map " << map << " trial " << k;
+      if (!plan.found()) continue;
+      ++solved;
+      ASSERT_NEAR(plan.raw_length, expected.raw_length, 1e-9) << "map " << map << " trial " << k;
+      EXPECT_LE(plan.length, plan.raw_length + 1e-9);
+      for (std::size_t i = 1; i < plan.path.size(); ++i)
+        ASSERT_TRUE(SegmentTraversable(costmap, plan.path[i - 1], plan.path[i]));
+      fewer_expanded += jump.Expanded() < a_star.Expanded();
+    }
+  }
+  EXPECT_GT(solved, 200);
+  EXPECT_GT(solved, trials / 3);
+  EXPECT_GT(fewer_expanded, solved * 9 / 10);  // the point of it
+}
+
+// The runs are rebuilt when the costmap changes: the same planner goes around an obstacle
+// added at run time, as a fresh A* does.
+TEST(GridPlanner, JumpPointsSeeObstaclesAddedAtRunTime) {
+  Costmap costmap(Grid(std::vector<std::string>(30, std::string(90, '.'))), NoInflation());
+  GridPlanner jump(costmap, {0.0, 1.0, true, true});
+  const Plan straight = jump.PlanCells({2, 15}, {87, 15});
+  ASSERT_TRUE(straight.found());
+  EXPECT_NEAR(straight.raw_length, 85.0, 1e-12);
+  costmap.AddObstacleDisc(45.0, 15.0, 6.0);
+  costmap.Reinflate();
+  const Plan around = jump.PlanCells({2, 15}, {87, 15});
+  ASSERT_TRUE(around.found());
+  EXPECT_GT(around.raw_length, 85.5);
+  EXPECT_NEAR(around.raw_length,
+              GridPlanner(costmap, {0.0, 1.0, true, false}).PlanCells({2, 15}, {87, 15}).raw_length,
+              1e-9);
+  for (std::size_t i = 1; i < around.path.size(); ++i)
+    EXPECT_TRUE(SegmentTraversable(costmap, around.path[i - 1], around.path[i]));
 }
 
 TEST(OmplPlanner, EveryPlannerFindsAValidPath) {

@@ -1,0 +1,52 @@
+#pragma once
+// Straight runs of Jump Point Search, 64 cells at a time (the block-based scan of Harabor and
+// Grastien, "Improving Jump Point Search", ICAPS 2014). The traversable cells are kept as bits
+// four times, turned so that every one of the four straight directions is a run "east" (+x)
+// along a row of bits: as is (east), mirrored in x (west), transposed (+y), transposed and
+// mirrored (-y). A run tests a word of cells per step for a blocked cell and for a forced
+// neighbour instead of one cell per step.
+
+#include <cstdint>
+#include <vector>
+
+#include "costmap/costmap.h"
+
+namespace holonav::nav {
+
+class RunBits {
+ public:
+  /// Traversable: cost below inscribed. Rebuilt when the costmap's revision changes.
+  void Update(const Costmap& costmap);
+
+  /// The run from cell (x, y) in the straight direction (dx, dy) (one of them 0, the other
+  /// +-1), without corner cutting: the number of steps to its jump point (the goal, or the
+  /// first cell with a forced neighbour: a side cell free and the one behind it blocked), or 0
+  /// when the run hits a blocked cell or the map's edge first. Same answer as stepping cell by
+  /// cell; (x, y) itself is not tested.
+  int Run(int x, int y, int dx, int dy, int goal_x, int goal_y) const;
+
+ private:
+  // One orientation: rows of 64-bit words, bit b of word k is column 64 k + b; a blank row
+  // above and below and a blank word at each row's end, so the cells around the map read as
+  // blocked without bounds checks.
+  struct Bits {
+    int columns = 0, rows = 0, words_per_row = 0;
+    std::vector<std::uint64_t> words;
+    void Reset(int columns, int rows);
+    void Set(int column, int row) {
+      words[static_cast<std::size_t>(row + 1) * words_per_row + (column >> 6)] |= std::uint64_t{1}
+                                                                                  << (column & 63);
+    }
+    /// Columns c .. c + 63 of a row (-1 .. rows), bit 0 = column c; c >= 0.
+    std::uint64_t Window(int row, int c) const;
+    /// The run east from (column, row), as Run.
+    int East(int column, int row, int goal_column, int goal_row) const;
+  };
+
+  std::uint64_t revision_ = ~std::uint64_t{0};
+  const Costmap* costmap_ = nullptr;
+  int width_ = 0, height_ = 0;
+  Bits east_, west_, south_, north_;  ///< +x, -x, +y, -y as runs east
+};
+
+}  // namespace holonav::nav
