@@ -100,7 +100,7 @@ Plan GridPlanner::PlanCells(const Cell& start, const Cell& goal) {
                    "the goal is in an obstacle (or too close to one for the robot)", begin);
   }
   BeginSearch(start, goal);
-  const bool found = UsesJumpPoints() ? SearchJumpPoints() : SearchNeighbours();
+  const bool found = options_.jump_points ? SearchJumpPoints() : SearchNeighbours();
   if (!found)
     return Failure(PlanStatus::kNoPath, "no path: the goal cannot be reached from the start",
                    begin);
@@ -136,10 +136,8 @@ Plan GridPlanner::PlanCells(const Cell& start, const Cell& goal) {
   return plan;
 }
 
-bool GridPlanner::UsesJumpPoints() const {
-  // Jump points prune only paths of equal cost, which needs every step of a given length to
-  // cost the same: cell costs must not count.
-  return options_.jump_points && options_.cost_weight == 0.0;
+double GridPlanner::LastCost() const {
+  return static_cast<double>(g_[goal_index_]) / kUnitsPerCell;
 }
 
 void GridPlanner::BeginSearch(const Cell& start, const Cell& goal) {
@@ -206,32 +204,34 @@ void GridPlanner::Relax(std::uint32_t from, std::uint32_t to, std::uint64_t step
 }
 
 bool GridPlanner::SearchNeighbours() {
-  const int width = costmap_.Width(), height = costmap_.Height();
-  const std::uint8_t* cost = costmap_.Data();
-  static const int kDx[8] = {1, -1, 0, 0, 1, 1, -1, -1};
-  static const int kDy[8] = {0, 0, 1, -1, 1, -1, 1, -1};
-  const std::ptrdiff_t offset[8] = {1,         -1,        width,     -width,
-                                    width + 1, 1 - width, width - 1, -width - 1};
   std::uint32_t current = 0;
   while (PopOpen(&current)) {
     if (current == goal_index_) return true;
-    const int cx = static_cast<int>(current % width);
-    const int cy = static_cast<int>(current / width);
-    const bool border = cx == 0 || cy == 0 || cx == width - 1 || cy == height - 1;
-    for (int k = 0; k < 8; ++k) {
-      if (border && !costmap_.Contains({cx + kDx[k], cy + kDy[k]})) continue;
-      const std::uint32_t next = static_cast<std::uint32_t>(current + offset[k]);
-      const std::uint8_t c = cost[next];
-      if (c >= kInscribedCost) continue;
-      const bool diagonal = k >= 4;
-      // No corner cutting: a diagonal step needs both side cells traversable.
-      if (diagonal && (cost[current + kDx[k]] >= kInscribedCost ||
-                       cost[current + offset[k] - kDx[k]] >= kInscribedCost))
-        continue;
-      Relax(current, next, step_units_[diagonal][c]);
-    }
+    ExpandNeighbours(current);
   }
   return false;
+}
+
+void GridPlanner::ExpandNeighbours(std::uint32_t current) {
+  static const int kDx[8] = {1, -1, 0, 0, 1, 1, -1, -1};
+  static const int kDy[8] = {0, 0, 1, -1, 1, -1, 1, -1};
+  const std::ptrdiff_t offset[8] = {1,          -1,         width_,     -width_,
+                                    width_ + 1, 1 - width_, width_ - 1, -width_ - 1};
+  const int cx = static_cast<int>(current % width_);
+  const int cy = static_cast<int>(current / width_);
+  const bool border = cx == 0 || cy == 0 || cx == width_ - 1 || cy == height_ - 1;
+  for (int k = 0; k < 8; ++k) {
+    if (border && !costmap_.Contains({cx + kDx[k], cy + kDy[k]})) continue;
+    const std::uint32_t next = static_cast<std::uint32_t>(current + offset[k]);
+    const std::uint8_t c = cost_[next];
+    if (c >= kInscribedCost) continue;
+    const bool diagonal = k >= 4;
+    // No corner cutting: a diagonal step needs both side cells traversable.
+    if (diagonal && (cost_[current + kDx[k]] >= kInscribedCost ||
+                     cost_[current + offset[k] - kDx[k]] >= kInscribedCost))
+      continue;
+    Relax(current, next, step_units_[diagonal][c]);
+  }
 }
 
 // Jump Point Search (Harabor & Grastien, AAAI 2011) without corner cutting. Among paths of
@@ -243,25 +243,34 @@ bool GridPlanner::SearchNeighbours() {
 //    (dx, s)) when it is free and the cell behind it, (-dx, s), is not: no diagonal step from
 //    the previous cell reaches it.
 // A diagonal run stops where a straight run in one of its two components finds a jump point.
+// Where cell costs count, runs pass only through open cells (run_bits.h: cost 0, no costly
+// neighbour), where every step of a length costs the same; any other traversable cell is
+// expanded neighbour by neighbour, as A* does. So the same optimum with costs, and pure jump
+// point search where they do not count.
 int GridPlanner::JumpDiagonal(int x, int y, int dx, int dy) const {
   for (int n = 1;; ++n) {
     if (!Free(x + dx, y) || !Free(x, y + dy) || !Free(x + dx, y + dy)) return 0;
     x += dx;
     y += dy;
-    if ((x == goal_.x && y == goal_.y) || runs_.Run(x, y, dx, 0, goal_.x, goal_.y) > 0 ||
+    if ((x == goal_.x && y == goal_.y) || !runs_.Open(x, y) ||
+        runs_.Run(x, y, dx, 0, goal_.x, goal_.y) > 0 ||
         runs_.Run(x, y, 0, dy, goal_.x, goal_.y) > 0)
       return n;
   }
 }
 
 bool GridPlanner::SearchJumpPoints() {
-  runs_.Update(costmap_);
+  runs_.Update(costmap_, options_.cost_weight != 0.0);
   const int width = costmap_.Width();
   auto sign = [](int v) { return (v > 0) - (v < 0); };
   std::uint32_t current = 0;
   while (PopOpen(&current)) {
     if (current == goal_index_) return true;
     const int x = static_cast<int>(current % width), y = static_cast<int>(current / width);
+    if (!runs_.Open(x, y)) {  // a costly cell or one next to them: step by step
+      ExpandNeighbours(current);
+      continue;
+    }
     // The directions to run in: all eight from the start, else the pruned set for the run
     // that arrived here.
     int directions[8][2];
@@ -307,8 +316,9 @@ bool GridPlanner::SearchJumpPoints() {
       const int n =
           diagonal ? JumpDiagonal(x, y, dx, dy) : runs_.Run(x, y, dx, dy, goal_.x, goal_.y);
       if (n == 0) continue;
+      // Every cell of a run costs 0 (or costs do not count).
       Relax(current, Index(x + n * dx, y + n * dy),
-            static_cast<std::uint64_t>(n) * (diagonal ? kDiagonalUnits : kStraightUnits));
+            static_cast<std::uint64_t>(n) * step_units_[diagonal][kFreeCost]);
     }
   }
   return false;

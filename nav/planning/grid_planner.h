@@ -3,10 +3,15 @@
 // cutting (a diagonal step needs both side cells traversable), cost-aware: a step of length l
 // into a cell of cost c costs l (1 + cost_weight c / 252), so paths keep clear of walls where
 // the inflation says so. The octile heuristic is admissible and consistent, so the lattice path
-// is optimal for that cost. The path is then smoothed by string pulling: a waypoint is dropped
-// when the straight segment that replaces it crosses only traversable cells no costlier than
-// the ones it replaces, so the smoothed path never leaves free space and is never longer.
-// Buffers are reused between queries (generation stamps: no per-query map-sized allocation).
+// is optimal for that cost. Costs are summed in fixed point (exact ties, broken towards the
+// goal). Where every step of a length costs the same (all of the map with cost_weight 0, the
+// cost-0 space away from walls otherwise) the search runs over jump points instead of
+// neighbours (Jump Point Search): the same optimum, far fewer cells expanded. The path is then
+// smoothed by string pulling: a waypoint is dropped when the straight segment that replaces it
+// crosses only traversable cells no costlier than the ones it replaces, so the smoothed path never
+// leaves free space and is never longer. Buffers are reused between queries (generation stamps: no
+// per-query map-sized allocation); the jump points' bitmaps are rebuilt only when the costmap
+// changes.
 
 #include <cstdint>
 #include <vector>
@@ -21,8 +26,9 @@ struct GridPlannerOptions {
   double cost_weight = 3.0;       ///< 0: shortest path; larger: more clearance
   double heuristic_weight = 1.0;  ///< 1: A*; 0: Dijkstra (NavFn)
   bool smooth = true;
-  /// With cost_weight 0 every step of a given length costs the same, and the search runs on
-  /// jump points (Jump Point Search): the same optimal cost, far fewer cells expanded.
+  /// Search over jump points (Jump Point Search) where every step of a length costs the same
+  /// (everywhere with cost_weight 0; in cost-0 space away from the inflation otherwise) and
+  /// cell by cell elsewhere: the same optimal cost, far fewer cells expanded. false: plain A*.
   bool jump_points = true;
 };
 
@@ -35,6 +41,9 @@ class GridPlanner {
   /// integer + 0.5 in metres for a resolution-1 map).
   Plan PlanCells(const Cell& start, const Cell& goal);
   std::size_t Expanded() const { return expanded_; }
+  /// The cost the last plan found minimised, in cells: its lattice steps' lengths, each
+  /// weighted by 1 + cost_weight c / 252 (after a plan that was not found: meaningless).
+  double LastCost() const;
 
  private:
   bool LineTraversable(const Cell& a, const Cell& b, std::uint8_t max_cost) const;
@@ -44,11 +53,11 @@ class GridPlanner {
     return static_cast<std::uint32_t>(y) * static_cast<std::uint32_t>(width_) +
            static_cast<std::uint32_t>(x);
   }
-  bool UsesJumpPoints() const;
   // The search: BeginSearch, then one of the two; the path is the parent_ chain from the goal.
   void BeginSearch(const Cell& start, const Cell& goal);
   bool SearchNeighbours();  ///< A* over the eight neighbours
-  bool SearchJumpPoints();  ///< A* over jump points (uniform step costs only)
+  bool SearchJumpPoints();  ///< A* over jump points, step by step where costs differ
+  void ExpandNeighbours(std::uint32_t current);
   std::uint64_t Heuristic(int x, int y) const;
   void Push(std::uint64_t f, std::uint64_t h, std::uint32_t index);
   bool PopOpen(std::uint32_t* index);  ///< the next cell to expand, now closed

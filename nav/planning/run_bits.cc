@@ -6,11 +6,13 @@ void RunBits::Bits::Reset(int c, int r) {
   columns = c;
   rows = r;
   words_per_row = (c + 63) / 64 + 1;
-  words.assign(static_cast<std::size_t>(r + 2) * words_per_row, 0);
+  traversable.assign(static_cast<std::size_t>(r + 2) * words_per_row, 0);
+  open.assign(traversable.size(), 0);
 }
 
-std::uint64_t RunBits::Bits::Window(int row, int c) const {
-  const std::uint64_t* w = &words[static_cast<std::size_t>(row + 1) * words_per_row + (c >> 6)];
+std::uint64_t RunBits::Bits::Window(const std::vector<std::uint64_t>& bits, std::size_t word,
+                                    int c) {
+  const std::uint64_t* w = &bits[word];
   const int shift = c & 63;
   return shift == 0 ? w[0] : (w[0] >> shift) | (w[1] << (64 - shift));
 }
@@ -19,26 +21,30 @@ int RunBits::Bits::East(int column, int row, int goal_column, int goal_row) cons
   const bool goal_ahead = goal_row == row && goal_column > column;
   for (int c = column + 1;; c += 64) {
     if (c >= columns) return 0;  // off the map (the blank word is read below, never past it)
-    const std::uint64_t blocked = ~Window(row, c);
-    // A side cell free where the one behind it (a column back) is blocked.
-    const std::uint64_t forced = (Window(row - 1, c) & ~Window(row - 1, c - 1)) |
-                                 (Window(row + 1, c) & ~Window(row + 1, c - 1));
-    int stop = 64;  // the first blocked bit: the run ends before it
-    if (blocked != 0) stop = __builtin_ctzll(blocked);
-    int found = forced != 0 ? __builtin_ctzll(forced) : 64;  // a jump point here, if free
+    const std::size_t here = Word(c, row), above = Word(c, row - 1), below = Word(c, row + 1);
+    const std::size_t above_behind = Word(c - 1, row - 1), below_behind = Word(c - 1, row + 1);
+    // A side cell traversable where the one behind it (a column back) is blocked.
+    const std::uint64_t forced =
+        (Window(traversable, above, c) & ~Window(traversable, above_behind, c - 1)) |
+        (Window(traversable, below, c) & ~Window(traversable, below_behind, c - 1));
+    const std::uint64_t not_open = ~Window(open, here, c);
+    const int stop = not_open != 0 ? __builtin_ctzll(not_open) : 64;  // the run ends here
+    int found = forced != 0 ? __builtin_ctzll(forced) : 64;           // a jump point, if open
     if (goal_ahead && goal_column >= c && goal_column - c < 64) {
       const int g = goal_column - c;
       if (g < found) found = g;
     }
     if (found < stop) return c + found - column;
-    if (stop < 64) return 0;
+    if (stop < 64) return Get(c + stop, row, false) ? c + stop - column : 0;
   }
 }
 
-void RunBits::Update(const Costmap& costmap) {
-  if (costmap_ == &costmap && revision_ == costmap.Revision()) return;
+void RunBits::Update(const Costmap& costmap, bool costs_count) {
+  if (costmap_ == &costmap && revision_ == costmap.Revision() && costs_count_ == costs_count)
+    return;
   costmap_ = &costmap;
   revision_ = costmap.Revision();
+  costs_count_ = costs_count;
   width_ = costmap.Width();
   height_ = costmap.Height();
   east_.Reset(width_, height_);
@@ -46,13 +52,25 @@ void RunBits::Update(const Costmap& costmap) {
   south_.Reset(height_, width_);
   north_.Reset(height_, width_);
   const std::uint8_t* cost = costmap.Data();
+  auto at = [&](int x, int y) -> std::uint8_t {
+    if (x < 0 || y < 0 || x >= width_ || y >= height_) return kLethalCost;
+    return cost[static_cast<std::size_t>(y) * width_ + x];
+  };
+  auto costly = [](std::uint8_t c) { return c != kFreeCost && c < kInscribedCost; };
   for (int y = 0; y < height_; ++y) {
     for (int x = 0; x < width_; ++x) {
-      if (cost[static_cast<std::size_t>(y) * width_ + x] >= kInscribedCost) continue;
-      east_.Set(x, y);
-      west_.Set(width_ - 1 - x, y);
-      south_.Set(y, x);
-      north_.Set(height_ - 1 - y, x);
+      const std::uint8_t c = at(x, y);
+      if (c >= kInscribedCost) continue;
+      bool is_open = true;
+      if (costs_count) {
+        is_open = c == kFreeCost;
+        for (int dy = -1; dy <= 1 && is_open; ++dy)
+          for (int dx = -1; dx <= 1 && is_open; ++dx) is_open = !costly(at(x + dx, y + dy));
+      }
+      east_.Set(x, y, is_open);
+      west_.Set(width_ - 1 - x, y, is_open);
+      south_.Set(y, x, is_open);
+      north_.Set(height_ - 1 - y, x, is_open);
     }
   }
 }

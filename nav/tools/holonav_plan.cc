@@ -2,9 +2,12 @@
 //   holonav-plan --map M.yaml|M.map --start x,y --goal x,y
 //                [--planner
 //                grid|ompl-rrtconnect|ompl-rrtstar|ompl-informedrrtstar|ompl-prmstar|ompl-bitstar]
-//                [--robot-radius r] [--time-limit s] [--json]
+//                [--robot-radius r] [--cost-weight w] [--time-limit s] [--json]
 // Metres for map_server maps (robot radius 0.25 m, Pepper, inflated to 0.55 m); cells for
 // MovingAI .map files (x = column, y = row from the top; radius 0, no inflation).
+// --cost-weight (grid only): how much the inflation costs count, 0..100; default 3 on
+// map_server maps (keeps clear of walls, as the service plans), 0 on .map files. 0 plans the
+// shortest path, by jump point search.
 // Prints {"found", "reason", "length", "plan_ms", "path": [[x, y], ...]} with --json.
 // Exit status: 0 planned (found or not: see "found"), 1 the map could not be read, 2 bad usage.
 
@@ -27,7 +30,7 @@ constexpr const char* kUsage =
     "usage: holonav-plan --map M.yaml|M.map --start x,y --goal x,y\n"
     "         [--planner "
     "grid|ompl-rrtconnect|ompl-rrtstar|ompl-informedrrtstar|ompl-prmstar|ompl-bitstar]\n"
-    "         [--robot-radius r] [--time-limit s] [--json]\n";
+    "         [--robot-radius r] [--cost-weight w] [--time-limit s] [--json]\n";
 
 bool EndsWith(const std::string& s, const std::string& suffix) {
   return s.size() >= suffix.size() &&
@@ -35,9 +38,10 @@ bool EndsWith(const std::string& s, const std::string& suffix) {
 }
 
 int Main(int argc, char** argv) {
-  auto args = tools::Args::Parse(argc, argv, 1,
-                                 {"map", "start", "goal", "planner", "robot-radius", "time-limit"},
-                                 {"json", "help"});
+  auto args = tools::Args::Parse(
+      argc, argv, 1,
+      {"map", "start", "goal", "planner", "robot-radius", "cost-weight", "time-limit"},
+      {"json", "help"});
   if (!args) return tools::Usage(kTool, args.error(), kUsage);
   if (args->Has("help")) {
     std::cout << kUsage;
@@ -53,6 +57,11 @@ int Main(int argc, char** argv) {
   auto radius = args->Number("robot-radius", movingai ? 0.0 : 0.25);
   if (!radius || *radius < 0.0)
     return tools::Usage(kTool, "--robot-radius must be a number >= 0", kUsage);
+  // Bounded so a path's fixed-point cost cannot overflow (grid_planner.cc).
+  auto cost_weight =
+      args->Number("cost-weight", movingai ? 0.0 : nav::GridPlannerOptions{}.cost_weight);
+  if (!cost_weight || *cost_weight < 0.0 || *cost_weight > 100.0)
+    return tools::Usage(kTool, "--cost-weight must be a number from 0 to 100", kUsage);
   auto time_limit = args->Number("time-limit", 1.0);
   if (!time_limit || *time_limit <= 0.0)
     return tools::Usage(kTool, "--time-limit must be a number > 0", kUsage);
@@ -87,7 +96,7 @@ int Main(int argc, char** argv) {
   nav::Plan plan;
   if (planner == "grid") {
     nav::GridPlannerOptions options;
-    if (movingai) options.cost_weight = 0.0;
+    options.cost_weight = *cost_weight;
     nav::GridPlanner grid_planner(costmap, options);
     plan = grid_planner.PlanPath(from, to);
   } else {

@@ -191,51 +191,55 @@ void RealMaps(int ompl_pairs, double ompl_limit) {
     for (int i = 0; i < 100; ++i)
       pairs.push_back(
           {grid->CellCenter(free_cells[pick(rng)]), grid->CellCenter(free_cells[pick(rng)])});
-    // The grid planner as HoloNav runs it (cost-aware: keeps clear of walls), and for the
-    // shortest path (cost weight 0), the objective OMPL's planners minimise: OMPL is compared
-    // with the latter, on its length.
-    // The grid planner as HoloNav runs it (cost-aware: keeps clear of walls, A*), and for the
-    // shortest path (cost weight 0), the objective OMPL's planners minimise, with jump points
-    // and with plain A*. OMPL is compared with the shortest, on its length.
-    GridPlanner planner(costmap);
-    GridPlanner shortest(costmap, {0.0, 1.0, true, true});
-    GridPlanner shortest_a_star(costmap, {0.0, 1.0, true, false});
+    // The grid planner cost-aware (keeps clear of walls: what HoloNav drives) and for the
+    // shortest path (cost weight 0, the objective OMPL's planners minimise), each with jump
+    // points (the default) and with plain A*, on the same pairs. OMPL is compared with the
+    // shortest, on its length.
+    struct Variant {
+      const char* label;
+      GridPlanner planner;
+      std::vector<double> times, lengths;
+    };
+    Variant variants[] = {
+        {"jump points, cost-aware", GridPlanner(costmap), {}, {}},
+        {"A*, cost-aware", GridPlanner(costmap, {3.0, 1.0, true, false}), {}, {}},
+        {"jump points, shortest", GridPlanner(costmap, {0.0, 1.0, true, true}), {}, {}},
+        {"A*, shortest", GridPlanner(costmap, {0.0, 1.0, true, false}), {}, {}}};
+    Variant& shortest = variants[2];
     // The jump points' run bitmaps are built once for a costmap (and after each change of it):
-    // timed apart, then the queries.
-    const auto build_start = std::chrono::steady_clock::now();
-    RunBits runs;
-    runs.Update(costmap);
-    const double build_ms =
-        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - build_start)
-            .count();
-    shortest.PlanPath(pairs[0].first, pairs[0].first);
-    std::vector<double> times, lengths, shortest_times, shortest_lengths, a_star_times;
+    // timed apart (both kinds), then built in the planners before the queries.
+    double build_ms[2];
+    for (const bool costs_count : {false, true}) {
+      const auto build_start = std::chrono::steady_clock::now();
+      RunBits runs;
+      runs.Update(costmap, costs_count);
+      build_ms[costs_count] =
+          std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - build_start)
+              .count();
+    }
+    for (Variant& v : variants) v.planner.PlanPath(pairs[0].first, pairs[0].first);
     std::vector<std::pair<std::size_t, double>> solved;  // pair index, shortest grid length
     std::vector<double> solved_times;                    // the shortest grid's, for those pairs
     for (std::size_t i = 0; i < pairs.size(); ++i) {
-      const Plan plan = planner.PlanPath(pairs[i].first, pairs[i].second);
-      times.push_back(plan.plan_ms);
-      if (plan.found()) lengths.push_back(plan.length);
-      const Plan s = shortest.PlanPath(pairs[i].first, pairs[i].second);
-      shortest_times.push_back(s.plan_ms);
-      a_star_times.push_back(shortest_a_star.PlanPath(pairs[i].first, pairs[i].second).plan_ms);
-      if (s.found()) {
-        shortest_lengths.push_back(s.length);
-        solved.push_back({i, s.length});
-        solved_times.push_back(s.plan_ms);
+      for (Variant& v : variants) {
+        const Plan plan = v.planner.PlanPath(pairs[i].first, pairs[i].second);
+        v.times.push_back(plan.plan_ms);
+        if (plan.found()) v.lengths.push_back(plan.length);
+        if (&v == &shortest && plan.found()) {
+          solved.push_back({i, plan.length});
+          solved_times.push_back(plan.plan_ms);
+        }
       }
     }
-    std::printf("| %s | %d | grid (A*, cost-aware) | %zu / 100 | %.2f | %.2f | %.2f | - |\n", name,
-                grid->width * grid->height, lengths.size(), Percentile(times, 0.5),
-                Percentile(times, 0.95), Percentile(lengths, 0.5));
-    std::printf("| %s | | grid (A*, shortest) | %zu / 100 | %.2f | %.2f | %.2f | - |\n", name,
-                solved.size(), Percentile(a_star_times, 0.5), Percentile(a_star_times, 0.95),
-                Percentile(shortest_lengths, 0.5));
     std::printf(
-        "| %s | | grid (jump points, shortest; run bitmaps built once in %.1f ms) | %zu / 100 | "
-        "%.3f | %.3f | %.2f | - |\n",
-        name, build_ms, solved.size(), Percentile(shortest_times, 0.5),
-        Percentile(shortest_times, 0.95), Percentile(shortest_lengths, 0.5));
+        "| %s | %d | run bitmaps, built once a costmap: %.1f ms (shortest), %.1f ms "
+        "(cost-aware) | | | | | |\n",
+        name, grid->width * grid->height, build_ms[0], build_ms[1]);
+    for (const Variant& v : variants) {
+      std::printf("| %s | | grid (%s) | %zu / 100 | %.3f | %.3f | %.2f | - |\n", name, v.label,
+                  v.lengths.size(), Percentile(v.times, 0.5), Percentile(v.times, 0.95),
+                  Percentile(v.lengths, 0.5));
+    }
     // The grid's median on the pairs OMPL runs on, for the ratio.
     std::vector<double> ompl_pair_times(
         solved_times.begin(),

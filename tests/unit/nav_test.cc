@@ -199,81 +199,125 @@ OccupancyGrid RandomGrid(std::mt19937_64& rng, int width, int height, double den
   return g;
 }
 
+CostmapOptions InflatedCells() {  // on a resolution-1 grid: costs up to 2.5 cells out
+  CostmapOptions o;
+  o.inscribed_radius_m = 0.0;
+  o.inflation_radius_m = 2.5;
+  o.cost_scaling_factor = 0.8;
+  return o;
+}
+
 // The runs of jump point search read 64 cells a word; stepping a cell at a time is the
-// reference, in all four directions, on widths either side of a word.
+// reference, in all four directions, on widths either side of a word, with costs not counting
+// (runs through every traversable cell) and counting (only through open cells: cost 0 and no
+// costly neighbour; the first other traversable cell ends the run as a jump point).
 TEST(RunBits, WordScansEqualStepByStep) {
   std::mt19937_64 rng(61);
   for (const int width : {1, 2, 63, 64, 65, 130, 200})
-    for (const double density : {0.001, 0.08}) {
-      const Costmap costmap(RandomGrid(rng, width, 70, density, density < 0.01 ? 0 : 3),
-                            NoInflation());
-      RunBits runs;
-      runs.Update(costmap);
-      auto free = [&](int x, int y) { return costmap.Traversable({x, y}); };
-      auto reference = [&](int x, int y, int dx, int dy, int gx, int gy) {
-        for (int n = 1;; ++n) {
-          x += dx;
-          y += dy;
-          if (!free(x, y)) return 0;
-          if (x == gx && y == gy) return n;
-          const bool forced = dx != 0 ? (free(x, y - 1) && !free(x - dx, y - 1)) ||
-                                            (free(x, y + 1) && !free(x - dx, y + 1))
-                                      : (free(x - 1, y) && !free(x - 1, y - dy)) ||
-                                            (free(x + 1, y) && !free(x + 1, y - dy));
-          if (forced) return n;
+    for (const double density : {0.001, 0.08})
+      for (const bool costs_count : {false, true}) {
+        const Costmap costmap(RandomGrid(rng, width, 70, density, density < 0.01 ? 0 : 3),
+                              costs_count ? InflatedCells() : NoInflation());
+        RunBits runs;
+        runs.Update(costmap, costs_count);
+        auto free = [&](int x, int y) { return costmap.Traversable({x, y}); };
+        auto costly = [&](int x, int y) { return free(x, y) && costmap.Cost({x, y}) != kFreeCost; };
+        auto open = [&](int x, int y) {
+          if (!free(x, y)) return false;
+          if (!costs_count) return true;
+          for (int dy = -1; dy <= 1; ++dy)
+            for (int dx = -1; dx <= 1; ++dx)
+              if (costly(x + dx, y + dy)) return false;
+          return true;
+        };
+        auto reference = [&](int x, int y, int dx, int dy, int gx, int gy) {
+          for (int n = 1;; ++n) {
+            x += dx;
+            y += dy;
+            if (!free(x, y)) return 0;
+            if ((x == gx && y == gy) || !open(x, y)) return n;
+            const bool forced = dx != 0 ? (free(x, y - 1) && !free(x - dx, y - 1)) ||
+                                              (free(x, y + 1) && !free(x - dx, y + 1))
+                                        : (free(x - 1, y) && !free(x - 1, y - dy)) ||
+                                              (free(x + 1, y) && !free(x + 1, y - dy));
+            if (forced) return n;
+          }
+        };
+        std::uniform_int_distribution<int> column(0, width - 1), row(0, 69);
+        const int kDirections[4][2] = {{1, 0}, {-1, 0}, {0, 1}, {0, -1}};
+        int long_runs = 0, ended_by_costs = 0;
+        for (int k = 0; k < 3000; ++k) {
+          const int x = column(rng), y = row(rng);
+          ASSERT_EQ(runs.Open(x, y), open(x, y)) << "(" << x << ", " << y << ")";
+          // Half the goals on the run's line, so reaching the goal is tested too.
+          const int gx = k % 2 ? column(rng) : x, gy = k % 4 == 1 ? y : row(rng);
+          for (const auto& d : kDirections) {
+            const int expected = reference(x, y, d[0], d[1], gx, gy);
+            ASSERT_EQ(runs.Run(x, y, d[0], d[1], gx, gy), expected)
+                << "width " << width << (costs_count ? ", costs count" : "") << " from (" << x
+                << ", " << y << ") towards (" << d[0] << ", " << d[1] << "), goal (" << gx << ", "
+                << gy << ")";
+            long_runs += expected > 64;
+            ended_by_costs += expected > 0 && !open(x + expected * d[0], y + expected * d[1]);
+          }
         }
-      };
-      std::uniform_int_distribution<int> column(0, width - 1), row(0, 69);
-      const int kDirections[4][2] = {{1, 0}, {-1, 0}, {0, 1}, {0, -1}};
-      int long_runs = 0;
-      for (int k = 0; k < 3000; ++k) {
-        const int x = column(rng), y = row(rng);
-        // Half the goals on the run's line, so reaching the goal is tested too.
-        const int gx = k % 2 ? column(rng) : x, gy = k % 4 == 1 ? y : row(rng);
-        for (const auto& d : kDirections) {
-          const int expected = reference(x, y, d[0], d[1], gx, gy);
-          ASSERT_EQ(runs.Run(x, y, d[0], d[1], gx, gy), expected)
-              << "width " << width << " from (" << x << ", " << y << ") towards (" << d[0] << ", "
-              << d[1] << "), goal (" << gx << ", " << gy << ")";
-          long_runs += expected > 64;
+        if (width >= 130 && density < 0.01) {
+          EXPECT_GT(long_runs, 0) << "no run crossed a whole word";
+        }
+        if (costs_count && width >= 63) {
+          EXPECT_GT(ended_by_costs, 0) << "no run ended at a costly cell's neighbour";
         }
       }
-      if (width >= 130 && density < 0.01) {
-        EXPECT_GT(long_runs, 0) << "no run crossed a whole word";
-      }
-    }
 }
 
-// Jump point search keeps A*'s optimum: on random grids both find a path or neither, of the
-// same lattice length, and the smoothed path stays in free cells and is never longer.
+// Jump point search keeps A*'s optimum: on random grids, with and without inflation costs
+// (where they count, runs pass only through cost-0 space and the rest is expanded cell by
+// cell), both find a path or neither, of the same lattice length and cost, and the smoothed
+// path stays in free cells and is never longer.
 TEST(GridPlanner, JumpPointsFindTheSameOptimumAsAStarOnRandomGrids) {
   std::mt19937_64 rng(62);
-  int solved = 0, fewer_expanded = 0, trials = 0;
-  for (int map = 0; map < 12; ++map) {
-    const int width = 20 + 23 * map, height = 30 + 11 * map;
-    const Costmap costmap(RandomGrid(rng, width, height, 0.05 + 0.025 * map), NoInflation());
-    GridPlanner jump(costmap, {0.0, 1.0, true, true});
-    GridPlanner a_star(costmap, {0.0, 1.0, true, false});
-    std::uniform_int_distribution<int> column(0, width - 1), row(0, height - 1);
-    for (int k = 0; k < 60; ++k) {
-      const Cell start{column(rng), row(rng)}, goal{column(rng), row(rng)};
-      if (!costmap.Traversable(start) || !costmap.Traversable(goal)) continue;
-      ++trials;
-      const Plan expected = a_star.PlanCells(start, goal);
-      const Plan plan = jump.PlanCells(start, goal);
-      ASSERT_EQ(plan.status, expected.status) << "map " << map << " trial " << k;
-      if (!plan.found()) continue;
-      ++solved;
-      ASSERT_NEAR(plan.raw_length, expected.raw_length, 1e-9) << "map " << map << " trial " << k;
-      EXPECT_LE(plan.length, plan.raw_length + 1e-9);
-      for (std::size_t i = 1; i < plan.path.size(); ++i)
-        ASSERT_TRUE(SegmentTraversable(costmap, plan.path[i - 1], plan.path[i]));
-      fewer_expanded += jump.Expanded() < a_star.Expanded();
+  const CostmapOptions inflated = InflatedCells();
+  for (const double cost_weight : {0.0, 3.0}) {
+    int solved = 0, fewer_expanded = 0, more_expanded = 0, trials = 0;
+    for (int map = 0; map < 12; ++map) {
+      const int width = 20 + 23 * map, height = 30 + 11 * map;
+      const Costmap costmap(RandomGrid(rng, width, height, 0.01 + 0.02 * map),
+                            map % 2 ? inflated : NoInflation());
+      GridPlanner jump(costmap, {cost_weight, 1.0, true, true});
+      GridPlanner a_star(costmap, {cost_weight, 1.0, true, false});
+      std::uniform_int_distribution<int> column(0, width - 1), row(0, height - 1);
+      for (int k = 0; k < 60; ++k) {
+        const Cell start{column(rng), row(rng)}, goal{column(rng), row(rng)};
+        if (!costmap.Traversable(start) || !costmap.Traversable(goal)) continue;
+        ++trials;
+        const Plan expected = a_star.PlanCells(start, goal);
+        const Plan plan = jump.PlanCells(start, goal);
+        ASSERT_EQ(plan.status, expected.status)
+            << "cost weight " << cost_weight << " map " << map << " trial " << k;
+        if (!plan.found()) continue;
+        ++solved;
+        // Equal cost (what both minimise) to the fixed point's rounding; with costs, several
+        // paths of that cost may differ in length, so the length is compared without them.
+        ASSERT_NEAR(jump.LastCost(), a_star.LastCost(), 1e-6)
+            << "cost weight " << cost_weight << " map " << map << " trial " << k;
+        if (cost_weight == 0.0) {
+          ASSERT_NEAR(plan.raw_length, expected.raw_length, 1e-9);
+        }
+        EXPECT_LE(plan.length, plan.raw_length + 1e-9);
+        for (std::size_t i = 1; i < plan.path.size(); ++i)
+          ASSERT_TRUE(SegmentTraversable(costmap, plan.path[i - 1], plan.path[i]));
+        fewer_expanded += jump.Expanded() < a_star.Expanded();
+        more_expanded += jump.Expanded() > a_star.Expanded();
+      }
     }
+    EXPECT_GT(solved, 200);
+    EXPECT_GT(solved, trials / 2);
+    // The point of it. Where costs count, the inflated maps here are mostly costly cells,
+    // which both expand alike.
+    EXPECT_GT(fewer_expanded, solved * (cost_weight == 0.0 ? 8 : 5) / 10)
+        << "cost weight " << cost_weight;
+    EXPECT_LT(more_expanded, solved / 20) << "cost weight " << cost_weight;
   }
-  EXPECT_GT(solved, 200);
-  EXPECT_GT(solved, trials / 3);
-  EXPECT_GT(fewer_expanded, solved * 9 / 10);  // the point of it
 }
 
 // The runs are rebuilt when the costmap changes: the same planner goes around an obstacle

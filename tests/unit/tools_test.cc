@@ -324,6 +324,16 @@ TEST(HolonavPlan, PrintsJsonOnMapServerAndMovingAiMaps) {
   EXPECT_TRUE((*j)["found"].get<bool>());
   EXPECT_GT((*j)["length"].get<double>(), 13.0);  // at least the straight line
   EXPECT_EQ((*j)["path"][0], nlohmann::json({33.0, 29.0}));
+  // The shortest path (jump point search) is shorter than the one that keeps clear of walls.
+  run = PlanTool("--map " + data +
+                 "/maps/willow-2010-02-18-0.10.yaml --start 33,29 --goal 25,18 --cost-weight 0 "
+                 "--json");
+  ASSERT_EQ(run.status, 0) << run.output;
+  auto shortest = io::ParseJson(run.output, "plan");
+  ASSERT_TRUE(shortest.ok()) << run.output;
+  EXPECT_TRUE((*shortest)["found"].get<bool>());
+  EXPECT_LT((*shortest)["length"].get<double>(), (*j)["length"].get<double>());
+  EXPECT_GT((*shortest)["length"].get<double>(), 13.0);
   // MovingAI: cells, y from the top; the scenario's optimum is 2.82843 (the smoothed path is
   // never longer).
   run = PlanTool("--map " + data + "/movingai/den520d.map --start 100,163 --goal 98,165 --json");
@@ -351,6 +361,9 @@ TEST(HolonavPlan, BadArgumentsAndFiles) {
   run = PlanTool("--map x.yaml --start 1,2 --goal 2,3 --planner ompl-astar");
   EXPECT_EQ(run.status, 2);
   EXPECT_NE(run.output.find("unknown --planner"), std::string::npos);
+  run = PlanTool("--map x.yaml --start 1,2 --goal 2,3 --cost-weight -1");
+  EXPECT_EQ(run.status, 2);
+  EXPECT_NE(run.output.find("--cost-weight must be a number from 0 to 100"), std::string::npos);
   run = PlanTool("--map /nonexistent.yaml --start 1,2 --goal 2,3");
   EXPECT_EQ(run.status, 1);
   EXPECT_NE(run.output.find("cannot open /nonexistent.yaml"), std::string::npos);
