@@ -191,15 +191,15 @@ bool GridPlanner::PopOpen(std::uint32_t* index) {
   return false;
 }
 
-void GridPlanner::Relax(std::uint32_t from, std::uint32_t to, std::uint64_t step) {
+void GridPlanner::Relax(std::uint32_t from, int x, int y, std::uint64_t step) {
+  const std::uint32_t to = Index(x, y);
   if (stamp_[to] == closed_) return;
   const std::uint64_t g = g_[from] + step;
   if (stamp_[to] == open_ && g >= g_[to]) return;
   stamp_[to] = open_;
   g_[to] = g;
   parent_[to] = from;
-  const std::uint64_t h =
-      Heuristic(static_cast<int>(to % costmap_.Width()), static_cast<int>(to / costmap_.Width()));
+  const std::uint64_t h = Heuristic(x, y);
   Push(g + h, h, to);
 }
 
@@ -230,7 +230,7 @@ void GridPlanner::ExpandNeighbours(std::uint32_t current) {
     if (diagonal && (cost_[current + kDx[k]] >= kInscribedCost ||
                      cost_[current + offset[k] - kDx[k]] >= kInscribedCost))
       continue;
-    Relax(current, next, step_units_[diagonal][c]);
+    Relax(current, cx + kDx[k], cy + kDy[k], step_units_[diagonal][c]);
   }
 }
 
@@ -317,7 +317,7 @@ bool GridPlanner::SearchJumpPoints() {
           diagonal ? JumpDiagonal(x, y, dx, dy) : runs_.Run(x, y, dx, dy, goal_.x, goal_.y);
       if (n == 0) continue;
       // Every cell of a run costs 0 (or costs do not count).
-      Relax(current, Index(x + n * dx, y + n * dy),
+      Relax(current, x + n * dx, y + n * dy,
             static_cast<std::uint64_t>(n) * step_units_[diagonal][kFreeCost]);
     }
   }

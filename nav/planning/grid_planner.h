@@ -61,7 +61,7 @@ class GridPlanner {
   std::uint64_t Heuristic(int x, int y) const;
   void Push(std::uint64_t f, std::uint64_t h, std::uint32_t index);
   bool PopOpen(std::uint32_t* index);  ///< the next cell to expand, now closed
-  void Relax(std::uint32_t from, std::uint32_t to, std::uint64_t step);
+  void Relax(std::uint32_t from, int x, int y, std::uint64_t step);  ///< to cell (x, y)
   /// Inside and traversable (the casts fold the four bounds checks into two).
   bool Free(int x, int y) const {
     return static_cast<unsigned>(x) < static_cast<unsigned>(width_) &&
