@@ -1,5 +1,6 @@
 #include "costmap/costmap.h"
 
+#include <atomic>
 #include <cmath>
 #include <opencv2/imgproc.hpp>
 
@@ -64,7 +65,10 @@ void Costmap::Reinflate() {
       cost_[i] = kUnknownCost;
     }
   }
-  ++revision_;
+  // Unique across all costmaps: a costmap assigned over another (same address) must not look
+  // unchanged to a cache keyed on its revision.
+  static std::atomic<std::uint64_t> last_revision{0};
+  revision_ = ++last_revision;
 }
 
 std::uint8_t Costmap::CostAt(double x, double y) const {

@@ -55,7 +55,8 @@ class Costmap {
   void ClearObstacles();
   /// Recomputes the costs from the static and run-time layers.
   void Reinflate();
-  /// Changes whenever the costs may have (each Reinflate): for caches built from them.
+  /// Changes whenever the costs may have (each Reinflate), unique across costmaps: for caches
+  /// built from them.
   std::uint64_t Revision() const { return revision_; }
   std::size_t Index(const Cell& c) const { return static_cast<std::size_t>(c.y) * width_ + c.x; }
 

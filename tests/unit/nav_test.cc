@@ -338,6 +338,12 @@ TEST(GridPlanner, JumpPointsSeeObstaclesAddedAtRunTime) {
               1e-9);
   for (std::size_t i = 1; i < around.path.size(); ++i)
     EXPECT_TRUE(SegmentTraversable(costmap, around.path[i - 1], around.path[i]));
+  // A costmap assigned over this one (a map reloaded in place) is seen as a change too.
+  // (Built and re-inflated once, as this one was: a per-costmap count would match.)
+  Costmap reloaded(Grid(std::vector<std::string>(30, std::string(90, '.'))), NoInflation());
+  reloaded.Reinflate();
+  costmap = reloaded;
+  EXPECT_NEAR(jump.PlanCells({2, 15}, {87, 15}).raw_length, 85.0, 1e-12);
 }
 
 TEST(OmplPlanner, EveryPlannerFindsAValidPath) {
