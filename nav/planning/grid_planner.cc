@@ -261,7 +261,7 @@ int GridPlanner::JumpDiagonal(int x, int y, int dx, int dy) const {
 
 bool GridPlanner::SearchJumpPoints() {
   runs_.Update(costmap_, options_.cost_weight != 0.0);
-  const int width = costmap_.Width();
+  const int width = width_;
   auto sign = [](int v) { return (v > 0) - (v < 0); };
   std::uint32_t current = 0;
   while (PopOpen(&current)) {

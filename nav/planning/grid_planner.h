@@ -23,7 +23,9 @@
 namespace holonav::nav {
 
 struct GridPlannerOptions {
-  double cost_weight = 3.0;       ///< 0: shortest path; larger: more clearance
+  /// 0: shortest path; larger: more clearance. At most 100: a path's cost is summed in 64-bit
+  /// fixed point (grid_planner.cc), which 100 keeps far from overflowing on any map.
+  double cost_weight = 3.0;
   double heuristic_weight = 1.0;  ///< 1: A*; 0: Dijkstra (NavFn)
   bool smooth = true;
   /// Search over jump points (Jump Point Search) where every step of a length costs the same
