@@ -24,7 +24,8 @@ namespace holonav::nav {
 
 struct GridPlannerOptions {
   /// 0: shortest path; larger: more clearance. At most 100: a path's cost is summed in 64-bit
-  /// fixed point (grid_planner.cc), which 100 keeps far from overflowing on any map.
+  /// fixed point (grid_planner.cc); at 100 a step costs at most 6.2e11 units and a path has
+  /// fewer steps than the map has cells, so maps up to 29 M cells (5400 x 5400) cannot overflow.
   double cost_weight = 3.0;
   double heuristic_weight = 1.0;  ///< 1: A*; 0: Dijkstra (NavFn)
   bool smooth = true;
