@@ -151,6 +151,9 @@ void GridPlanner::BeginSearch(const Cell& start, const Cell& goal) {
   goal_ = goal;
   goal_index_ = Index(goal.x, goal.y);
   cost_ = costmap_.Data();
+  const bool use_landmarks = options_.landmarks > 0 && options_.cost_weight != 0.0;
+  landmarks_.Update(costmap_, step_units_, use_landmarks ? options_.landmarks : 0);
+  landmarks_.SetGoal(goal_index_);
   const std::uint32_t start_index = Index(start.x, start.y);
   heap_.clear();
   g_[start_index] = 0;
@@ -165,8 +168,11 @@ std::uint64_t GridPlanner::Heuristic(int x, int y) const {
   // Octile distance in the same fixed point as the steps: the exact cost of the shortest
   // obstacle-free path, so admissible and consistent (cell costs only add to it).
   const std::uint64_t dx = std::abs(goal_.x - x), dy = std::abs(goal_.y - y);
-  const std::uint64_t h =
+  std::uint64_t h =
       kDiagonalUnits * std::min(dx, dy) + kStraightUnits * (std::max(dx, dy) - std::min(dx, dy));
+  // The landmarks' bound where there are any (both admissible and consistent, so their maximum
+  // is too).
+  if (landmarks_.Count() > 0) h = std::max(h, landmarks_.LowerBound(Index(x, y)));
   if (options_.heuristic_weight == 1.0) return h;
   return static_cast<std::uint64_t>(
       std::llround(options_.heuristic_weight * static_cast<double>(h)));

@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "costmap/costmap.h"
+#include "planning/landmarks.h"
 #include "planning/plan.h"
 #include "planning/run_bits.h"
 
@@ -33,6 +34,11 @@ struct GridPlannerOptions {
   /// (everywhere with cost_weight 0; in cost-0 space away from the inflation otherwise) and
   /// cell by cell elsewhere: the same optimal cost, far fewer cells expanded. false: plain A*.
   bool jump_points = true;
+  /// Cost-aware plans (cost_weight > 0): the heuristic also takes the lower bounds of this many
+  /// landmarks (ALT, planning/landmarks.h), which see detours around walls; 0: octile only.
+  /// Costs count cells x landmarks x 4 bytes and landmarks + 1 floods of the map at the first
+  /// plan and after each change of the costmap (4 on the 1.7 M-cell warehouse: 27 MB, 0.9 s).
+  int landmarks = 4;
 };
 
 class GridPlanner {
@@ -92,7 +98,8 @@ class GridPlanner {
   Cell goal_{0, 0};
   std::uint32_t goal_index_ = 0;
   std::vector<OpenCell> heap_;
-  RunBits runs_;  ///< jump point search's straight runs, rebuilt when the costmap changes
+  RunBits runs_;         ///< jump point search's straight runs, rebuilt when the costmap changes
+  Landmarks landmarks_;  ///< the cost-aware heuristic's landmarks, likewise
   std::size_t expanded_ = 0;
 };
 

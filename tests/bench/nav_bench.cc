@@ -191,21 +191,22 @@ void RealMaps(int ompl_pairs, double ompl_limit) {
     for (int i = 0; i < 100; ++i)
       pairs.push_back(
           {grid->CellCenter(free_cells[pick(rng)]), grid->CellCenter(free_cells[pick(rng)])});
-    // The grid planner cost-aware (keeps clear of walls: what HoloNav drives) and for the
-    // shortest path (cost weight 0, the objective OMPL's planners minimise), each with jump
-    // points (the default) and with plain A*, on the same pairs. OMPL is compared with the
-    // shortest, on its length.
+    // The grid planner cost-aware (keeps clear of walls: what HoloNav drives, by default with
+    // jump points and landmarks) and for the shortest path (cost weight 0, the objective OMPL's
+    // planners minimise), with and without each speed-up, on the same pairs. OMPL is compared
+    // with the shortest, on its length.
     struct Variant {
       const char* label;
       GridPlanner planner;
       std::vector<double> times, lengths;
     };
     Variant variants[] = {
-        {"jump points, cost-aware", GridPlanner(costmap), {}, {}},
-        {"A*, cost-aware", GridPlanner(costmap, {3.0, 1.0, true, false}), {}, {}},
-        {"jump points, shortest", GridPlanner(costmap, {0.0, 1.0, true, true}), {}, {}},
-        {"A*, shortest", GridPlanner(costmap, {0.0, 1.0, true, false}), {}, {}}};
-    Variant& shortest = variants[2];
+        {"jump points and landmarks, cost-aware", GridPlanner(costmap), {}, {}},
+        {"jump points, cost-aware", GridPlanner(costmap, {3.0, 1.0, true, true, 0}), {}, {}},
+        {"A*, cost-aware", GridPlanner(costmap, {3.0, 1.0, true, false, 0}), {}, {}},
+        {"jump points, shortest", GridPlanner(costmap, {0.0, 1.0, true, true, 0}), {}, {}},
+        {"A*, shortest", GridPlanner(costmap, {0.0, 1.0, true, false, 0}), {}, {}}};
+    Variant& shortest = variants[3];
     // The jump points' run bitmaps are built once for a costmap (and after each change of it):
     // timed apart (both kinds), then built in the planners before the queries.
     double build_ms[2];
@@ -217,6 +218,12 @@ void RealMaps(int ompl_pairs, double ompl_limit) {
           std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - build_start)
               .count();
     }
+    // The landmarks likewise (4, the default, with the default cost weight's step costs).
+    const auto landmarks_start = std::chrono::steady_clock::now();
+    variants[0].planner.PlanPath(pairs[0].first, pairs[0].first);
+    const double landmarks_ms = std::chrono::duration<double, std::milli>(
+                                    std::chrono::steady_clock::now() - landmarks_start)
+                                    .count();
     for (Variant& v : variants) v.planner.PlanPath(pairs[0].first, pairs[0].first);
     std::vector<std::pair<std::size_t, double>> solved;  // pair index, shortest grid length
     std::vector<double> solved_times;                    // the shortest grid's, for those pairs
@@ -232,9 +239,9 @@ void RealMaps(int ompl_pairs, double ompl_limit) {
       }
     }
     std::printf(
-        "| %s | %d | run bitmaps, built once a costmap: %.1f ms (shortest), %.1f ms "
-        "(cost-aware) | | | | | |\n",
-        name, grid->width * grid->height, build_ms[0], build_ms[1]);
+        "| %s | %d | built once a costmap: run bitmaps %.1f ms (shortest), %.1f ms (cost-aware); "
+        "4 landmarks %.0f ms (with the bitmaps) | | | | | |\n",
+        name, grid->width * grid->height, build_ms[0], build_ms[1], landmarks_ms);
     for (const Variant& v : variants) {
       std::printf("| %s | | grid (%s) | %zu / 100 | %.3f | %.3f | %.2f | - |\n", name, v.label,
                   v.lengths.size(), Percentile(v.times, 0.5), Percentile(v.times, 0.95),

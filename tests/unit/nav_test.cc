@@ -270,10 +270,11 @@ TEST(RunBits, WordScansEqualStepByStep) {
       }
 }
 
-// Jump point search keeps A*'s optimum: on random grids, with and without inflation costs
-// (where they count, runs pass only through cost-0 space and the rest is expanded cell by
-// cell), both find a path or neither, of the same lattice length and cost, and the smoothed
-// path stays in free cells and is never longer.
+// Jump point search and the landmarks keep A*'s optimum: on random grids (some of them in
+// several unconnected parts), with and without inflation costs (where they count, runs pass
+// only through cost-0 space and the rest is expanded cell by cell, and the landmarks bound the
+// heuristic), all find a path or none, of the same cost (and length where costs do not count),
+// and the smoothed path stays in free cells and is never longer.
 TEST(GridPlanner, JumpPointsFindTheSameOptimumAsAStarOnRandomGrids) {
   std::mt19937_64 rng(62);
   const CostmapOptions inflated = InflatedCells();
@@ -283,8 +284,9 @@ TEST(GridPlanner, JumpPointsFindTheSameOptimumAsAStarOnRandomGrids) {
       const int width = 20 + 23 * map, height = 30 + 11 * map;
       const Costmap costmap(RandomGrid(rng, width, height, 0.01 + 0.02 * map),
                             map % 2 ? inflated : NoInflation());
-      GridPlanner jump(costmap, {cost_weight, 1.0, true, true});
-      GridPlanner a_star(costmap, {cost_weight, 1.0, true, false});
+      GridPlanner jump(costmap, {cost_weight, 1.0, true, true});  // and landmarks, with costs
+      GridPlanner a_star(costmap, {cost_weight, 1.0, true, false, 0});
+      GridPlanner a_star_landmarks(costmap, {cost_weight, 1.0, true, false, 4});
       std::uniform_int_distribution<int> column(0, width - 1), row(0, height - 1);
       for (int k = 0; k < 60; ++k) {
         const Cell start{column(rng), row(rng)}, goal{column(rng), row(rng)};
@@ -300,6 +302,9 @@ TEST(GridPlanner, JumpPointsFindTheSameOptimumAsAStarOnRandomGrids) {
         // paths of that cost may differ in length, so the length is compared without them.
         ASSERT_NEAR(jump.LastCost(), a_star.LastCost(), 1e-6)
             << "cost weight " << cost_weight << " map " << map << " trial " << k;
+        ASSERT_TRUE(a_star_landmarks.PlanCells(start, goal).found());
+        ASSERT_NEAR(a_star_landmarks.LastCost(), a_star.LastCost(), 1e-6)
+            << "landmarks, cost weight " << cost_weight << " map " << map << " trial " << k;
         if (cost_weight == 0.0) {
           ASSERT_NEAR(plan.raw_length, expected.raw_length, 1e-9);
         }
@@ -318,6 +323,39 @@ TEST(GridPlanner, JumpPointsFindTheSameOptimumAsAStarOnRandomGrids) {
         << "cost weight " << cost_weight;
     EXPECT_LT(more_expanded, solved / 20) << "cost weight " << cost_weight;
   }
+}
+
+// The landmarks see detours: on willow (rooms off corridors), cost-aware A* with them expands
+// fewer cells than with the octile distance alone, for the same optimal cost.
+TEST(GridPlanner, LandmarksExpandFewerCellsOnWillowForTheSameCost) {
+  auto grid = LoadMapServerMap(kData + "/maps/willow-2010-02-18-0.10.yaml");
+  ASSERT_TRUE(grid.ok()) << grid.error();
+  const Costmap costmap(*grid, CostmapOptions{});
+  GridPlanner octile(costmap, {3.0, 1.0, true, false, 0});
+  GridPlanner landmarks(costmap, {3.0, 1.0, true, false, 4});
+  std::vector<Cell> free_cells;
+  for (int y = 0; y < grid->height; ++y)
+    for (int x = 0; x < grid->width; ++x)
+      if (costmap.Traversable({x, y})) free_cells.push_back({x, y});
+  std::mt19937_64 rng(63);
+  std::uniform_int_distribution<std::size_t> pick(0, free_cells.size() - 1);
+  int solved = 0, fewer = 0;
+  std::size_t expanded_octile = 0, expanded_landmarks = 0;
+  for (int k = 0; k < 40; ++k) {
+    const Cell start = free_cells[pick(rng)], goal = free_cells[pick(rng)];
+    const Plan a = octile.PlanCells(start, goal);
+    const Plan b = landmarks.PlanCells(start, goal);
+    ASSERT_EQ(a.status, b.status);
+    if (!a.found()) continue;
+    ++solved;
+    EXPECT_NEAR(landmarks.LastCost(), octile.LastCost(), 1e-6);
+    fewer += landmarks.Expanded() < octile.Expanded();
+    expanded_octile += octile.Expanded();
+    expanded_landmarks += landmarks.Expanded();
+  }
+  EXPECT_GT(solved, 30);
+  EXPECT_GT(fewer, solved * 8 / 10);
+  EXPECT_LT(expanded_landmarks * 2, expanded_octile) << "not even half as many";
 }
 
 // The runs are rebuilt when the costmap changes: the same planner goes around an obstacle
