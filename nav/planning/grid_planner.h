@@ -6,8 +6,9 @@
 // is optimal for that cost. Costs are summed in fixed point (exact ties, broken towards the
 // goal). Where every step of a length costs the same (all of the map with cost_weight 0, the
 // cost-0 space away from walls otherwise) the search runs over jump points instead of
-// neighbours (Jump Point Search): the same optimum, far fewer cells expanded. The path is then
-// smoothed by string pulling: a waypoint is dropped when the straight segment that replaces it
+// neighbours (Jump Point Search): the same optimum, far fewer cells expanded. Cost-aware plans
+// also bound the heuristic with landmarks (ALT), which see the detours around walls. The path is
+// then smoothed by string pulling: a waypoint is dropped when the straight segment that replaces it
 // crosses only traversable cells no costlier than the ones it replaces, so the smoothed path never
 // leaves free space and is never longer. Buffers are reused between queries (generation stamps: no
 // per-query map-sized allocation); the jump points' bitmaps are rebuilt only when the costmap
