@@ -10,6 +10,7 @@ namespace holonav::nav {
 
 void Landmarks::Update(const Costmap& costmap, const std::uint64_t (&step_units)[2][256],
                        int count) {
+  count = std::max(count, 0);
   std::uint32_t step[2][256];
   for (int d = 0; d < 2; ++d)
     for (int c = 0; c < 256; ++c)

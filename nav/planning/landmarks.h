@@ -23,7 +23,7 @@ class Landmarks {
  public:
   /// step_units: the planner's fixed-point step costs ([diagonal][cell cost], 2^32 a cell).
   /// Recomputes (count Dijkstra floods of the whole map, plus one to start) when the costmap's
-  /// revision, the step costs' table or count changes; count 0 clears.
+  /// revision, the step costs' table or count changes; count 0 (or less) clears.
   void Update(const Costmap& costmap, const std::uint64_t (&step_units)[2][256], int count);
   /// The goal for the bounds that follow.
   void SetGoal(std::uint32_t goal_index);
