@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 
+#include "planning/lattice.h"
 #include "planning/segment.h"
 
 namespace holonav::nav {
@@ -106,9 +107,8 @@ Plan GridPlanner::PlanCells(const Cell& start, const Cell& goal) {
                    begin);
   // The parent chain, goal first: neighbours (A*) or the ends of straight and diagonal runs
   // (jump points); each run is filled in cell by cell.
-  const int width = costmap_.Width();
-  auto cell_of = [width](std::uint32_t i) {
-    return Cell{static_cast<int>(i % width), static_cast<int>(i / width)};
+  auto cell_of = [this](std::uint32_t i) {
+    return Cell{static_cast<int>(i % width_), static_cast<int>(i / width_)};
   };
   std::vector<Cell> cells = {cell_of(goal_index_)};
   for (std::uint32_t i = goal_index_; parent_[i] != kNoParent; i = parent_[i]) {
@@ -219,25 +219,11 @@ bool GridPlanner::SearchNeighbours() {
 }
 
 void GridPlanner::ExpandNeighbours(std::uint32_t current) {
-  static const int kDx[8] = {1, -1, 0, 0, 1, 1, -1, -1};
-  static const int kDy[8] = {0, 0, 1, -1, 1, -1, 1, -1};
-  const std::ptrdiff_t offset[8] = {1,          -1,         width_,     -width_,
-                                    width_ + 1, 1 - width_, width_ - 1, -width_ - 1};
-  const int cx = static_cast<int>(current % width_);
-  const int cy = static_cast<int>(current / width_);
-  const bool border = cx == 0 || cy == 0 || cx == width_ - 1 || cy == height_ - 1;
-  for (int k = 0; k < 8; ++k) {
-    if (border && !costmap_.Contains({cx + kDx[k], cy + kDy[k]})) continue;
-    const std::uint32_t next = static_cast<std::uint32_t>(current + offset[k]);
-    const std::uint8_t c = cost_[next];
-    if (c >= kInscribedCost) continue;
-    const bool diagonal = k >= 4;
-    // No corner cutting: a diagonal step needs both side cells traversable.
-    if (diagonal && (cost_[current + kDx[k]] >= kInscribedCost ||
-                     cost_[current + offset[k] - kDx[k]] >= kInscribedCost))
-      continue;
-    Relax(current, cx + kDx[k], cy + kDy[k], step_units_[diagonal][c]);
-  }
+  ForEachLatticeStep(cost_, width_, height_, static_cast<int>(current % width_),
+                     static_cast<int>(current / width_),
+                     [&](std::uint32_t next, int x, int y, bool diagonal) {
+                       Relax(current, x, y, step_units_[diagonal][cost_[next]]);
+                     });
 }
 
 // Jump Point Search (Harabor & Grastien, AAAI 2011) without corner cutting. Among paths of
@@ -267,12 +253,11 @@ int GridPlanner::JumpDiagonal(int x, int y, int dx, int dy) const {
 
 bool GridPlanner::SearchJumpPoints() {
   runs_.Update(costmap_, options_.cost_weight != 0.0);
-  const int width = width_;
   auto sign = [](int v) { return (v > 0) - (v < 0); };
   std::uint32_t current = 0;
   while (PopOpen(&current)) {
     if (current == goal_index_) return true;
-    const int x = static_cast<int>(current % width), y = static_cast<int>(current / width);
+    const int x = static_cast<int>(current % width_), y = static_cast<int>(current / width_);
     if (!runs_.Open(x, y)) {  // a costly cell or one next to them: step by step
       ExpandNeighbours(current);
       continue;
@@ -291,8 +276,8 @@ bool GridPlanner::SearchJumpPoints() {
         for (int dx = -1; dx <= 1; ++dx)
           if (dx != 0 || dy != 0) add(dx, dy);
     } else {
-      const int px = static_cast<int>(parent_[current] % width);
-      const int py = static_cast<int>(parent_[current] / width);
+      const int px = static_cast<int>(parent_[current] % width_);
+      const int py = static_cast<int>(parent_[current] / width_);
       const int dx = sign(x - px), dy = sign(y - py);
       if (dx != 0 && dy != 0) {
         add(dx, 0);

@@ -6,6 +6,8 @@
 #include <queue>
 #include <utility>
 
+#include "planning/lattice.h"
+
 namespace holonav::nav {
 
 void Landmarks::Update(const Costmap& costmap, const std::uint64_t (&step_units)[2][256],
@@ -89,25 +91,6 @@ void Landmarks::SetGoal(std::uint32_t goal_index) {
     goal_distance_[static_cast<std::size_t>(k)] = distance_[k * cells_ + goal_index];
 }
 
-template <typename Visit>
-void Landmarks::ForEachStep(std::uint32_t i, Visit&& visit) const {
-  static const int kDx[8] = {1, -1, 0, 0, 1, 1, -1, -1};
-  static const int kDy[8] = {0, 0, 1, -1, 1, -1, 1, -1};
-  const std::uint8_t* cost = costmap_->Data();
-  auto free = [&](int x, int y) {
-    return x >= 0 && y >= 0 && x < width_ && y < height_ &&
-           cost[static_cast<std::size_t>(y) * width_ + x] < kInscribedCost;
-  };
-  const int x = static_cast<int>(i % width_), y = static_cast<int>(i / width_);
-  for (int k = 0; k < 8; ++k) {
-    const int nx = x + kDx[k], ny = y + kDy[k];
-    if (!free(nx, ny)) continue;
-    const bool diagonal = k >= 4;
-    if (diagonal && (!free(x + kDx[k], y) || !free(x, y + kDy[k]))) continue;  // as the planner
-    visit(static_cast<std::uint32_t>(ny) * width_ + nx, diagonal);
-  }
-}
-
 std::vector<std::uint32_t> Landmarks::Parts() const {
   const std::uint8_t* cost = costmap_->Data();
   std::vector<std::uint32_t> part(cells_, kUnreached);
@@ -120,12 +103,13 @@ std::vector<std::uint32_t> Landmarks::Parts() const {
     while (!queue.empty()) {
       const std::uint32_t i = queue.back();
       queue.pop_back();
-      ForEachStep(i, [&](std::uint32_t j, bool) {
-        if (part[j] == kUnreached) {
-          part[j] = parts;
-          queue.push_back(j);
-        }
-      });
+      ForEachLatticeStep(cost, width_, height_, static_cast<int>(i % width_),
+                         static_cast<int>(i / width_), [&](std::uint32_t j, int, int, bool) {
+                           if (part[j] == kUnreached) {
+                             part[j] = parts;
+                             queue.push_back(j);
+                           }
+                         });
     }
     ++parts;
   }
@@ -143,16 +127,18 @@ void Landmarks::Flood(std::uint32_t from, std::vector<std::uint32_t>& out) const
     const auto [d, i] = open.top();
     open.pop();
     if (d > out[i]) continue;
-    ForEachStep(i, [&, d = d, i = i](std::uint32_t j, bool diagonal) {
-      // Symmetric: the cheaper of the two directions of this step.
-      const std::uint64_t step = std::min(step_[diagonal][cost[j]], step_[diagonal][cost[i]]);
-      const std::uint64_t next = d + step;
-      if (next >= kUnreached) return;  // beyond what 32 bits hold: no bound there
-      if (next < out[j]) {
-        out[j] = static_cast<std::uint32_t>(next);
-        open.push({next, j});
-      }
-    });
+    ForEachLatticeStep(
+        cost, width_, height_, static_cast<int>(i % width_), static_cast<int>(i / width_),
+        [&, d = d, i = i](std::uint32_t j, int, int, bool diagonal) {
+          // Symmetric: the cheaper of the two directions of this step.
+          const std::uint64_t step = std::min(step_[diagonal][cost[j]], step_[diagonal][cost[i]]);
+          const std::uint64_t next = d + step;
+          if (next >= kUnreached) return;  // beyond what 32 bits hold: no bound there
+          if (next < out[j]) {
+            out[j] = static_cast<std::uint32_t>(next);
+            open.push({next, j});
+          }
+        });
   }
 }
 

@@ -49,9 +49,6 @@ class Landmarks {
   void Flood(std::uint32_t from, std::vector<std::uint32_t>& out) const;
   /// The connected part of each cell (0, 1, ...; kUnreached where blocked).
   std::vector<std::uint32_t> Parts() const;
-  /// visit(neighbour, diagonal) for every step the planner may take from cell i.
-  template <typename Visit>
-  void ForEachStep(std::uint32_t i, Visit&& visit) const;
 
   const Costmap* costmap_ = nullptr;
   std::uint64_t revision_ = ~std::uint64_t{0};

@@ -10,13 +10,8 @@
 namespace holonav::nav {
 namespace {
 
-// The running test's own directory (created on first use in each test).
-std::string Dir() {
-  static std::string dir, owner;
-  const std::string test = ::testing::UnitTest::GetInstance()->current_test_info()->name();
-  if (owner != test) dir = holonav::testing::FreshTestDir(), owner = test;
-  return dir;
-}
+// The running test's own directory.
+std::string Dir() { return holonav::testing::TestDir(); }
 
 /// Writes a 3x2 P5 image (rows top to bottom) and a YAML with `extra` keys.
 std::string WriteMap(const std::string& name, const std::vector<unsigned char>& pixels, int w,

@@ -24,4 +24,18 @@ inline std::string FreshTestDir(const std::string& sub = "") {
   return dir;
 }
 
+// The running test's directory, emptied on its first use in each test and kept afterwards (for
+// helpers that make several files in one test).
+inline const std::string& TestDir() {
+  static std::string dir, owner;
+  const ::testing::TestInfo* info = ::testing::UnitTest::GetInstance()->current_test_info();
+  const std::string test =
+      info ? std::string(info->test_suite_name()) + "." + info->name() : "global";
+  if (owner != test) {
+    dir = FreshTestDir();
+    owner = test;
+  }
+  return dir;
+}
+
 }  // namespace holonav::testing

@@ -49,13 +49,8 @@ CommandResult PlanTool(const std::string& args) {
   return {WEXITSTATUS(::pclose(pipe)), output};
 }
 
-// A file in the running test's own directory (created on first use in each test).
-std::string Tmp(const std::string& name) {
-  static std::string dir, owner;
-  const std::string test = ::testing::UnitTest::GetInstance()->current_test_info()->name();
-  if (owner != test) dir = holonav::testing::FreshTestDir(), owner = test;
-  return dir + "/" + name;
-}
+// A file in the running test's own directory.
+std::string Tmp(const std::string& name) { return holonav::testing::TestDir() + "/" + name; }
 
 TEST(HolonavSim, CalibLogWritesALogAndTheTruth) {
   const CommandResult run = Sim("calib-log --method two-rotation --seed 3 --out " +
