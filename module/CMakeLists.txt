@@ -1,7 +1,7 @@
 # module/: the HoloNav service's core libraries and tools. One target per concept folder.
 
 # common: Result/Status and atomic file writes (no dependencies).
-add_library(holonav_common common/atomic_file.cc)
+add_library(holonav_common common/atomic_file.cc common/secrets.cc)
 target_include_directories(holonav_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(holonav_common PRIVATE holonav_warnings)
 
@@ -95,7 +95,7 @@ target_link_libraries(holonav_sim_service PUBLIC holonav_service holonav_sim PRI
 # The whole system on a PC: the service on the simulated Pepper, the bridge, the simulated
 # companion app (holonav --sim, tests, the headless demo).
 # http: the web page's API and HTTP server (Beast).
-add_library(holonav_http http/api.cc http/http_server.cc)
+add_library(holonav_http http/api.cc http/http_server.cc http/operator_access.cc)
 target_include_directories(holonav_http PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(holonav_http PUBLIC holonav_service Boost::boost Threads::Threads
   opencv_imgcodecs opencv_imgproc opencv_objdetect PRIVATE holonav_warnings)

@@ -24,6 +24,7 @@ async function api(method, path, body) {
     const response = await fetch(path, options);
     const text = await response.text();
     const json = text ? JSON.parse(text) : {};
+    if (response.status === 401 && path !== '/api/login') showLogin('');
     if (!response.ok) throw new Error(json.error || `${response.status} ${response.statusText}`);
     showError('');
     return json;
@@ -40,11 +41,71 @@ function connectEvents() {
     state = JSON.parse(event.data);
     update();
   };
-  ws.onclose = () => {
+  ws.onclose = async () => {
     $('state').textContent = 'reconnecting…';
     $('state').dataset.state = 'lost';
+    // The upgrade is refused without a session (a restarted robot forgot it): log in again.
+    const r = await fetch('/api/state').catch(() => null);
+    if (r && r.status === 401) return showLogin('');
     setTimeout(connectEvents, 1000);
   };
+}
+
+// ---------------------------------------------------------------------------- login
+// The page logs in once with the operator key (docs/api.md, "Security model"): from the
+// address's fragment (#key=... as Pepper's tablet opens it, #login=... from a login code shown
+// on the tablet), or typed into the login form. The server answers with an HttpOnly session
+// cookie; the page removes the key from the address bar at once and never stores it.
+
+/// {key} or {link} from the fragment, which is then removed from the address (and history).
+function takeCredentialFromHash() {
+  const params = new URLSearchParams(location.hash.slice(1));
+  const key = params.get('key'), link = params.get('login');
+  if (!key && !link) return null;
+  history.replaceState(null, '', `${location.pathname}${location.search}#pairing`);
+  return key ? { key } : { link };
+}
+
+async function login(credential) {
+  const r = await api('POST', '/api/login', credential);
+  if (!r) {
+    showLogin($('error').textContent);
+    return false;
+  }
+  $('login').hidden = true;
+  $('content').hidden = false;
+  return true;
+}
+
+function showLogin(message) {
+  $('login').hidden = false;
+  $('content').hidden = true;
+  $('login-error').textContent = message;
+  $('login-error').hidden = !message;
+  $('state').textContent = 'log in';
+  $('state').dataset.state = 'lost';
+}
+
+/// While "Show login code" is held, a one-time login link (5 minutes) as a QR code.
+function holdForLoginCode() {
+  const button = $('login-code');
+  let shown = false;
+  const show = async (e) => {
+    e.preventDefault();
+    shown = true;
+    const r = await api('POST', '/api/login-link');
+    if (!r || !shown) return;
+    $('login-qr').src = r.qr;
+    $('login-url').textContent = `valid ${Math.round(r.expires_in_s / 60)} minutes, once`;
+    $('login-qr-box').hidden = false;
+  };
+  const hide = () => {
+    shown = false;
+    $('login-qr-box').hidden = true;
+    $('login-qr').removeAttribute('src');
+  };
+  button.addEventListener('pointerdown', show);
+  for (const type of ['pointerup', 'pointerleave', 'pointercancel']) button.addEventListener(type, hide);
 }
 
 // ----------------------------------------------------------------------- map views
@@ -329,7 +390,14 @@ function tapOnNavigation() {
 // ----------------------------------------------------------------------------- start
 
 async function start() {
-  $('stop').addEventListener('click', () => api('POST', '/api/stop'));
+  $('stop').addEventListener('click', () => api('POST', '/api/stop'));  // needs no login
+  $('login-form').addEventListener('submit', async (e) => {
+    e.preventDefault();
+    const key = $('login-key').value.trim();
+    $('login-key').value = '';
+    if (await login({ key })) await loadAndConnect();
+  });
+  holdForLoginCode();
   $('pair').addEventListener('click', async () => {
     const r = await api('POST', '/api/pair');
     if (!r) return;
@@ -355,9 +423,26 @@ async function start() {
   }
   dragOnAlignment();
   tapOnNavigation();
-  window.addEventListener('hashchange', showTab);
+  window.addEventListener('hashchange', () => {
+    const credential = takeCredentialFromHash();
+    if (credential) login(credential).then((ok) => ok && loadAndConnect());
+    showTab();
+  });
   window.addEventListener('resize', update);
 
+  const credential = takeCredentialFromHash();
+  showTab();
+  if (credential) {
+    if (await login(credential)) await loadAndConnect();
+    return;
+  }
+  const probe = await fetch('/api/state').catch(() => null);
+  if (probe && probe.status === 401) return showLogin('');
+  await loadAndConnect();
+}
+
+/// After a login: the map, then the live state.
+async function loadAndConnect() {
   map = await api('GET', '/api/map');
   if (map) {
     const url = map.image;

@@ -1,19 +1,18 @@
 #pragma once
 // Pairing and access for the companion app (no networking here; the server asks).
-//   - The robot holds one access token: 128 random bits as 32 hex digits, kept in a file with
-//     mode 0600 (written atomically) so that it survives a restart.
-//   - The tablet shows a pairing code: 6 digits, valid code_lifetime_s, used once; a client
-//     exchanges it for the token.
+//   - The robot holds one access token: 128 bits from the kernel's CSPRNG as 32 hex digits, kept
+//     in a file with mode 0600 (written atomically) so that it survives a restart; a token file
+//     that others may read is refused (common/secrets.h).
+//   - The tablet shows a pairing code: 6 digits from the CSPRNG, valid code_lifetime_s, used
+//     once; a client exchanges it for the token.
 //   - Failed attempts (wrong token or code) from one address are limited to
 //     max_failures_per_minute; beyond that every attempt is refused without being checked.
 // Times are seconds on any monotonic clock the caller uses consistently.
 
-#include <deque>
-#include <map>
 #include <optional>
-#include <random>
 #include <string>
 
+#include "common/failure_limiter.h"
 #include "common/result.h"
 
 namespace holonav::bridge {
@@ -32,8 +31,9 @@ class Pairing {
   static Result<Pairing> Open(const PairingOptions& options);
 
   const std::string& Token() const { return token_; }
-  /// A new code (replacing any previous one), valid from `now`.
-  std::string NewCode(double now);
+  /// A new code (replacing any previous one), valid from `now`; an error only when the kernel's
+  /// random generator cannot be read.
+  Result<std::string> NewCode(double now);
   /// The code in force, if any.
   std::optional<std::string> Code(double now) const;
 
@@ -44,18 +44,13 @@ class Pairing {
 
  private:
   Pairing(PairingOptions options, std::string token);
-  bool Limited(const std::string& address, double now);
-  void Failed(const std::string& address, double now);
+
 
   PairingOptions options_;
   std::string token_;
   std::optional<std::string> code_;
   double code_expires_ = -1e300;
-  std::map<std::string, std::deque<double>> failures_;
-  std::mt19937_64 random_{std::random_device{}()};  ///< pairing codes (short-lived, rate-limited)
+  common::FailureLimiter failures_;
 };
-
-/// Equal strings, in time that depends only on their lengths.
-bool ConstantTimeEqual(const std::string& a, const std::string& b);
 
 }  // namespace holonav::bridge

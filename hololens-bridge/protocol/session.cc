@@ -1,5 +1,6 @@
 #include "protocol/session.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include "io/json_fields.h"
@@ -121,18 +122,24 @@ std::vector<std::string> Session::Handle(const std::string& text, double now) {
   if (op == "subscribe") {
     if (!topic_of(&topic)) return reject("subscribe: no topic", id);
     if (!kOutboundTopics.count(topic)) return reject("subscribe: unknown topic " + topic, id);
+    if (j.contains("compression") && !j["compression"].is_null() &&
+        j["compression"] != json("none")) {
+      return reject("subscribe: compression " + Dump(j["compression"]) +
+                        " is not supported (use \"none\")",
+                    id);
+    }
     Subscription s;
-    if (j.contains("throttle_rate")) {
+    if (j.contains("throttle_rate") && !j["throttle_rate"].is_null()) {
       if (!j["throttle_rate"].is_number() || j["throttle_rate"].get<double>() < 0) {
         return reject("subscribe: throttle_rate must be a number of milliseconds >= 0", id);
       }
       s.throttle_s = j["throttle_rate"].get<double>() / 1000.0;
     }
-    if (j.contains("queue_length")) {
-      if (!j["queue_length"].is_number_integer() || j["queue_length"].get<long long>() < 1) {
-        return reject("subscribe: queue_length must be an integer >= 1", id);
+    if (j.contains("queue_length") && !j["queue_length"].is_null()) {
+      if (!j["queue_length"].is_number_integer() || j["queue_length"].get<long long>() < 0) {
+        return reject("subscribe: queue_length must be an integer >= 0", id);
       }
-      s.queue_length = std::min<std::size_t>(1000, j["queue_length"].get<std::size_t>());
+      s.queue_length = std::clamp<long long>(j["queue_length"].get<long long>(), 1, 1000);
     }
     subscriptions_[topic] = s;
     return replies;
@@ -230,20 +237,35 @@ void Session::OfferSerialised(const std::string& topic, const std::string& publi
   Subscription& s = it->second;
   if (now - s.last_sent < s.throttle_s) return;
   s.last_sent = now;
-  s.queue.push_back(publish_message);
+  s.queue.emplace_back(offered_++, publish_message);
   while (s.queue.size() > s.queue_length) {
     s.queue.pop_front();  // a slow subscriber loses old messages, not memory
     ++counters_.dropped_out;
   }
 }
 
+std::optional<std::string> Session::TakeNext() {
+  Subscription* oldest = nullptr;
+  for (auto& [topic, s] : subscriptions_) {
+    if (!s.queue.empty() && (!oldest || s.queue.front().first < oldest->queue.front().first))
+      oldest = &s;
+  }
+  if (!oldest) return std::nullopt;
+  std::string message = std::move(oldest->queue.front().second);
+  oldest->queue.pop_front();
+  return message;
+}
+
 std::vector<std::string> Session::TakeOutgoing() {
   std::vector<std::string> out;
-  for (auto& [topic, s] : subscriptions_) {
-    for (auto& m : s.queue) out.push_back(std::move(m));
-    s.queue.clear();
-  }
+  while (auto m = TakeNext()) out.push_back(std::move(*m));
   return out;
+}
+
+std::size_t Session::Pending() const {
+  std::size_t n = 0;
+  for (const auto& [topic, s] : subscriptions_) n += s.queue.size();
+  return n;
 }
 
 }  // namespace holonav::bridge

@@ -8,9 +8,13 @@
 // /hololens/tracking (std_msgs/String), /hololens/mesh (shape_msgs/Mesh). Topics out:
 // /holonav/device_pose, /holonav/foot_pose, /holonav/path, /holonav/status.
 // Limits: per-topic message size (poses 64 KiB, mesh 32 MiB); stamps going backwards and
-// non-finite or non-unit poses are dropped and counted; each subscription keeps at most
-// queue_length messages (the oldest are dropped, never memory).
+// non-finite or non-unit poses are dropped and counted.
+// Outgoing messages wait in their subscription's queue until the socket can take one
+// (TakeNext); a subscription keeps at most queue_length of them, the oldest dropped first
+// (rosbridge's meaning). queue_length 0, rosbridge's default ("no buffering"), keeps only the
+// newest message.
 
+#include <cstdint>
 #include <deque>
 #include <functional>
 #include <map>
@@ -63,8 +67,13 @@ class Session {
   /// to many sessions serialises once.
   void OfferSerialised(const std::string& topic, const std::string& publish_message, double now);
   static std::string PublishMessage(const std::string& topic, const nlohmann::json& msg);
-  /// Outgoing publish messages queued for the client, oldest first.
+  /// The oldest outgoing publish message waiting in any subscription, removed from its queue;
+  /// none when nothing waits. The server calls it each time the socket is free.
+  std::optional<std::string> TakeNext();
+  /// Every waiting message, oldest first (TakeNext until none).
   std::vector<std::string> TakeOutgoing();
+  /// Messages waiting in all subscriptions.
+  std::size_t Pending() const;
 
   bool Authorised() const { return authorised_; }
   bool PublishesDevice() const { return device_claimed_; }
@@ -75,9 +84,9 @@ class Session {
  private:
   struct Subscription {
     double throttle_s = 0.0;
-    std::size_t queue_length = 100;
+    std::size_t queue_length = 1;  ///< at least 1 (0 asked: the newest only)
     double last_sent = -1e300;
-    std::deque<std::string> queue;
+    std::deque<std::pair<std::uint64_t, std::string>> queue;  ///< (order offered, message)
   };
   std::string Status(const std::string& level, const std::string& message,
                      const nlohmann::json& id) const;
@@ -90,6 +99,7 @@ class Session {
   std::map<std::string, Subscription> subscriptions_;
   std::vector<Inbound> inbound_;
   double last_pose_stamp_ = -1e300;
+  std::uint64_t offered_ = 0;  ///< messages offered so far: their order across subscriptions
   SessionCounters counters_;
 };
 

@@ -6,8 +6,10 @@
 #include <boost/beast/http.hpp>
 #include <boost/beast/ssl.hpp>
 #include <boost/beast/websocket.hpp>
+#include <algorithm>
 #include <chrono>
 #include <deque>
+#include <optional>
 
 #include "common/listen.h"
 
@@ -46,6 +48,8 @@ class BridgeServer::Connection : public std::enable_shared_from_this<Connection>
   virtual void Start() = 0;
   virtual void Offer(const std::string& topic, const std::string& publish_message) = 0;
   virtual void Close() = 0;
+  /// Messages waiting to be written (replies and subscriptions), not counting one in flight.
+  virtual std::size_t Pending() const = 0;
 };
 
 template <class NextLayer>
@@ -78,11 +82,15 @@ class BasicConnection : public BridgeServer::Connection {
   }
 
   void Offer(const std::string& topic, const std::string& publish_message) override {
+    if (closed_) return;
     session_.OfferSerialised(topic, publish_message, server_.clock_());
-    Queue(session_.TakeOutgoing());
+    Pump();
   }
 
+  std::size_t Pending() const override { return replies_.size() + session_.Pending(); }
+
   void Close() override {
+    closed_ = true;
     beast::error_code ignored;
     beast::get_lowest_layer(ws_).close(ignored);
     if (server_.device_owner_ == &session_) server_.device_owner_ = nullptr;
@@ -174,7 +182,7 @@ class BasicConnection : public BridgeServer::Connection {
               .count();
       const std::string text = beast::buffers_to_string(self->buffer_.data());
       self->buffer_.consume(self->buffer_.size());
-      self->Queue(self->session_.Handle(text, self->server_.clock_()));
+      self->QueueReplies(self->session_.Handle(text, self->server_.clock_()));
       for (Inbound& in : self->session_.TakeInbound()) {
         in.frame_received_s = received;
         if (self->server_.on_inbound_) self->server_.on_inbound_(in);
@@ -183,26 +191,36 @@ class BasicConnection : public BridgeServer::Connection {
     });
   }
 
-  void Queue(std::vector<std::string> messages) {
-    for (auto& m : messages) outgoing_.push_back(std::move(m));
-    while (outgoing_.size() > server_.options_.max_outgoing_queue) outgoing_.pop_front();
-    if (!writing_) Write();
+  /// Replies to the client's own requests (status, auth): bounded, the oldest dropped.
+  void QueueReplies(std::vector<std::string> messages) {
+    for (auto& m : messages) replies_.push_back(std::move(m));
+    while (replies_.size() > server_.options_.max_outgoing_queue) replies_.pop_front();
+    Pump();
   }
 
-  void Write() {
-    if (outgoing_.empty()) {
-      writing_ = false;
-      return;
+  /// Starts the next write when none is in flight: replies first, then the session's oldest
+  /// waiting publish message. The message being written lives in in_flight_, which nothing
+  /// else touches until its write completes (a queue that drops old messages can never free
+  /// the buffer Beast is writing from).
+  void Pump() {
+    if (writing_ || closed_) return;
+    std::optional<std::string> next;
+    if (!replies_.empty()) {
+      next = std::move(replies_.front());
+      replies_.pop_front();
+    } else {
+      next = session_.TakeNext();
     }
+    if (!next) return;
+    in_flight_ = std::move(*next);
     writing_ = true;
     auto self = Self();
     ws_.text(true);
-    ws_.async_write(boost::asio::buffer(outgoing_.front()),
-                    [self](beast::error_code ec, std::size_t) {
-                      if (ec) return self->Close();
-                      self->outgoing_.pop_front();
-                      self->Write();
-                    });
+    ws_.async_write(boost::asio::buffer(in_flight_), [self](beast::error_code ec, std::size_t) {
+      self->writing_ = false;
+      if (ec) return self->Close();
+      self->Pump();
+    });
   }
 
   BridgeServer& server_;
@@ -211,8 +229,10 @@ class BasicConnection : public BridgeServer::Connection {
   Session session_;
   beast::flat_buffer buffer_;
   http::request<http::string_body> request_;
-  std::deque<std::string> outgoing_;
+  std::deque<std::string> replies_;
+  std::string in_flight_;  ///< the message being written (see Pump)
   bool writing_ = false;
+  bool closed_ = false;
 };
 
 BridgeServer::BridgeServer(boost::asio::io_context& io, const ServerOptions& options,
@@ -280,6 +300,12 @@ void BridgeServer::Broadcast(const std::string& topic, const nlohmann::json& msg
 }
 
 std::size_t BridgeServer::Connections() const { return connections_.size(); }
+
+std::size_t BridgeServer::MaxPending() const {
+  std::size_t most = 0;
+  for (const auto& c : connections_) most = std::max(most, c->Pending());
+  return most;
+}
 
 void BridgeServer::Stop() {
   beast::error_code ignored;

@@ -6,7 +6,10 @@
 //     otherwise the client sends {"op": "auth", ...} (protocol/session.h).
 //   - Text and binary frames are accepted; Beast reassembles fragmented messages (ROS# sends
 //     JSON in binary frames split into 1024-byte continuation frames).
-//   - Each connection's outgoing queue is bounded (a slow client loses old messages).
+//   - Outgoing: one write in flight per connection, from a buffer nothing else touches; a
+//     subscription's messages wait in its own queue of queue_length (session.h: a slow client
+//     loses old messages, never memory); replies to the client's requests wait in a queue of
+//     max_outgoing_queue.
 //   - With a certificate and a private key (PEM files) every connection is TLS (wss://),
 //     TLS 1.2 or newer; a plain ws:// client is then dropped at the handshake.
 // Messages a session accepts are handed to `on_inbound` on the io_context's thread.
@@ -33,7 +36,7 @@ struct ServerOptions {
   std::string address = "0.0.0.0";
   unsigned short port = 9090;                ///< rosbridge's; 0 picks a free port (tests)
   std::vector<std::string> allowed_origins;  ///< browser origins allowed; none: browsers refused
-  std::size_t max_outgoing_queue = 256;      ///< messages per connection
+  std::size_t max_outgoing_queue = 256;      ///< replies (status, auth) waiting per connection
   std::string tls_certificate;  ///< PEM certificate chain: with tls_private_key, wss://
   std::string tls_private_key;  ///< PEM private key
 };
@@ -51,6 +54,8 @@ class BridgeServer {
   /// Offers a message on an outgoing topic to every subscribed connection.
   void Broadcast(const std::string& topic, const nlohmann::json& msg);
   std::size_t Connections() const;
+  /// The most messages waiting on any one connection (the io_context's thread; tests).
+  std::size_t MaxPending() const;
   void Stop();
 
   class Connection;

@@ -1,5 +1,6 @@
 #include "http/api.h"
 
+#include <chrono>
 #include <cmath>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -13,7 +14,7 @@ namespace {
 
 using nlohmann::json;
 
-ApiResponse Json(int status, const json& body) { return {status, "application/json", body.dump()}; }
+ApiResponse Json(int status, const json& body) { return {status, "application/json", body.dump(), {}}; }
 ApiResponse Fail(int status, const std::string& message) {
   return Json(status, json{{"error", message}});
 }
@@ -65,6 +66,28 @@ Result<double> NumberField(const json& body, const std::string& key) {
   return v;
 }
 
+double SteadySeconds() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
+/// The answer to a request without a valid credential: it says what to send, nothing more.
+ApiResponse Unauthorised(AccessKind kind) {
+  if (kind == AccessKind::kRateLimited)
+    return Fail(429, "too many wrong keys from this address: wait a minute");
+  ApiResponse r = Fail(401, kind == AccessKind::kRefused
+                                ? "wrong operator key"
+                                : "log in with the operator key (POST /api/login, or "
+                                  "Authorization: Bearer <key>)");
+  r.headers.emplace_back("WWW-Authenticate", "Bearer realm=\"holonav\"");
+  return r;
+}
+
+std::string SessionCookie(const std::string& value, double max_age_s) {
+  return std::string(OperatorAccess::kCookieName) + "=" + value +
+         "; Path=/; HttpOnly; SameSite=Strict; Max-Age=" +
+         std::to_string(static_cast<long long>(max_age_s));
+}
+
 Result<json> ParseObject(const std::string& body) {
   json j = json::parse(body, nullptr, false);
   if (j.is_discarded()) return Error{"the body is not JSON"};
@@ -74,29 +97,87 @@ Result<json> ParseObject(const std::string& body) {
 
 }  // namespace
 
-Api::Api(service::HoloNavService& service, ApiContext context)
-    : service_(service), context_(std::move(context)), map_png_(MapPng(service.Map())) {}
+Api::Api(service::HoloNavService& service, ApiContext context, OperatorAccess& access,
+         Clock clock)
+    : service_(service),
+      context_(std::move(context)),
+      access_(access),
+      clock_(clock ? std::move(clock) : Clock(SteadySeconds)),
+      map_png_(MapPng(service.Map())) {}
 
 std::string Api::StateJson() const { return service::StatusToJson(service_.GetStatus()).dump(); }
 
-ApiResponse Api::Handle(const std::string& method, const std::string& target,
-                        const std::string& body, const std::string& host) {
-  const std::string path = target.substr(0, target.find('?'));
+AccessVerdict Api::Authorise(const ApiRequest& request) {
+  return access_.Check(request.address, request.authorization, request.cookie, clock_());
+}
+
+ApiResponse Api::Handle(const ApiRequest& request) {
+  const std::string path = request.target.substr(0, request.target.find('?'));
   try {
-    return Route(method, path, body, host);
+    if (path == "/api/stop") {  // anyone, always: a stop button is never locked
+      if (request.method != "POST") return Fail(405, path + " takes POST, not " + request.method);
+      service_.Stop();
+      return Json(200, {{"stopped", true}});
+    }
+    if (path == "/api/login") return Login(request);
+    const AccessVerdict verdict = Authorise(request);
+    if (!verdict.granted()) return Unauthorised(verdict.kind);
+    return Route(request, path);
   } catch (const std::exception& e) {  // the boundary: nothing escapes to the server
     return Fail(500, std::string("internal error: ") + e.what());
   }
 }
 
-ApiResponse Api::Route(const std::string& method, const std::string& path, const std::string& body,
-                       const std::string& host) {
+ApiResponse Api::Login(const ApiRequest& request) {
+  if (request.method != "POST") return Fail(405, "/api/login takes POST, not " + request.method);
+  auto j = ParseObject(request.body);
+  if (!j) return Fail(400, j.error());
+  const bool has_key = j->contains("key") && (*j)["key"].is_string();
+  const bool has_link = j->contains("link") && (*j)["link"].is_string();
+  if (has_key == has_link) return Fail(400, "send {\"key\": ...} or {\"link\": ...}");
+  const double now = clock_();
+  const AccessVerdict verdict =
+      has_key ? access_.Login(request.address, (*j)["key"].get<std::string>(), now)
+              : access_.RedeemLink(request.address, (*j)["link"].get<std::string>(), now);
+  if (!verdict.granted()) {
+    if (verdict.kind == AccessKind::kRateLimited) return Unauthorised(verdict.kind);
+    return Fail(401, has_key ? "wrong operator key" : "the login link is wrong, used or expired");
+  }
+  ApiResponse r = Json(200, {{"logged_in", true}});
+  r.headers.emplace_back("Set-Cookie",
+                         SessionCookie(verdict.session, access_.Options().session_lifetime_s));
+  return r;
+}
+
+ApiResponse Api::Route(const ApiRequest& request, const std::string& path) {
+  const std::string& method = request.method;
+  const std::string& body = request.body;
+  const std::string& host = request.host;
   auto only = [&](const char* allowed) {
     return Fail(405, path + " takes " + allowed + ", not " + method);
   };
+  if (path == "/api/logout") {
+    if (method != "POST") return only("POST");
+    access_.Logout(OperatorAccess::CookieValue(request.cookie, OperatorAccess::kCookieName));
+    ApiResponse r = Json(200, {{"logged_in", false}});
+    r.headers.emplace_back("Set-Cookie", SessionCookie("", 0));
+    return r;
+  }
+  if (path == "/api/login-link") {
+    if (method != "POST") return only("POST");
+    auto link = access_.NewLoginLink(clock_());
+    if (!link) return Fail(500, link.error());
+    const std::string base = context_.public_base_url.empty()
+                                 ? "http://" + request.host_with_port
+                                 : context_.public_base_url;
+    const std::string url = base + "/#login=" + *link;
+    return Json(200, {{"url", url},
+                      {"qr", QrDataUrl(url)},
+                      {"expires_in_s", access_.Options().login_link_lifetime_s}});
+  }
   if (path == "/api/state") {
     if (method != "GET") return only("GET");
-    return {200, "application/json", StateJson()};
+    return {200, "application/json", StateJson(), {}};
   }
   if (path == "/api/map") {
     if (method != "GET") return only("GET");
@@ -109,7 +190,7 @@ ApiResponse Api::Route(const std::string& method, const std::string& path, const
   }
   if (path == "/api/map.png") {
     if (method != "GET") return only("GET");
-    return {200, "image/png", map_png_};
+    return {200, "image/png", map_png_, {}};
   }
   if (path == "/api/render") {
     if (method != "GET") return only("GET");
@@ -175,11 +256,6 @@ ApiResponse Api::Route(const std::string& method, const std::string& path, const
     }
     const Status s = service_.NavigateTo(*x, *y, yaw);
     return s.ok ? Json(202, {{"goal", {*x, *y, yaw}}}) : Fail(409, s.message);
-  }
-  if (path == "/api/stop") {
-    if (method != "POST") return only("POST");
-    service_.Stop();
-    return Json(200, {{"stopped", true}});
   }
   return Fail(404, "no API " + path);
 }

@@ -49,6 +49,16 @@ std::optional<std::string> DecodePath(const std::string& path) {
   return out;
 }
 
+namespace {
+
+std::string RemoteAddress(const tcp::socket& socket) {
+  beast::error_code ec;
+  const auto endpoint = socket.remote_endpoint(ec);
+  return ec ? "unknown" : endpoint.address().to_string();
+}
+
+}  // namespace
+
 // ------------------------------------------------------------------------ /api/events
 
 class HttpServer::EventClient : public std::enable_shared_from_this<EventClient> {
@@ -111,7 +121,8 @@ class HttpServer::EventClient : public std::enable_shared_from_this<EventClient>
 
 class HttpServer::Session : public std::enable_shared_from_this<Session> {
  public:
-  Session(HttpServer& server, tcp::socket socket) : server_(server), socket_(std::move(socket)) {}
+  Session(HttpServer& server, tcp::socket socket)
+      : server_(server), socket_(std::move(socket)), address_(RemoteAddress(socket_)) {}
 
   void Start() { Read(); }
 
@@ -131,6 +142,24 @@ class HttpServer::Session : public std::enable_shared_from_this<Session> {
     });
   }
 
+  /// The request as the API sees it: credentials, the client's address, the Host.
+  ApiRequest ToApiRequest(const bhttp::request<bhttp::string_body>& request) const {
+    ApiRequest r;
+    r.method = std::string(request.method_string());
+    r.target = std::string(request.target());
+    r.body = request.body();
+    const auto host = request.find(bhttp::field::host);
+    r.host_with_port = host == request.end() ? "127.0.0.1" : std::string(host->value());
+    r.host = r.host_with_port;
+    if (r.host.empty() || r.host[0] != '[') r.host = r.host.substr(0, r.host.rfind(':'));
+    r.address = address_;
+    if (const auto a = request.find(bhttp::field::authorization); a != request.end())
+      r.authorization = std::string(a->value());
+    if (const auto c = request.find(bhttp::field::cookie); c != request.end())
+      r.cookie = std::string(c->value());
+    return r;
+  }
+
   void OnRequest(bhttp::request<bhttp::string_body> request) {
     keep_alive_ = request.keep_alive();
     version_ = request.version();
@@ -147,10 +176,17 @@ class HttpServer::Session : public std::enable_shared_from_this<Session> {
     if (websocket::is_upgrade(request)) {
       if (path != "/api/events") return Reply(404, "text/plain", "no websocket here\n", false);
       if (foreign_origin) return Reply(403, "text/plain", "foreign origin\n", false);
+      const AccessVerdict verdict = server_.api_.Authorise(ToApiRequest(request));
+      if (!verdict.granted()) {
+        return Reply(verdict.kind == AccessKind::kRateLimited ? 429 : 401, "application/json",
+                     "{\"error\": \"log in with the operator key first\"}", false);
+      }
       std::make_shared<EventClient>(server_, std::move(socket_))->Start(std::move(request));
       return;
     }
-    if (method == "POST" || method == "DELETE" || method == "PUT" || method == "PATCH") {
+    // A cross-site form may not change anything, except stop the robot (anyone may).
+    if ((method == "POST" || method == "DELETE" || method == "PUT" || method == "PATCH") &&
+        path != "/api/stop") {
       const auto type = request.find(bhttp::field::content_type);
       const bool json_body =
           type != request.end() && std::string(type->value()).rfind("application/json", 0) == 0;
@@ -162,11 +198,8 @@ class HttpServer::Session : public std::enable_shared_from_this<Session> {
       }
     }
     if (path.rfind("/api/", 0) == 0) {
-      std::string hostname = host == request.end() ? "127.0.0.1" : std::string(host->value());
-      if (hostname.empty() || hostname[0] != '[')
-        hostname = hostname.substr(0, hostname.rfind(':'));
-      const ApiResponse r = server_.api_.Handle(method, target, request.body(), hostname);
-      return Reply(r.status, r.content_type, r.body, keep_alive_);
+      const ApiResponse r = server_.api_.Handle(ToApiRequest(request));
+      return Reply(r.status, r.content_type, r.body, keep_alive_, r.headers);
     }
     if (method != "GET" && method != "HEAD") {
       return Reply(405, "text/plain", "static files take GET\n", keep_alive_);
@@ -191,13 +224,17 @@ class HttpServer::Session : public std::enable_shared_from_this<Session> {
     Reply(200, ContentType(full_string), head_only ? std::string() : std::move(body), keep_alive_);
   }
 
-  void Reply(int status, const std::string& type, std::string body, bool keep_alive) {
+  void Reply(int status, const std::string& type, std::string body, bool keep_alive,
+             const std::vector<std::pair<std::string, std::string>>& headers = {}) {
     auto response = std::make_shared<bhttp::response<bhttp::string_body>>(
         static_cast<bhttp::status>(status), version_ ? version_ : 11);
     response->set(bhttp::field::server, "holonav");
     response->set(bhttp::field::content_type, type);
     response->set(bhttp::field::cache_control, "no-cache");
     response->set("X-Content-Type-Options", "nosniff");
+    response->set("X-Frame-Options", "DENY");
+    response->set("Referrer-Policy", "no-referrer");  // the #key never leaves in a Referer
+    for (const auto& [name, value] : headers) response->insert(name, value);
     response->keep_alive(keep_alive);
     response->body() = std::move(body);
     response->prepare_payload();
@@ -218,6 +255,7 @@ class HttpServer::Session : public std::enable_shared_from_this<Session> {
   tcp::socket socket_;
   beast::flat_buffer buffer_;
   std::optional<bhttp::request_parser<bhttp::string_body>> parser_;
+  std::string address_;
   bool keep_alive_ = false;
   unsigned version_ = 11;
 };

@@ -5,9 +5,12 @@
 //   - anything else: a static file under web_root. Paths are percent-decoded, then refused
 //     with 404 when they leave web_root (.., symlinks out of it) or name a folder (no listings);
 //     "/" is index.html; content types by extension.
+//   - Every /api/ request carries the operator's credential (the API checks it: api.h), and so
+//     does the /api/events upgrade (401 without it), except POST /api/stop.
 //   - State-changing requests (POST, DELETE) and /api/events come from the page's own origin
 //     only: an Origin header must equal http://<Host>; without one (curl), a POST or DELETE
-//     must say Content-Type: application/json, which a cross-site form cannot.
+//     must say Content-Type: application/json, which a cross-site form cannot. POST /api/stop
+//     is taken from anywhere.
 //   - Bodies are limited to max_body_bytes (413); a malformed request gets 400 and the server
 //     goes on.
 

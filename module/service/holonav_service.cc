@@ -121,7 +121,6 @@ Result<std::unique_ptr<HoloNavService>> HoloNavService::Create(Robot robot,
   }
   service->next_control_s_ = now;
   if (!load_error.empty()) service->RaiseError(load_error);
-  if (!options.web_url.empty()) robot.tablet.showWebview(options.web_url);
   service->Publish(true);
   return service;
 }

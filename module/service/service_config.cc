@@ -100,7 +100,8 @@ Result<HoloNavConfig> ConfigFromJson(const json& j, const std::string& base_dir)
   HoloNavConfig c;
   const Section top(j, "");
   HOLONAV_TRY(top.CheckKnown({"map", "calibration_file", "token_file", "bridge", "http", "robot",
-                              "calibration", "navigation", "nominal_head_T_device", "web_url"}));
+                              "calibration", "navigation", "nominal_head_T_device", "web_url",
+                              "operator_key_file"}));
   HOLONAV_TRY(top.String("map", &c.service.map_yaml));
   if (c.service.map_yaml.empty()) return Error{"map: missing (the floor map's map_server YAML)"};
   c.service.map_yaml = Resolve(base_dir, c.service.map_yaml);
@@ -108,6 +109,8 @@ Result<HoloNavConfig> ConfigFromJson(const json& j, const std::string& base_dir)
   c.service.calibration_path = Resolve(base_dir, c.service.calibration_path);
   HOLONAV_TRY(top.String("token_file", &c.token_path));
   c.token_path = Resolve(base_dir, c.token_path);
+  HOLONAV_TRY(top.String("operator_key_file", &c.operator_key_path));
+  c.operator_key_path = Resolve(base_dir, c.operator_key_path);
   HOLONAV_TRY(top.String("web_url", &c.service.web_url));
   if (top.Has("nominal_head_T_device")) {
     auto pose = io::PoseFromJson(j["nominal_head_T_device"], "nominal_head_T_device");
@@ -130,7 +133,8 @@ Result<HoloNavConfig> ConfigFromJson(const json& j, const std::string& base_dir)
   }
   if (top.Has("http")) {
     const Section h(j["http"], "http");
-    HOLONAV_TRY(h.CheckKnown({"address", "port", "web_root"}));
+    HOLONAV_TRY(h.CheckKnown({"address", "port", "web_root", "public_url"}));
+    HOLONAV_TRY(h.String("public_url", &c.http.public_url));
     HOLONAV_TRY(h.String("address", &c.http.address));
     HOLONAV_TRY(h.Integer("port", 0, 65535, &c.http.port));
     HOLONAV_TRY(h.String("web_root", &c.http.web_root));

@@ -25,6 +25,9 @@ struct HttpConfig {
   std::string address = "0.0.0.0";
   int port = 8080;
   std::string web_root = "web";  ///< the page's static files
+  /// Where other devices reach the page, for login links ("http://192.168.1.20:8080"); empty:
+  /// the address a request came to.
+  std::string public_url;
 };
 
 struct HoloNavConfig {
@@ -32,6 +35,8 @@ struct HoloNavConfig {
   BridgeConfig bridge;
   HttpConfig http;
   std::string token_path = "holonav-token";  ///< the companion app's access token (mode 0600)
+  /// The operator key: the web page's and the HTTP API's credential (mode 0600).
+  std::string operator_key_path = "holonav-operator-key";
 };
 
 /// Parses a config document; `base_dir` resolves relative paths ("" = as given).

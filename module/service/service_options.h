@@ -65,7 +65,9 @@ struct ServiceOptions {
   /// Horizontal calibration: free space needed beyond the robot's radius around the spins and
   /// along the drives.
   double calibration_clearance_m = 0.10;
-  std::string web_url;  ///< shown on the tablet at start; empty: no webview
+  /// The page's address for the tablet (ServiceHost shows it with the operator key once the
+  /// servers listen); empty: http://198.18.0.1:<http.port>/.
+  std::string web_url;
   Status Validate() const;
 };
 

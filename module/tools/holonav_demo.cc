@@ -45,9 +45,10 @@ constexpr const char* kUsage =
     "usage: holonav-demo [--report report.json] [--speed X] [--seed N] [--map M.yaml] "
     "[--state-dir D]\n";
 
-/// One JSON request to the page's API, as the browser sends it.
-Result<json> Call(unsigned short port, bhttp::verb verb, const std::string& target,
-                  const json& body = nullptr) {
+/// One JSON request to the page's API, as the browser sends it (with its session cookie, when
+/// it has one; a Set-Cookie in the answer replaces it).
+Result<json> Call(unsigned short port, std::string* cookie, bhttp::verb verb,
+                  const std::string& target, const json& body = nullptr) {
   try {
     boost::asio::io_context io;
     beast::tcp_stream stream(io);
@@ -57,12 +58,17 @@ Result<json> Call(unsigned short port, bhttp::verb verb, const std::string& targ
     request.set(bhttp::field::host, "127.0.0.1:" + std::to_string(port));
     request.set(bhttp::field::origin, "http://127.0.0.1:" + std::to_string(port));
     request.set(bhttp::field::content_type, "application/json");
+    if (!cookie->empty()) request.set(bhttp::field::cookie, *cookie);
     if (!body.is_null()) request.body() = body.dump();
     request.prepare_payload();
     bhttp::write(stream, request);
     beast::flat_buffer buffer;
     bhttp::response<bhttp::string_body> response;
     bhttp::read(stream, buffer, response);
+    if (const auto set = response.find(bhttp::field::set_cookie); set != response.end()) {
+      const std::string value(set->value());
+      *cookie = value.substr(0, value.find(';'));  // "holonav_session=..."
+    }
     json j = json::parse(response.body(), nullptr, false);
     if (response.result_int() >= 300) {
       return Error{target + ": " + std::to_string(response.result_int()) + " " +
@@ -98,6 +104,7 @@ int Main(int argc, char** argv) {
       {{"map", args->Get("map", HOLONAV_DEFAULT_MAP)},
        {"calibration_file", state_dir + "/calibration.json"},
        {"token_file", state_dir + "/token"},
+       {"operator_key_file", state_dir + "/operator-key"},
        {"bridge", {{"address", "127.0.0.1"}, {"port", 0}}},
        {"http", {{"address", "127.0.0.1"}, {"port", 0}, {"web_root", HOLONAV_WEB_ROOT}}}},
       "");
@@ -143,7 +150,17 @@ int Main(int argc, char** argv) {
   std::thread robot([&] {
     while (!stop) system.Step();
   });
-  auto state = [&] { return Call(port, bhttp::verb::get, "/api/state"); };
+  // The page logs in with the key from the tablet's URL fragment (#key=...), as Pepper's tablet
+  // does; everything after goes with the session cookie.
+  std::string cookie;
+  if (auto login = Call(port, &cookie, bhttp::verb::post, "/api/login",
+                        {{"key", system.OperatorKey()}});
+      !login || cookie.empty()) {
+    stop = true;
+    robot.join();
+    return tools::Fail(kTool, "login: " + (login ? std::string("no session cookie") : login.error()));
+  }
+  auto state = [&] { return Call(port, &cookie, bhttp::verb::get, "/api/state"); };
   auto wait_for = [&](const std::function<bool(const json&)>& done, double robot_seconds) {
     const double end = world.pepper.Now() + robot_seconds;
     while (world.pepper.Now() < end) {
@@ -160,7 +177,7 @@ int Main(int argc, char** argv) {
 
   // 1. Pair: the page shows a code; the companion app exchanges it for the token.
   step("1/5 pairing the companion app with the page's code");
-  auto pair = Call(port, bhttp::verb::post, "/api/pair");
+  auto pair = Call(port, &cookie, bhttp::verb::post, "/api/pair");
   if (!pair) failure = pair.error();
   if (failure.empty()) {
     if (Status s = system.ReconnectCompanion((*pair)["code"]); !s.ok)
@@ -173,7 +190,7 @@ int Main(int argc, char** argv) {
   // 2. Calibrate (two-rotation).
   if (failure.empty()) {
     step("2/5 calibrating: the head turns and nods (two-rotation)");
-    if (auto r = Call(port, bhttp::verb::post, "/api/calibration", {{"method", "two-rotation"}});
+    if (auto r = Call(port, &cookie, bhttp::verb::post, "/api/calibration", {{"method", "two-rotation"}});
         !r)
       failure = r.error();
   }
@@ -199,7 +216,7 @@ int Main(int argc, char** argv) {
     step("3/5 aligning the HoloLens map to the floor map from a rough guess");
     const Vector3d truth = geometry::ToPlanar(world.pepper.TrueMapTFoot());
     const Vector3d guess = truth + Vector3d(0.3, -0.25, 6.0 * M_PI / 180.0);
-    if (auto r = Call(port, bhttp::verb::post, "/api/alignment",
+    if (auto r = Call(port, &cookie, bhttp::verb::post, "/api/alignment",
                       {{"x", guess.x()}, {"y", guess.y()}, {"yaw", guess.z()}});
         !r) {
       failure = r.error();
@@ -231,7 +248,7 @@ int Main(int argc, char** argv) {
     step(leg.what);
     wait_for([](const json& s) { return s["state"] == "idle"; }, 5.0);
     driving = true;
-    if (auto r = Call(port, bhttp::verb::post, "/api/goal",
+    if (auto r = Call(port, &cookie, bhttp::verb::post, "/api/goal",
                       {{"x", leg.goal.x()}, {"y", leg.goal.y()}, {"yaw", leg.goal.z()}});
         !r) {
       failure = r.error();

@@ -69,6 +69,7 @@ int Main(int argc, char** argv) {
   if (!args->Has("config")) {
     config.service.calibration_path = state_dir + "/holonav-calibration.json";
     config.token_path = state_dir + "/holonav-token";
+    config.operator_key_path = state_dir + "/holonav-operator-key";
   }
   if (args->Has("token-file")) config.token_path = args->Get("token-file", "");
   auto port = args->Integer("port", config.bridge.port);
@@ -102,7 +103,8 @@ int Main(int argc, char** argv) {
       "holonav --sim: the bridge listens on port %u (token in %s); simulated companion app: %s\n",
       s.BridgePort(), config.token_path.c_str(),
       options.companion ? frames.c_str() : "none (--no-companion)");
-  if (s.HttpPort() != 0) std::printf("holonav --sim: open http://127.0.0.1:%u/\n", s.HttpPort());
+  // The login URL: the page logs in with the key in its fragment (docs/api.md).
+  if (s.HttpPort() != 0) std::printf("holonav --sim: open %s\n", s.PageUrl().c_str());
   std::fflush(stdout);
 
   std::signal(SIGINT, OnSignal);

@@ -2,6 +2,7 @@
 
 #include <boost/asio/post.hpp>
 #include <chrono>
+#include <cstdio>
 #include <future>
 
 #include "http/http_server.h"
@@ -20,8 +21,13 @@ double SteadySeconds() {
 
 Result<std::unique_ptr<ServiceHost>> ServiceHost::Start(service::HoloNavService& service,
                                                         const service::HoloNavConfig& config,
-                                                        std::function<double()> robot_now) {
+                                                        std::function<double()> robot_now,
+                                                        sdk::Tablet* tablet,
+                                                        const std::string& tablet_host) {
   std::unique_ptr<ServiceHost> h(new ServiceHost());
+  auto access = http::OperatorAccess::Open(config.operator_key_path);
+  if (!access) return Error{access.error()};
+  h->access_ = std::make_unique<http::OperatorAccess>(std::move(access).value());
   auto pairing = bridge::Pairing::Open({config.token_path, 300.0, 5});
   if (!pairing) return Error{pairing.error()};
   h->pairing_ = std::make_unique<bridge::Pairing>(std::move(pairing).value());
@@ -63,7 +69,7 @@ Result<std::unique_ptr<ServiceHost>> ServiceHost::Start(service::HoloNavService&
     if (raw->io_.get_executor().running_in_this_thread()) {
       return raw->pairing_->NewCode(SteadySeconds());
     }
-    std::promise<std::string> code;
+    std::promise<Result<std::string>> code;
     boost::asio::post(raw->io_, [&] { code.set_value(raw->pairing_->NewCode(SteadySeconds())); });
     return code.get_future().get();
   });
@@ -91,7 +97,10 @@ Result<std::unique_ptr<ServiceHost>> ServiceHost::Start(service::HoloNavService&
   });
   // The web page.
   h->api_ = std::make_unique<http::Api>(
-      service, http::ApiContext{h->bridge_port_, !options.tls_certificate.empty(), h->token_});
+      service,
+      http::ApiContext{h->bridge_port_, !options.tls_certificate.empty(), h->token_,
+                       config.http.public_url},
+      *h->access_);
   http::HttpServerOptions http_options;
   http_options.address = config.http.address;
   http_options.port = static_cast<unsigned short>(config.http.port);
@@ -100,7 +109,20 @@ Result<std::unique_ptr<ServiceHost>> ServiceHost::Start(service::HoloNavService&
   if (Status st = h->http_->Start(); !st.ok) return Error{st.message};
   h->http_port_ = h->http_->Port();
   h->thread_ = std::thread([raw] { raw->io_.run(); });
+  if (tablet) {
+    std::string url = h->PageUrl(tablet_host);
+    if (!config.service.web_url.empty()) {
+      url = config.service.web_url.substr(0, config.service.web_url.find('#'));
+      url += "#key=" + h->OperatorKey();
+    }
+    if (!tablet->showWebview(url))  // not fatal: any browser can log in with the key
+      std::fprintf(stderr, "holonav: the tablet did not open the page\n");
+  }
   return h;
+}
+
+std::string ServiceHost::PageUrl(const std::string& host) const {
+  return "http://" + host + ":" + std::to_string(http_port_) + "/#key=" + OperatorKey();
 }
 
 ServiceHost::~ServiceHost() { Shutdown(); }

@@ -1,8 +1,10 @@
 #pragma once
 // The service's network side, the same on the robot and on a PC: the rosbridge websocket
 // server for the companion app (with pairing; the service's outputs on /holonav/status,
-// /holonav/foot_pose, /holonav/path, /holonav/device_pose) and the web page's HTTP server.
-// Both run on one thread of their own; the service's robot loop stays on the caller's.
+// /holonav/foot_pose, /holonav/path, /holonav/device_pose) and the web page's HTTP server,
+// behind the operator key (http/operator_access.h). Both run on one thread of their own; the
+// service's robot loop stays on the caller's. Once they listen, the robot's tablet (when one is
+// given) opens the page with the key in its fragment, so it logs in without typing.
 
 #include <atomic>
 #include <boost/asio/io_context.hpp>
@@ -13,6 +15,8 @@
 #include <vector>
 
 #include "common/result.h"
+#include "http/operator_access.h"
+#include "sdk/tablet.h"
 #include "protocol/pairing.h"
 #include "server/server.h"
 #include "service/holonav_service.h"
@@ -30,14 +34,23 @@ class ServiceHost {
   /// Binds the servers (ports 0: free ones) and starts their thread. `robot_now` is the robot
   /// clock (device poses are stamped with it on receipt); it must be safe to call from the
   /// servers' thread. Errors name what failed (a port in use, a bad TLS file, the token file).
+  /// With a `tablet`, it shows PageUrl(tablet_host) (config.service.web_url's address instead,
+  /// when set); 198.18.0.1 is the head's address on Pepper's internal tablet link.
   static Result<std::unique_ptr<ServiceHost>> Start(service::HoloNavService& service,
                                                     const service::HoloNavConfig& config,
-                                                    std::function<double()> robot_now);
+                                                    std::function<double()> robot_now,
+                                                    sdk::Tablet* tablet = nullptr,
+                                                    const std::string& tablet_host = "198.18.0.1");
   ~ServiceHost();
 
   unsigned short BridgePort() const { return bridge_port_; }
   unsigned short HttpPort() const { return http_port_; }
   std::string Token() const { return token_; }
+  /// The operator key (docs/api.md: the security model).
+  std::string OperatorKey() const { return access_->Key(); }
+  /// The page at http://host:HttpPort()/ with the key in its fragment (#key=...): the page logs
+  /// in with it and removes it from the address bar. A fragment is never sent to a server.
+  std::string PageUrl(const std::string& host) const;
   /// Stops the servers and joins their thread.
   void Shutdown();
 
@@ -48,6 +61,7 @@ class ServiceHost {
   std::string token_;
   boost::asio::io_context io_;
   std::unique_ptr<bridge::BridgeServer> bridge_;
+  std::unique_ptr<http::OperatorAccess> access_;
   std::unique_ptr<http::Api> api_;
   std::unique_ptr<http::HttpServer> http_;
   std::thread thread_;

@@ -39,6 +39,9 @@ class SimSystem {
   unsigned short BridgePort() const { return host_->BridgePort(); }
   unsigned short HttpPort() const { return host_->HttpPort(); }
   std::string Token() const { return host_->Token(); }
+  std::string OperatorKey() const { return host_->OperatorKey(); }
+  /// The page on loopback with the key (what the simulated tablet shows): one click logs in.
+  std::string PageUrl() const { return host_->PageUrl("127.0.0.1"); }
 
   /// One robot-loop period (the caller's thread).
   void Step() { sim_->Service().Step(); }

@@ -16,18 +16,19 @@ const holonavBin = process.env.HOLONAV_BIN ?? '../../build/module/holonav';
 const artifacts = process.env.HOLONAV_ARTIFACTS ?? 'artifacts';
 // The simulated robot starts here (SimServiceOptions' default: willow's long corridor).
 const START = { x: 40.0, y: 45.0, yaw: -2.0 };
-let server, browser, page, url;
+let server, browser, page, url, base;
 
 before(async () => {
   mkdirSync(artifacts, { recursive: true });
   const dir = mkdtempSync(join(tmpdir(), 'holonav-web-'));
   server = spawn(holonavBin, ['--sim', '--fast', '--port', '0', '--http-port', '0', '--state-dir', dir]);
-  url = await new Promise((resolve, reject) => {
+  [url, base] = await new Promise((resolve, reject) => {
     let out = '';
     server.stdout.on('data', (d) => {
       out += d;
-      const m = out.match(/open (http:\/\/127\.0\.0\.1:\d+\/)/);
-      if (m) resolve(m[1]);
+      // The login URL, as the tablet opens it: the operator key in the fragment.
+      const m = out.match(/open (http:\/\/127\.0\.0\.1:\d+\/)(#key=[0-9a-f]{32})/);
+      if (m) resolve([m[1] + m[2], m[1]]);
     });
     server.on('exit', (code) => reject(new Error(`holonav exited (${code}): ${out}`)));
   });
@@ -68,6 +69,18 @@ async function drag(canvas, from, to) {
   await page.mouse.up();
 }
 const shot = (name) => page.screenshot({ path: join(artifacts, `${name}.png`) });
+
+test('the tablet logs in from its URL, and the key leaves the address bar', async () => {
+  await until((s) => s.state !== undefined, 10000, 'the first state');
+  assert.ok(!page.url().includes('key='), `the address still holds the key: ${page.url()}`);
+  assert.equal(await page.isVisible('#login'), false);
+  const cookies = await page.context().cookies();
+  const session = cookies.find((c) => c.name === 'holonav_session');
+  assert.ok(session, 'a session cookie');
+  assert.equal(session.httpOnly, true);
+  assert.equal(session.sameSite, 'Strict');
+  assert.equal(await page.evaluate(() => document.cookie), '', 'the page cannot read it');
+});
 
 test('pairing shows a 6-digit code and the QR code, and the device is connected', async () => {
   await until((s) => s.device.connected, 10000, 'the simulated app');
@@ -155,4 +168,61 @@ test('an error from the service is readable on the page', async () => {
   await page.waitForSelector('#error:not([hidden])');
   assert.match(await page.textContent('#error'), /outside the floor map|obstacle/);
   await shot('9-error');
+});
+
+test('a laptop without the key sees the login form, and Stop still works', async () => {
+  const laptop = await browser.newContext({ viewport: { width: 1280, height: 800 } });
+  const other = await laptop.newPage();
+  await other.goto(base);
+  await other.waitForSelector('#login:not([hidden])');
+  assert.equal(await other.isVisible('#content'), false);
+  const status = await other.evaluate(async () => (await fetch('/api/state')).status);
+  assert.equal(status, 401);
+  const pair = await other.evaluate(async () => {
+    const r = await fetch('/api/pair', { method: 'POST', headers: { 'Content-Type': 'application/json' } });
+    return { status: r.status, body: await r.text() };
+  });
+  assert.equal(pair.status, 401);
+  assert.ok(!pair.body.includes('token'), pair.body);
+  const stop = await other.evaluate(async () => (await fetch('/api/stop', { method: 'POST' })).status);
+  assert.equal(stop, 200);
+  // A wrong key is refused on the page.
+  await other.fill('#login-key', '0123456789abcdef0123456789abcdef');
+  await other.click('#login-form button');
+  await other.waitForSelector('#login-error:not([hidden])');
+  assert.match(await other.textContent('#login-error'), /wrong operator key/);
+  await other.screenshot({ path: join(artifacts, '10-login-form.png') });
+  await laptop.close();
+});
+
+test('a login code held on the tablet logs a laptop in once; the typed key does too', async () => {
+  await page.click('#tabs a[data-tab="pairing"]');
+  const box = await page.locator('#login-code').boundingBox();
+  const linkResponse = page.waitForResponse((r) => r.url().endsWith('/api/login-link'));
+  await page.mouse.move(box.x + box.width / 2, box.y + box.height / 2);
+  await page.mouse.down();  // held: the QR code shows
+  const link = await (await linkResponse).json();
+  await page.waitForSelector('#login-qr-box:not([hidden])');
+  await shot('11-login-code');
+  await page.mouse.up();  // released: it hides
+  await page.waitForSelector('#login-qr-box', { state: 'hidden' });
+  assert.match(link.url, /#login=[0-9a-f]{32}$/);
+
+  const laptop = await browser.newContext({ viewport: { width: 1280, height: 800 } });
+  const other = await laptop.newPage();
+  await other.goto(link.url);
+  await other.waitForFunction(() => window.holonav.state() !== null);
+  assert.ok(!other.url().includes('login='), other.url());
+  // The same link again, in another browser: refused.
+  const third = await (await browser.newContext()).newPage();
+  await third.goto(link.url);
+  await third.waitForSelector('#login-error:not([hidden])');
+  assert.match(await third.textContent('#login-error'), /wrong, used or expired/);
+  // The typed key.
+  const key = new URL(url).hash.slice('#key='.length);
+  await third.fill('#login-key', key);
+  await third.click('#login-form button');
+  await third.waitForFunction(() => window.holonav.state() !== null);
+  assert.equal(await third.isVisible('#login'), false);
+  await laptop.close();
 });

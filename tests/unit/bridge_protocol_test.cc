@@ -3,6 +3,7 @@
 #include <sys/stat.h>
 
 #include "common/atomic_file.h"
+#include "common/secrets.h"
 #include "geometry/rigid_transform.h"
 #include "protocol/messages.h"
 #include "protocol/pairing.h"
@@ -76,15 +77,38 @@ TEST(Pairing, TokenPersistsWithMode0600AndCodesAreSingleUse) {
   ASSERT_TRUE(reopened.ok());
   EXPECT_EQ(reopened->Token(), pairing->Token());  // survives a restart
 
-  const std::string code = pairing->NewCode(0.0);
+  const std::string code = *pairing->NewCode(0.0);
   EXPECT_EQ(code.size(), 6u);
   EXPECT_FALSE(pairing->ExchangeCode("10.0.0.7", "000000" == code ? "111111" : "000000", 1.0).ok());
   auto token = pairing->ExchangeCode("10.0.0.7", code, 2.0);
   ASSERT_TRUE(token.ok()) << token.error();
   EXPECT_EQ(*token, pairing->Token());
   EXPECT_FALSE(pairing->ExchangeCode("10.0.0.7", code, 3.0).ok());  // spent
-  const std::string late = pairing->NewCode(10.0);
+  const std::string late = *pairing->NewCode(10.0);
   EXPECT_FALSE(pairing->ExchangeCode("10.0.0.8", late, 10.0 + 301.0).ok());  // expired
+}
+
+TEST(Secrets, AFileOthersCanReadIsRefusedWithTheFix) {
+  const std::string dir = holonav::testing::FreshTestDir();
+  const std::string path = dir + "/holonav-operator-key";
+  auto key = common::LoadOrCreateSecret(path, 16, "the operator key");
+  ASSERT_TRUE(key.ok()) << key.error();
+  EXPECT_EQ(key->size(), 32u);
+  EXPECT_EQ(*common::LoadOrCreateSecret(path, 16, "the operator key"), *key) << "kept";
+  ASSERT_EQ(::chmod(path.c_str(), 0644), 0);
+  const auto refused = common::LoadOrCreateSecret(path, 16, "the operator key");
+  ASSERT_FALSE(refused.ok());
+  EXPECT_NE(refused.error().find("chmod 600 " + path), std::string::npos) << refused.error();
+  EXPECT_NE(refused.error().find("mode 644"), std::string::npos) << refused.error();
+  ASSERT_EQ(::chmod(path.c_str(), 0640), 0);
+  EXPECT_FALSE(common::LoadOrCreateSecret(path, 16, "the operator key").ok()) << "group too";
+  // The token file is held to the same rule.
+  const std::string token = dir + "/holonav-token";
+  ASSERT_TRUE(common::WriteFileAtomically(token, std::string(32, 'a') + "\n", 0604).ok);
+  EXPECT_FALSE(Pairing::Open({token, 300.0, 5}).ok());
+  // Random secrets differ (128 bits: a collision means a broken generator).
+  EXPECT_NE(*common::RandomHex(16), *common::RandomHex(16));
+  for (int i = 0; i < 200; ++i) EXPECT_LT(*common::RandomBelow(7), 7u);
 }
 
 TEST(Pairing, FailuresFromOneAddressAreRateLimited) {
@@ -104,10 +128,11 @@ TEST(Pairing, FailuresFromOneAddressAreRateLimited) {
 
 TEST(Pairing, ABrokenTokenFileIsAClearError) {
   const std::string path = holonav::testing::FreshTestDir() + "/holonav-token-bad";
-  ASSERT_TRUE(common::WriteFileAtomically(path, "not a token").ok);
+  ASSERT_TRUE(common::WriteFileAtomically(path, "not a token", 0600).ok);
   auto pairing = Pairing::Open({path, 300.0, 5});
   ASSERT_FALSE(pairing.ok());
-  EXPECT_NE(pairing.error().find("not a HoloNav access token"), std::string::npos);
+  EXPECT_NE(pairing.error().find("not a HoloNav secret"), std::string::npos) << pairing.error();
+  EXPECT_NE(pairing.error().find(path), std::string::npos) << pairing.error();
 }
 
 }  // namespace
@@ -249,10 +274,31 @@ TEST(Session, SubscriptionsHonourThrottleAndQueueLength) {
   EXPECT_GE(b - a, 2);
   EXPECT_GT(s.Counters().dropped_out, 0u);
   EXPECT_TRUE(
-      IsError(s.Handle(R"({"op":"subscribe","topic":"/holonav/device_pose","queue_length":0})", 0),
+      IsError(s.Handle(R"({"op":"subscribe","topic":"/holonav/device_pose","queue_length":-1})", 0),
               "queue_length"));
   s.Offer("/holonav/status", json{{"data", "x"}}, 10.0);  // not subscribed
   EXPECT_TRUE(s.TakeOutgoing().empty());
+}
+
+// roslibjs' defaults (queue_length 0, throttle_rate 0) and rosbridge's other fields.
+TEST(Session, RosbridgeDefaultsMeanNewestOnlyAndMessagesLeaveInOfferOrder) {
+  const void* owner = nullptr;
+  Session s(TestAccess(&owner), true);
+  EXPECT_TRUE(s.Handle(R"({"op":"subscribe","id":"subscribe:/holonav/device_pose:1",
+      "topic":"/holonav/device_pose","type":"geometry_msgs/PoseStamped","compression":"none",
+      "throttle_rate":0,"queue_length":0,"fragment_size":null})",
+                       0)
+                  .empty());
+  EXPECT_TRUE(s.Handle(R"({"op":"subscribe","topic":"/holonav/status","queue_length":2})", 0)
+                  .empty());
+  for (int i = 0; i < 5; ++i) {
+    s.Offer("/holonav/device_pose", json{{"i", i}}, 0.0);
+    s.Offer("/holonav/status", json{{"i", 10 + i}}, 0.0);
+  }
+  EXPECT_EQ(s.Pending(), 3u) << "queue_length 0: the newest pose; 2: the newest two statuses";
+  std::vector<int> order;
+  while (auto m = s.TakeNext()) order.push_back(json::parse(*m)["msg"]["i"]);
+  EXPECT_EQ(order, (std::vector<int>{13, 4, 14})) << "oldest offered first";
 }
 
 }  // namespace

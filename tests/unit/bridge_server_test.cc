@@ -126,7 +126,7 @@ TEST_F(BridgeServerTest, UnpairedClientsAuthWithAMessageOrAreRefused) {
   json reply = Read(*ws);
   EXPECT_EQ(reply["op"], "status");
   EXPECT_NE(reply["msg"].get<std::string>().find("not paired"), std::string::npos);
-  const std::string code = pairing_->NewCode(Now());
+  const std::string code = *pairing_->NewCode(Now());
   ws->write(boost::asio::buffer(json{{"op", "auth"}, {"pairing_code", code}}.dump()));
   reply = Read(*ws);
   EXPECT_EQ(reply["token"], pairing_->Token());
@@ -134,6 +134,115 @@ TEST_F(BridgeServerTest, UnpairedClientsAuthWithAMessageOrAreRefused) {
   ws->write(boost::asio::buffer(std::string(R"({"op":"teleport"})")));
   reply = Read(*ws);
   EXPECT_EQ(reply["level"], "error");
+}
+
+/// Runs `f` on the server's thread and returns its result.
+template <class F>
+auto OnServer(boost::asio::io_context& io, F f) {
+  std::promise<decltype(f())> result;
+  boost::asio::post(io, [&] { result.set_value(f()); });
+  return result.get_future().get();
+}
+
+// A subscriber that never reads, beside 20 that do: the server keeps at most its queue_length
+// for it (the oldest dropped), never frees a message Beast is writing (the old Queue() did: a
+// use-after-free under ASan), and the readers get every message's newest state.
+TEST_F(BridgeServerTest, ASubscriberThatNeverReadsCostsItsQueueLengthAndNothingElse) {
+  beast::error_code ec;
+  auto stalled = Connect("/?token=" + pairing_->Token(), ec);
+  ASSERT_FALSE(ec) << ec.message();
+  stalled->write(boost::asio::buffer(std::string(
+      R"({"op":"subscribe","topic":"/holonav/device_pose","queue_length":3})")));
+  std::vector<std::unique_ptr<websocket::stream<tcp::socket>>> readers;
+  for (int i = 0; i < 20; ++i) {
+    readers.push_back(Connect("/?token=" + pairing_->Token(), ec));
+    ASSERT_FALSE(ec) << ec.message();
+    readers.back()->write(boost::asio::buffer(
+        std::string(R"({"op":"subscribe","topic":"/holonav/device_pose"})")));
+  }
+  // Every subscription is in place once a reply to a later request came back on each.
+  for (auto* ws : {stalled.get()}) {
+    ws->write(boost::asio::buffer(std::string(R"({"op":"ping"})")));
+    EXPECT_EQ(Read(*ws)["level"], "error");
+  }
+  for (auto& ws : readers) {
+    ws->write(boost::asio::buffer(std::string(R"({"op":"ping"})")));
+    EXPECT_EQ(Read(*ws)["level"], "error");
+  }
+  // 400 messages of 64 KiB: 25 MiB, far more than the stalled socket's kernel buffers hold.
+  const std::string padding(64 * 1024, 'x');
+  constexpr int kMessages = 400;
+  std::atomic<int> next{0};
+  std::vector<std::thread> threads;
+  std::atomic<int> done_readers{0};
+  for (auto& ws : readers) {
+    threads.emplace_back([&, w = ws.get()] {
+      for (;;) {
+        const json m = Read(*w);
+        if (m["msg"]["i"] == kMessages - 1) break;
+      }
+      ++done_readers;
+    });
+  }
+  std::size_t most_pending = 0;
+  for (int i = 0; i < kMessages; ++i) {
+    most_pending = std::max(most_pending, OnServer(io_, [&] {
+                              server_->Broadcast("/holonav/device_pose",
+                                                 json{{"i", next++}, {"padding", padding}});
+                              return server_->MaxPending();
+                            }));
+  }
+  for (auto& t : threads) t.join();
+  EXPECT_EQ(done_readers, 20) << "every reader got the last message";
+  EXPECT_LE(most_pending, 3u) << "the stalled subscriber holds at most its queue_length";
+  EXPECT_EQ(OnServer(io_, [&] { return server_->Connections(); }), 21u);
+}
+
+// A client that disconnects while a large message is being written to it, and 200 clients that
+// connect and drop at once while messages are broadcast: the server stays up and serves a new
+// client.
+TEST_F(BridgeServerTest, ClientsDroppingMidWriteAndInCrowdsLeaveTheServerServing) {
+  beast::error_code ec;
+  {
+    auto ws = Connect("/?token=" + pairing_->Token(), ec);
+    ASSERT_FALSE(ec) << ec.message();
+    ws->write(boost::asio::buffer(
+        std::string(R"({"op":"subscribe","topic":"/holonav/device_pose"})")));
+    ws->write(boost::asio::buffer(std::string(R"({"op":"ping"})")));
+    Read(*ws);
+    const std::string big(4 * 1024 * 1024, 'b');
+    OnServer(io_, [&] {
+      server_->Broadcast("/holonav/device_pose", json{{"i", 0}, {"padding", big}});
+      return 0;
+    });
+    beast::get_lowest_layer(*ws).close();  // mid-write: 4 MiB do not fit the socket's buffers
+  }
+  std::vector<std::unique_ptr<tcp::socket>> crowd;
+  for (int i = 0; i < 200; ++i) {
+    auto ws = Connect("/?token=" + pairing_->Token(), ec);
+    ASSERT_FALSE(ec) << i << ": " << ec.message();
+    ws->write(boost::asio::buffer(
+        std::string(R"({"op":"subscribe","topic":"/holonav/device_pose"})")));
+    crowd.push_back(std::make_unique<tcp::socket>(std::move(ws->next_layer())));
+  }
+  for (int i = 0; i < 50; ++i) {
+    OnServer(io_, [&] {
+      server_->Broadcast("/holonav/device_pose", json{{"i", i}, {"padding", std::string(8192, 'c')}});
+      return 0;
+    });
+    if (i == 25) crowd.clear();  // all 200 drop at once, abruptly
+  }
+  // The server notices each close on its own; wait for it, not for a time.
+  for (int tries = 0; OnServer(io_, [&] { return server_->Connections(); }) > 0; ++tries) {
+    ASSERT_LT(tries, 6000) << "connections left: " << server_->Connections();
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  auto fresh = Connect("/?token=" + pairing_->Token(), ec);
+  ASSERT_FALSE(ec) << ec.message();
+  fresh->write(boost::asio::buffer(
+      std::string(R"({"op":"subscribe","topic":"/holonav/device_pose"})")));
+  fresh->write(boost::asio::buffer(Pose(5.0)));
+  EXPECT_EQ(Read(*fresh)["msg"]["header"]["stamp"]["secs"], 5);
 }
 
 TEST_F(BridgeServerTest, WrongTokensAndForeignOriginsAreRefusedAndTheServerGoesOn) {

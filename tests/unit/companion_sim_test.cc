@@ -45,7 +45,7 @@ TEST(CompanionSim, StreamsTheSimulatedHoloLensInBothFrameStyles) {
     app_options.ros_sharp_frames = ros_sharp;
     if (ros_sharp) {
       std::promise<std::string> code;
-      boost::asio::post(io, [&] { code.set_value(pairing->NewCode(0.0)); });
+      boost::asio::post(io, [&] { code.set_value(*pairing->NewCode(0.0)); });
       app_options.pairing_code = code.get_future().get();
     } else {
       app_options.token = pairing->Token();

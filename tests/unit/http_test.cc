@@ -1,7 +1,8 @@
 // The web page's API and HTTP server (the web issue): bodies validated before anything changes
 // (400, the service's state refusals 409), static files from the web root only (no traversal,
 // no listings, content types), the origin rule for state-changing requests, the body limit,
-// malformed requests answered while the server goes on, and /api/events.
+// malformed requests answered while the server goes on, and /api/events. The security model
+// (docs/api.md): every request but Stop needs the operator key or its session cookie.
 #include <gtest/gtest.h>
 
 #include <boost/asio/connect.hpp>
@@ -25,6 +26,20 @@ namespace bhttp = beast::http;
 using tcp = boost::asio::ip::tcp;
 using nlohmann::json;
 
+constexpr const char* kKey = "00112233445566778899aabbccddeeff";
+constexpr const char* kBearer = "Bearer 00112233445566778899aabbccddeeff";
+
+/// A request as the operator's script sends it (the key in the Authorization header).
+ApiRequest Req(const std::string& method, const std::string& target, const std::string& body = "",
+               const std::string& authorization = kBearer) {
+  ApiRequest r;
+  r.method = method;
+  r.target = target;
+  r.body = body;
+  r.authorization = authorization;
+  return r;
+}
+
 std::unique_ptr<service::SimService> MakeSim(const std::string& name) {
   const std::string dir = holonav::testing::FreshTestDir(name);
   service::ServiceOptions options;
@@ -38,7 +53,8 @@ std::unique_ptr<service::SimService> MakeSim(const std::string& name) {
 
 TEST(Api, BadBodiesAre400AndChangeNothing) {
   auto sim = MakeSim("api");
-  Api api(sim->Service(), {});
+  OperatorAccess access(kKey, {});
+  Api api(sim->Service(), {}, access);
   auto error_of = [](const ApiResponse& r) { return json::parse(r.body).value("error", ""); };
   const std::string before = api.StateJson();
   struct Case {
@@ -61,7 +77,7 @@ TEST(Api, BadBodiesAre400AndChangeNothing) {
       {"POST", "/api/alignment", R"({"x": -50, "y": 2, "yaw": 0})", "outside the floor map"},
   };
   for (const Case& c : cases) {
-    const ApiResponse r = api.Handle(c.method, c.path, c.body);
+    const ApiResponse r = api.Handle(Req(c.method, c.path, c.body));
     EXPECT_EQ(r.status, 400) << c.path << " " << c.body;
     EXPECT_NE(error_of(r).find(c.error), std::string::npos) << c.body << ": " << error_of(r);
   }
@@ -71,21 +87,21 @@ TEST(Api, BadBodiesAre400AndChangeNothing) {
   EXPECT_EQ(after["calibration"]["state"], "none");
   EXPECT_EQ(after["alignment"]["aligned"], false);
   // Valid bodies the service refuses in its state: 409 with its reason.
-  const ApiResponse goal = api.Handle("POST", "/api/goal", R"({"x": 33, "y": 29})");
+  const ApiResponse goal = api.Handle(Req("POST", "/api/goal", R"({"x": 33, "y": 29})"));
   EXPECT_EQ(goal.status, 409);
   EXPECT_NE(error_of(goal).find("not calibrated"), std::string::npos);
-  EXPECT_EQ(api.Handle("DELETE", "/api/calibration", "").status, 409);
-  EXPECT_EQ(api.Handle("POST", "/api/pair", "").status, 409) << "no bridge in this test";
-  EXPECT_EQ(api.Handle("GET", "/api/nothing", "").status, 404);
-  EXPECT_EQ(api.Handle("POST", "/api/state", "").status, 405);
-  EXPECT_EQ(api.Handle("POST", "/api/stop", "").status, 200);
+  EXPECT_EQ(api.Handle(Req("DELETE", "/api/calibration", "")).status, 409);
+  EXPECT_EQ(api.Handle(Req("POST", "/api/pair", "")).status, 409) << "no bridge in this test";
+  EXPECT_EQ(api.Handle(Req("GET", "/api/nothing", "")).status, 404);
+  EXPECT_EQ(api.Handle(Req("POST", "/api/state", "")).status, 405);
+  EXPECT_EQ(api.Handle(Req("POST", "/api/stop", "")).status, 200);
   // The map and its image.
-  const json map = json::parse(api.Handle("GET", "/api/map", "").body);
+  const json map = json::parse(api.Handle(Req("GET", "/api/map", "")).body);
   EXPECT_EQ(map["width"], sim->Service().Map().width);
-  const ApiResponse png = api.Handle("GET", "/api/map.png", "");
+  const ApiResponse png = api.Handle(Req("GET", "/api/map.png", ""));
   EXPECT_EQ(png.content_type, "image/png");
   EXPECT_EQ(png.body.substr(1, 3), "PNG");
-  EXPECT_GT(json::parse(api.Handle("GET", "/api/render", "").body)["points"].size(), 100u);
+  EXPECT_GT(json::parse(api.Handle(Req("GET", "/api/render", "")).body)["points"].size(), 100u);
 }
 
 class HttpServerTest : public ::testing::Test {
@@ -98,7 +114,8 @@ class HttpServerTest : public ::testing::Test {
     std::ofstream(root_ + "/secret.txt") << "outside the web root";
     std::filesystem::create_symlink(root_ + "/secret.txt", root_ + "/web/link.txt");
     sim_ = MakeSim("server");
-    api_ = std::make_unique<Api>(sim_->Service(), ApiContext{});
+    access_ = std::make_unique<OperatorAccess>(kKey, OperatorAccessOptions{});
+    api_ = std::make_unique<Api>(sim_->Service(), ApiContext{}, *access_);
     HttpServerOptions options;
     options.address = "127.0.0.1";
     options.port = 0;
@@ -115,7 +132,9 @@ class HttpServerTest : public ::testing::Test {
   bhttp::response<bhttp::string_body> Request(bhttp::verb verb, const std::string& target,
                                               const std::string& body = "",
                                               const std::string& origin = "",
-                                              const std::string& type = "application/json") {
+                                              const std::string& type = "application/json",
+                                              const std::string& authorization = kBearer,
+                                              const std::string& cookie = "") {
     boost::asio::io_context io;
     beast::tcp_stream stream(io);
     stream.connect(tcp::endpoint(boost::asio::ip::make_address("127.0.0.1"), server_->Port()));
@@ -123,6 +142,8 @@ class HttpServerTest : public ::testing::Test {
     req.set(bhttp::field::host, "127.0.0.1:" + std::to_string(server_->Port()));
     if (!origin.empty()) req.set(bhttp::field::origin, origin);
     if (!type.empty()) req.set(bhttp::field::content_type, type);
+    if (!authorization.empty()) req.set(bhttp::field::authorization, authorization);
+    if (!cookie.empty()) req.set(bhttp::field::cookie, cookie);
     req.body() = body;
     req.prepare_payload();
     bhttp::write(stream, req);
@@ -149,6 +170,7 @@ class HttpServerTest : public ::testing::Test {
 
   std::string root_;
   std::unique_ptr<service::SimService> sim_;
+  std::unique_ptr<OperatorAccess> access_;
   std::unique_ptr<Api> api_;
   boost::asio::io_context io_;
   std::unique_ptr<HttpServer> server_;
@@ -172,13 +194,100 @@ TEST_F(HttpServerTest, StaticFilesFromTheWebRootOnlyWithTheirTypes) {
 }
 
 TEST_F(HttpServerTest, StateChangesComeFromThePagesOwnOrigin) {
-  EXPECT_EQ(Request(bhttp::verb::post, "/api/stop", "", "http://evil.example").result_int(), 403);
-  EXPECT_EQ(Request(bhttp::verb::post, "/api/stop", "", "", "text/plain").result_int(), 403)
+  const std::string goal = R"({"x": 33, "y": 29})";
+  EXPECT_EQ(Request(bhttp::verb::post, "/api/goal", goal, "http://evil.example").result_int(), 403);
+  EXPECT_EQ(Request(bhttp::verb::post, "/api/goal", goal, "", "text/plain").result_int(), 403)
       << "a cross-site form (no Origin, no JSON type) is refused";
-  EXPECT_EQ(Request(bhttp::verb::post, "/api/stop", "", Own()).result_int(), 200);
-  EXPECT_EQ(Request(bhttp::verb::post, "/api/stop", "").result_int(), 200) << "curl with JSON";
+  EXPECT_EQ(Request(bhttp::verb::post, "/api/goal", goal, Own()).result_int(), 409)
+      << "accepted, and refused by the service (not calibrated)";
   EXPECT_EQ(Request(bhttp::verb::get, "/api/state", "", "http://evil.example").result_int(), 200)
-      << "reading is allowed";
+      << "reading with the key is allowed";
+  // Stop from anywhere, in any form, without a credential.
+  EXPECT_EQ(Request(bhttp::verb::post, "/api/stop", "", "http://evil.example", "text/plain", "")
+                .result_int(),
+            200);
+  EXPECT_EQ(Request(bhttp::verb::post, "/api/stop", "", "", "", "").result_int(), 200);
+}
+
+// Someone on the same Wi-Fi with curl: no key, a wrong key, a guessed cookie.
+TEST_F(HttpServerTest, WithoutTheKeyEveryCallButStopIs401AndLeaksNothing) {
+  struct Call {
+    bhttp::verb verb;
+    const char* target;
+    const char* body;
+  };
+  const Call calls[] = {{bhttp::verb::get, "/api/state", ""},
+                        {bhttp::verb::get, "/api/map", ""},
+                        {bhttp::verb::get, "/api/map.png", ""},
+                        {bhttp::verb::get, "/api/render", ""},
+                        {bhttp::verb::post, "/api/pair", ""},
+                        {bhttp::verb::post, "/api/calibration", R"({"method": "two-rotation"})"},
+                        {bhttp::verb::delete_, "/api/calibration", ""},
+                        {bhttp::verb::post, "/api/alignment", R"({"x": 40, "y": 45, "yaw": 0})"},
+                        {bhttp::verb::post, "/api/goal", R"({"x": 33, "y": 29})"},
+                        {bhttp::verb::post, "/api/login-link", ""},
+                        {bhttp::verb::get, "/api/nothing", ""}};
+  const std::string before = api_->StateJson();
+  for (const Call& c : calls) {
+    for (const std::string& cookie : {std::string(), std::string("holonav_session=") + kKey}) {
+      const auto r = Request(c.verb, c.target, c.body, "", "application/json", "", cookie);
+      EXPECT_EQ(r.result_int(), 401) << c.target << " cookie '" << cookie << "'";
+      const json body = json::parse(r.body(), nullptr, false);
+      ASSERT_TRUE(body.is_object()) << r.body();
+      EXPECT_EQ(body.size(), 1u) << "only {\"error\": ...}: " << r.body();
+      EXPECT_TRUE(body.contains("error"));
+      EXPECT_EQ(r.body().find(kKey), std::string::npos);
+    }
+  }
+  EXPECT_EQ(api_->StateJson(), before) << "nothing changed";
+  // Wrong keys are counted: after 5 the address is refused unchecked, even with the right one.
+  for (int i = 0; i < 5; ++i) {
+    EXPECT_EQ(Request(bhttp::verb::get, "/api/state", "", "", "", "Bearer 0000").result_int(), 401);
+  }
+  EXPECT_EQ(Request(bhttp::verb::get, "/api/state").result_int(), 429);
+  EXPECT_EQ(Request(bhttp::verb::post, "/api/login", std::string(R"({"key": ")") + kKey + "\"}",
+                    "", "application/json", "")
+                .result_int(),
+            429);
+  EXPECT_EQ(Request(bhttp::verb::post, "/api/stop", "", "", "", "").result_int(), 200)
+      << "Stop still works";
+}
+
+TEST_F(HttpServerTest, TheKeyLogsInABrowserWithAStrictHttpOnlyCookie) {
+  const auto wrong = Request(bhttp::verb::post, "/api/login", R"({"key": "nope"})", Own(),
+                             "application/json", "");
+  EXPECT_EQ(wrong.result_int(), 401);
+  EXPECT_EQ(wrong.find(bhttp::field::set_cookie), wrong.end());
+  const auto login = Request(bhttp::verb::post, "/api/login",
+                             std::string(R"({"key": ")") + kKey + "\"}", Own(), "application/json",
+                             "");
+  ASSERT_EQ(login.result_int(), 200) << login.body();
+  const std::string set_cookie(login[bhttp::field::set_cookie]);
+  EXPECT_NE(set_cookie.find("HttpOnly"), std::string::npos) << set_cookie;
+  EXPECT_NE(set_cookie.find("SameSite=Strict"), std::string::npos) << set_cookie;
+  EXPECT_EQ(set_cookie.find(kKey), std::string::npos) << "the cookie is a session, not the key";
+  const std::string cookie = set_cookie.substr(0, set_cookie.find(';'));
+  EXPECT_EQ(Request(bhttp::verb::get, "/api/state", "", Own(), "", "", cookie).result_int(), 200);
+  // A login link for another device: once, and only with a credential.
+  const auto link = Request(bhttp::verb::post, "/api/login-link", "", Own(), "application/json", "",
+                            cookie);
+  ASSERT_EQ(link.result_int(), 200) << link.body();
+  const std::string url = json::parse(link.body())["url"];
+  EXPECT_EQ(url.rfind(Own() + "/#login=", 0), 0u) << url;
+  const std::string secret = url.substr(url.find('=') + 1);
+  const std::string body = R"({"link": ")" + secret + "\"}";
+  EXPECT_EQ(Request(bhttp::verb::post, "/api/login", body, Own(), "application/json", "")
+                .result_int(),
+            200);
+  EXPECT_EQ(Request(bhttp::verb::post, "/api/login", body, Own(), "application/json", "")
+                .result_int(),
+            401)
+      << "a login link works once";
+  // Logging out ends the session.
+  EXPECT_EQ(Request(bhttp::verb::post, "/api/logout", "", Own(), "application/json", "", cookie)
+                .result_int(),
+            200);
+  EXPECT_EQ(Request(bhttp::verb::get, "/api/state", "", Own(), "", "", cookie).result_int(), 401);
 }
 
 TEST_F(HttpServerTest, OversizedAndMalformedRequestsAreAnsweredAndTheServerGoesOn) {
@@ -196,18 +305,24 @@ TEST_F(HttpServerTest, OversizedAndMalformedRequestsAreAnsweredAndTheServerGoesO
 TEST_F(HttpServerTest, EventsStreamTheStateToThePageOnly) {
   namespace websocket = beast::websocket;
   boost::asio::io_context io;
-  auto open = [&](const std::string& origin, beast::error_code& ec) {
+  auto open = [&](const std::string& origin, beast::error_code& ec,
+                  const std::string& authorization = kBearer) {
     auto ws = std::make_unique<websocket::stream<tcp::socket>>(io);
     ws->next_layer().connect(
         tcp::endpoint(boost::asio::ip::make_address("127.0.0.1"), server_->Port()));
-    ws->set_option(websocket::stream_base::decorator(
-        [origin](websocket::request_type& req) { req.set(bhttp::field::origin, origin); }));
+    ws->set_option(
+        websocket::stream_base::decorator([origin, authorization](websocket::request_type& req) {
+          req.set(bhttp::field::origin, origin);
+          if (!authorization.empty()) req.set(bhttp::field::authorization, authorization);
+        }));
     ws->handshake("127.0.0.1:" + std::to_string(server_->Port()), "/api/events", ec);
     return ws;
   };
   beast::error_code ec;
   open("http://evil.example", ec);
   EXPECT_TRUE(ec) << "a foreign page may not watch the robot";
+  open(Own(), ec, "");
+  EXPECT_TRUE(ec) << "nor may anyone without the key";
   auto ws = open(Own(), ec);
   ASSERT_FALSE(ec) << ec.message();
   for (int i = 0; i < 3; ++i) {  // at once, then at 5 Hz
@@ -217,6 +332,26 @@ TEST_F(HttpServerTest, EventsStreamTheStateToThePageOnly) {
     EXPECT_TRUE(state.contains("calibration"));
     EXPECT_TRUE(state.contains("navigation"));
   }
+}
+
+TEST(OperatorAccess, LoginLinksExpireAndSessionsAreBounded) {
+  OperatorAccessOptions options;
+  options.max_sessions = 3;
+  OperatorAccess access(kKey, options);
+  auto link = access.NewLoginLink(0.0);
+  ASSERT_TRUE(link.ok());
+  EXPECT_EQ(link->size(), 32u);
+  EXPECT_EQ(access.RedeemLink("a", *link, 301.0).kind, AccessKind::kRefused) << "expired";
+  std::vector<std::string> sessions;
+  for (int i = 0; i < 5; ++i) sessions.push_back(access.Login("a", kKey, 400.0 + i).session);
+  EXPECT_EQ(access.Sessions(), 3u);
+  EXPECT_FALSE(access.Check("a", "", "holonav_session=" + sessions[0], 410.0).granted())
+      << "the oldest was logged out";
+  EXPECT_TRUE(access.Check("a", "", "x=1; holonav_session=" + sessions[4], 410.0).granted());
+  EXPECT_FALSE(access.Check("a", "", "holonav_session=" + sessions[4], 400.0 + 13 * 3600.0)
+                   .granted())
+      << "sessions expire";
+  EXPECT_EQ(access.Check("b", "Basic abc", "", 0.0).kind, AccessKind::kMissing);
 }
 
 }  // namespace

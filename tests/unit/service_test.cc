@@ -84,13 +84,11 @@ struct Fixture {
   std::unique_ptr<SimService> s;
 };
 
-TEST(Service, StartsWaitingThenNeedsCalibrationAndShowsTheWebPage) {
+TEST(Service, StartsWaitingThenNeedsCalibration) {
   Fixture f("start");
-  f.options.web_url = "http://198.18.0.1:8080/";
   auto created = SimService::Create(f.options, f.sim);
   ASSERT_TRUE(created.ok()) << created.error();
   EXPECT_EQ((*created)->Service().GetStatus().state, "waiting_for_device");
-  EXPECT_EQ((*created)->World().tablet.ShownUrl(), "http://198.18.0.1:8080/");
   (*created)->RunFor(1.0);
   const ServiceStatus status = (*created)->Service().GetStatus();
   EXPECT_EQ(status.state, "needs_calibration") << status.reason;
