@@ -37,6 +37,14 @@ if(HOLONAV_BUILD_BENCHMARKS)
   find_package(benchmark REQUIRED)
 endif()
 
+# ./run sanitize: AddressSanitizer + UndefinedBehaviorSanitizer on everything HoloNav compiles
+# (the Debian libraries it links stay uninstrumented); any report ends the process with an error.
+option(HOLONAV_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+if(HOLONAV_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
 # Warnings for our own code only (dependencies come in as SYSTEM includes).
 add_library(holonav_warnings INTERFACE)
 target_compile_options(holonav_warnings INTERFACE -Wall -Wextra -Wpedantic)

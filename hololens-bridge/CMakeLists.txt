@@ -1,7 +1,8 @@
 # hololens-bridge/: the websocket endpoint for the companion app (rosbridge v2).
 
 # protocol: message decoding, Unity -> REP-103, pairing and access (no networking).
-add_library(holonav_bridge_protocol protocol/messages.cc protocol/pairing.cc protocol/session.cc)
+add_library(holonav_bridge_protocol protocol/messages.cc protocol/pairing.cc protocol/rosapi.cc
+  protocol/session.cc)
 target_include_directories(holonav_bridge_protocol PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(holonav_bridge_protocol PUBLIC holonav_io holonav_geometry holonav_common
   nlohmann_json::nlohmann_json PRIVATE holonav_warnings)

@@ -15,7 +15,9 @@ function(holonav_test name)
   if(ARG_SERIAL)
     set(serial TRUE)
   endif()
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 RUN_SERIAL ${serial})
+  # Each test carries its executable's name as a label (./run sanitize selects by it).
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 RUN_SERIAL ${serial}
+                       LABELS ${name})
 endfunction()
 
 holonav_test(geometry_test unit/geometry_test.cc)
@@ -94,7 +96,13 @@ find_program(HOLONAV_NODE node)
 if(HOLONAV_NODE)
   add_test(NAME node_ws_bridge COMMAND ${HOLONAV_NODE} --test bridge.test.mjs
            WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/node)
-  set_tests_properties(node_ws_bridge PROPERTIES ENVIRONMENT "HOLONAV_BIN=$<TARGET_FILE:holonav>" TIMEOUT 120)
+  set_tests_properties(node_ws_bridge PROPERTIES ENVIRONMENT "HOLONAV_BIN=$<TARGET_FILE:holonav>" TIMEOUT 120
+                       LABELS node_ws_bridge)
+  # The stock npm roslib client, left at its defaults (tests/node/roslib.test.mjs).
+  add_test(NAME node_roslib_bridge COMMAND ${HOLONAV_NODE} --test roslib.test.mjs
+           WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/node)
+  set_tests_properties(node_roslib_bridge PROPERTIES ENVIRONMENT "HOLONAV_BIN=$<TARGET_FILE:holonav>"
+                       TIMEOUT 120 LABELS node_roslib_bridge)
   # The web page in Debian's Chromium (playwright-core); screenshots into build/artifacts/web.
   # Timing-sensitive (the simulated robot runs at 10x the wall clock): run alone.
   add_test(NAME web_browser COMMAND ${HOLONAV_NODE} --test web.test.mjs

@@ -92,6 +92,8 @@ function holdForLoginCode() {
   let shown = false;
   const show = async (e) => {
     e.preventDefault();
+    // Captured: the page may move under the finger (an error line disappears) without a leave.
+    button.setPointerCapture(e.pointerId);
     shown = true;
     const r = await api('POST', '/api/login-link');
     if (!r || !shown) return;

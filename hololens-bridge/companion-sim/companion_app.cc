@@ -78,7 +78,7 @@ Status CompanionApp::PublishPose(const localization::DeviceSample& sample) {
                      {{"stamp",
                        {{"secs", static_cast<long long>(secs)},
                         {"nsecs", static_cast<long long>((sample.stamp - secs) * 1e9)}}},
-                      {"frame_id", "unity"}}},
+                      {"frame_id", bridge::kUnityRawFrame}}},
                     {"pose",
                      {{"position", {{"x", p.x()}, {"y", p.y()}, {"z", p.z()}}},
                       {"orientation", {{"x", q.x()}, {"y", q.y()}, {"z", q.z()}, {"w", q.w()}}}}}};

@@ -2,7 +2,7 @@
 // The simulated HoloLens companion app: a real websocket client that speaks rosbridge v2 to
 // the robot as a Unity app with ROS# (binary frames split into 1024-byte fragments) or a
 // roslibjs app (text frames) would, publishing in Unity's frame:
-//   /hololens/pose (geometry_msgs/PoseStamped, frame_id "unity"), /hololens/floor
+//   /hololens/pose (geometry_msgs/PoseStamped, frame_id "holonav_unity"), /hololens/floor
 //   (shape_msgs/Plane), /hololens/tracking (std_msgs/String), /hololens/mesh (shape_msgs/Mesh).
 // Synchronous (one thread drives it). Errors are Status results, never exceptions.
 

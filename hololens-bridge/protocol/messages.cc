@@ -57,7 +57,7 @@ Result<PoseStamped> PoseStampedFromJson(const json& msg) {
   if (!msg.contains("pose")) return Error{"msg.pose: missing"};
   auto pose = io::PoseFromJson(msg["pose"], "msg.pose");
   if (!pose) return Error{pose.error()};
-  if (out.frame_id == "unity") {
+  if (out.frame_id == kUnityRawFrame) {
     Eigen::Isometry3d ros = Eigen::Isometry3d::Identity();
     ros.linear() = UnityToRos(Eigen::Quaterniond(pose->rotation())).toRotationMatrix();
     ros.translation() = UnityToRos(Eigen::Vector3d(pose->translation()));
@@ -75,11 +75,11 @@ json PoseStampedToJson(const PoseStamped& pose) {
        {{"stamp",
          {{"secs", static_cast<long long>(secs)},
           {"nsecs", static_cast<long long>((pose.stamp_s - secs) * 1e9)}}},
-        {"frame_id", pose.frame_id == "unity" || pose.frame_id.empty() ? "world" : pose.frame_id}}},
+        {"frame_id",
+         pose.frame_id == kUnityRawFrame || pose.frame_id.empty() ? "world" : pose.frame_id}}},
       {"pose", io::PoseToJson(pose.world_T_device)}};
 }
 
-namespace {
 json HeaderJson(double stamp_s, const std::string& frame_id) {
   const double secs = std::floor(stamp_s);
   return {{"stamp",
@@ -87,7 +87,23 @@ json HeaderJson(double stamp_s, const std::string& frame_id) {
             {"nsecs", static_cast<long long>((stamp_s - secs) * 1e9)}}},
           {"frame_id", frame_id}};
 }
-}  // namespace
+
+json ToRos2Stamps(const json& msg) {
+  if (msg.is_array()) {
+    json out = json::array();
+    for (const json& item : msg) out.push_back(ToRos2Stamps(item));
+    return out;
+  }
+  if (!msg.is_object()) return msg;
+  if (msg.size() == 2 && msg.contains("secs") && msg.contains("nsecs"))
+    return {{"sec", msg["secs"]}, {"nanosec", msg["nsecs"]}};
+  json out = json::object();
+  for (auto it = msg.begin(); it != msg.end(); ++it) {
+    if (it.key() == "seq" && msg.contains("stamp") && msg.contains("frame_id")) continue;
+    out[it.key()] = ToRos2Stamps(it.value());
+  }
+  return out;
+}
 
 json PathToJson(double stamp_s, const std::vector<Eigen::Vector2d>& path_in_map) {
   json poses = json::array();
@@ -101,6 +117,40 @@ json PathToJson(double stamp_s, const std::vector<Eigen::Vector2d>& path_in_map)
 }
 
 json StringToJson(const std::string& data) { return {{"data", data}}; }
+
+json OccupancyGridToJson(double stamp_s, int width, int height, double resolution,
+                         const Eigen::Vector3d& origin, const std::vector<std::int8_t>& cells) {
+  Eigen::Isometry3d origin_pose = Eigen::Isometry3d::Identity();
+  origin_pose.translation() = Eigen::Vector3d(origin.x(), origin.y(), 0.0);
+  origin_pose.linear() = Eigen::AngleAxisd(origin.z(), Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  json data = json::array();
+  for (std::int8_t c : cells) data.push_back(static_cast<int>(c));
+  json header = HeaderJson(stamp_s, "map");
+  return {{"header", header},
+          {"info",
+           {{"map_load_time", header["stamp"]},
+            {"resolution", resolution},
+            {"width", width},
+            {"height", height},
+            {"origin", io::PoseToJson(origin_pose)}}},
+          {"data", std::move(data)}};
+}
+
+json TfToJson(double stamp_s, const Eigen::Isometry3d& map_T_odom,
+              const Eigen::Isometry3d& odom_T_base_footprint) {
+  auto transform = [&](const std::string& parent, const std::string& child,
+                       const Eigen::Isometry3d& parent_T_child) {
+    const Eigen::Vector3d t = parent_T_child.translation();
+    const Eigen::Quaterniond q(parent_T_child.rotation());
+    return json{{"header", HeaderJson(stamp_s, parent)},
+                {"child_frame_id", child},
+                {"transform",
+                 {{"translation", {{"x", t.x()}, {"y", t.y()}, {"z", t.z()}}},
+                  {"rotation", {{"x", q.x()}, {"y", q.y()}, {"z", q.z()}, {"w", q.w()}}}}}};
+  };
+  return {{"transforms", json::array({transform("map", "odom", map_T_odom),
+                                      transform("odom", "base_footprint", odom_T_base_footprint)})}};
+}
 
 namespace {
 constexpr std::pair<TrackingState, const char*> kTrackingNames[] = {

@@ -1,12 +1,15 @@
 #pragma once
 // The ROS messages the companion app sends over rosbridge v2, decoded and validated, and the
 // frame conversion ROS# applies to Unity's left-handed, y-up frame.
-//   geometry_msgs/PoseStamped with frame_id "unity": REP-103 position (z, -x, y) and
-//   quaternion (-qz, qx, -qy, qw); any other frame_id is already REP-103.
+//   The frame rule (docs/formats.md): geometry_msgs/PoseStamped with frame_id kUnityRawFrame
+//   ("holonav_unity", what HoloNav's companion app sends: Unity's raw values) is converted to
+//   REP-103, position (z, -x, y) and quaternion (-qz, qx, -qy, qw); any other frame_id (stock
+//   ROS#'s "Unity", which converts before sending; "world"; "map") is already REP-103.
 //   std_msgs/Header stamps in ROS 1 (secs, nsecs) or ROS 2 (sec, nanosec) form.
 // Decoding never throws: bad input is an error naming the field.
 
 #include <Eigen/Geometry>
+#include <cstdint>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -15,6 +18,9 @@
 #include "geometry/triangle_mesh.h"
 
 namespace holonav::bridge {
+
+/// The frame_id of raw Unity values (HoloNav's companion app); see the frame rule above.
+inline constexpr const char* kUnityRawFrame = "holonav_unity";
 
 struct PoseStamped {
   double stamp_s = 0.0;  ///< the header's stamp, seconds (device clock)
@@ -37,6 +43,20 @@ nlohmann::json PoseStampedToJson(const PoseStamped& pose);  ///< REP-103, ROS 1 
 nlohmann::json PathToJson(double stamp_s, const std::vector<Eigen::Vector2d>& path_in_map);
 /// std_msgs/String.
 nlohmann::json StringToJson(const std::string& data);
+/// nav_msgs/OccupancyGrid in the map frame: row-major cells from the lower-left one (ROS's
+/// order), values 0..100 or -1 unknown; `origin` is the lower-left cell's corner (x, y, yaw).
+nlohmann::json OccupancyGridToJson(double stamp_s, int width, int height, double resolution,
+                                   const Eigen::Vector3d& origin,
+                                   const std::vector<std::int8_t>& cells);
+/// tf2_msgs/TFMessage with map -> odom -> base_footprint (REP-105): map_T_odom and
+/// odom_T_base_footprint, stamped `stamp_s`.
+nlohmann::json TfToJson(double stamp_s, const Eigen::Isometry3d& map_T_odom,
+                        const Eigen::Isometry3d& odom_T_base_footprint);
+/// A std_msgs/Header in ROS 1 form (secs, nsecs; no seq).
+nlohmann::json HeaderJson(double stamp_s, const std::string& frame_id);
+/// The same message with ROS 2 stamps: every {"secs", "nsecs"} object becomes
+/// {"sec", "nanosec"}, and headers lose ROS 1's "seq" (the dialect of a ROS 2 client).
+nlohmann::json ToRos2Stamps(const nlohmann::json& msg);
 
 /// Windows SpatialLocatability names.
 enum class TrackingState {

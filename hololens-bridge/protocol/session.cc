@@ -1,10 +1,12 @@
 #include "protocol/session.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 
 #include "io/json_fields.h"
 #include "io/mesh_json.h"
+#include "protocol/rosapi.h"
 
 namespace holonav::bridge {
 
@@ -21,7 +23,9 @@ const std::map<std::string, std::string> kOutboundTopics = {
     {"/holonav/device_pose", "geometry_msgs/PoseStamped"},
     {"/holonav/foot_pose", "geometry_msgs/PoseStamped"},
     {"/holonav/path", "nav_msgs/Path"},
-    {"/holonav/status", "std_msgs/String"}};
+    {"/holonav/status", "std_msgs/String"},
+    {"/map", "nav_msgs/OccupancyGrid"},
+    {"/tf", "tf2_msgs/TFMessage"}};
 
 /// Serialises an outgoing message. Client-supplied strings (a topic, an op name) may hold
 /// invalid UTF-8, on which json::dump would throw: such bytes are replaced, never thrown on
@@ -45,6 +49,51 @@ Session::Session(Access access, bool authorised)
 
 std::size_t Session::MaxMessageBytes(const std::string& topic) {
   return topic == "/hololens/mesh" ? 32u * 1024 * 1024 : 64u * 1024;
+}
+
+void Session::NoteDialect(const json& j) {
+  if (ros2_) return;
+  if (j.contains("type") && j["type"].is_string() &&
+      j["type"].get<std::string>().find("/msg/") != std::string::npos) {
+    ros2_ = true;
+  }
+  if (j.contains("msg") && j["msg"].is_object() && j["msg"].contains("header")) {
+    const json& header = j["msg"]["header"];
+    if (header.is_object() && header.contains("stamp") && header["stamp"].is_object() &&
+        header["stamp"].contains("sec"))
+      ros2_ = true;
+  }
+}
+
+std::string Session::CallService(const json& j, const json& id) {
+  json response = {{"op", "service_response"}};
+  if (!id.is_null()) response["id"] = id;
+  if (!j.contains("service") || !j["service"].is_string()) {
+    ++counters_.rejected;
+    response["result"] = false;
+    response["values"] = "call_service: no service";
+    return Dump(response);
+  }
+  std::string service = j["service"].get<std::string>();
+  response["service"] = service;
+  // Names resolve as in ROS: roslibjs 2 asks for "rosapi/topics", rosbridge answers it as
+  // "/rosapi/topics".
+  if (service.empty() || service[0] != '/') service = "/" + service;
+  const double now = access_.ros_time
+                         ? access_.ros_time()
+                         : std::chrono::duration<double>(
+                               std::chrono::system_clock::now().time_since_epoch())
+                               .count();
+  auto values = CallRosapi(service, j.contains("args") ? j["args"] : json::object(), now);
+  if (!values) {
+    ++counters_.rejected;
+    response["result"] = false;
+    response["values"] = values.error();
+    return Dump(response);
+  }
+  response["result"] = true;
+  response["values"] = ros2_ ? ToRos2Stamps(*values) : *values;
+  return Dump(response);
 }
 
 std::string Session::Status(const std::string& level, const std::string& message,
@@ -71,6 +120,7 @@ std::vector<std::string> Session::Handle(const std::string& text, double now) {
   const json id = j.contains("id") ? j["id"] : json(nullptr);
   if (!j.contains("op") || !j["op"].is_string()) return reject("malformed message: no \"op\"", id);
   const std::string op = j["op"].get<std::string>();
+  NoteDialect(j);
 
   if (op == "auth") {
     if (j.contains("token") && j["token"].is_string() && access_.check_token &&
@@ -96,6 +146,10 @@ std::vector<std::string> Session::Handle(const std::string& text, double now) {
     return reject("not paired: send {\"op\": \"auth\", \"token\": ...} or a pairing code first",
                   id);
   }
+  if (op == "call_service") {
+    replies.push_back(CallService(j, id));
+    return replies;
+  }
   auto topic_of = [&](std::string* topic) {
     if (!j.contains("topic") || !j["topic"].is_string()) return false;
     *topic = j["topic"].get<std::string>();
@@ -106,9 +160,11 @@ std::vector<std::string> Session::Handle(const std::string& text, double now) {
     if (!topic_of(&topic)) return reject("advertise: no topic", id);
     const auto it = kInboundTopics.find(topic);
     if (it == kInboundTopics.end()) return reject("advertise: unknown topic " + topic, id);
-    const std::string type = j.value("type", it->second);
-    if (!j["type"].is_null() && !j.value("type", json("")).is_string())
-      return reject("advertise: type is not a string", id);
+    std::string type = it->second;
+    if (j.contains("type") && !j["type"].is_null()) {
+      if (!j["type"].is_string()) return reject("advertise: type is not a string", id);
+      type = j["type"].get<std::string>();
+    }
     if (!SameType(type, it->second))
       return reject("advertise: " + topic + " carries " + it->second + ", not " + type, id);
     advertised_[topic] = it->second;
@@ -121,7 +177,13 @@ std::vector<std::string> Session::Handle(const std::string& text, double now) {
   }
   if (op == "subscribe") {
     if (!topic_of(&topic)) return reject("subscribe: no topic", id);
-    if (!kOutboundTopics.count(topic)) return reject("subscribe: unknown topic " + topic, id);
+    const auto out = kOutboundTopics.find(topic);
+    if (out == kOutboundTopics.end()) return reject("subscribe: unknown topic " + topic, id);
+    if (j.contains("type") && !j["type"].is_null() &&
+        (!j["type"].is_string() || !SameType(j["type"].get<std::string>(), out->second))) {
+      return reject("subscribe: " + topic + " carries " + out->second + ", not " + Dump(j["type"]),
+                    id);
+    }
     if (j.contains("compression") && !j["compression"].is_null() &&
         j["compression"] != json("none")) {
       return reject("subscribe: compression " + Dump(j["compression"]) +
@@ -142,6 +204,12 @@ std::vector<std::string> Session::Handle(const std::string& text, double now) {
       s.queue_length = std::clamp<long long>(j["queue_length"].get<long long>(), 1, 1000);
     }
     subscriptions_[topic] = s;
+    if (access_.latched) {  // a latched topic's newest message, at once
+      if (auto latched = access_.latched(topic)) {
+        subscriptions_[topic].queue.emplace_back(
+            offered_++, PublishMessage(topic, ros2_ ? ToRos2Stamps(*latched) : *latched));
+      }
+    }
     return replies;
   }
   if (op == "unsubscribe") {

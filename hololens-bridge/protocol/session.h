@@ -1,12 +1,19 @@
 #pragma once
 // One rosbridge v2 client, as the server sees it, without the socket: text in, text out.
 // Ops: auth, advertise, unadvertise, publish, subscribe (throttle_rate ms, queue_length),
-// unsubscribe. What real clients send is tolerated: any key order, extra keys, a missing or
-// arbitrary id, integers for floats. Anything else gets {"op": "status", "level": "error",
-// "msg": ...} and the session goes on. Unpaired clients may not publish or subscribe.
+// unsubscribe, call_service (the rosapi services in rosapi.h: a service_response with result
+// true, or false and a reason, never silence). Every field value rosbridge v2 allows is taken
+// with rosbridge's meaning: queue_length and throttle_rate 0, compression "none", latch and
+// queue_size on advertise, fragment_size (messages are never fragmented: a websocket message
+// carries any size), ids, extra keys, integers for floats. Anything else gets {"op": "status",
+// "level": "error", "msg": ...} and the session goes on. Unpaired clients may not publish,
+// subscribe or call services.
+// Dialect: a client that sends ROS 2 stamps (sec, nanosec) or ROS 2 type names
+// ("pkg/msg/Type") gets ROS 2 stamps back (Ros2()); otherwise ROS 1 (secs, nsecs).
 // Topics in: /hololens/pose (geometry_msgs/PoseStamped), /hololens/floor (shape_msgs/Plane),
 // /hololens/tracking (std_msgs/String), /hololens/mesh (shape_msgs/Mesh). Topics out:
-// /holonav/device_pose, /holonav/foot_pose, /holonav/path, /holonav/status.
+// /holonav/device_pose, /holonav/foot_pose, /holonav/path, /holonav/status, /map (latched:
+// the newest message is sent on subscribe), /tf.
 // Limits: per-topic message size (poses 64 KiB, mesh 32 MiB); stamps going backwards and
 // non-finite or non-unit poses are dropped and counted.
 // Outgoing messages wait in their subscription's queue until the socket can take one
@@ -50,6 +57,10 @@ struct Access {
   std::function<std::optional<std::string>(const std::string& code)> exchange_code;  ///< the token
   /// Asked before a session may publish /hololens/*: true when no other session does.
   std::function<bool(const void* session)> claim_device;
+  /// A latched topic's newest message body (sent at once to a new subscriber), if any.
+  std::function<std::optional<nlohmann::json>(const std::string& topic)> latched;
+  /// The clock of the bridge's stamps (seconds), for /rosapi/get_time; unset: the wall clock.
+  std::function<double()> ros_time;
 };
 
 class Session {
@@ -76,6 +87,8 @@ class Session {
   std::size_t Pending() const;
 
   bool Authorised() const { return authorised_; }
+  /// The client speaks ROS 2 (see above): give it ToRos2Stamps of every message.
+  bool Ros2() const { return ros2_; }
   bool PublishesDevice() const { return device_claimed_; }
   const SessionCounters& Counters() const { return counters_; }
 
@@ -91,10 +104,13 @@ class Session {
   std::string Status(const std::string& level, const std::string& message,
                      const nlohmann::json& id) const;
   std::vector<std::string> Publish(const nlohmann::json& j, const nlohmann::json& id);
+  std::string CallService(const nlohmann::json& j, const nlohmann::json& id);
+  void NoteDialect(const nlohmann::json& j);
 
   Access access_;
   bool authorised_;
   bool device_claimed_ = false;
+  bool ros2_ = false;
   std::map<std::string, std::string> advertised_;  ///< topic -> type
   std::map<std::string, Subscription> subscriptions_;
   std::vector<Inbound> inbound_;

@@ -46,7 +46,10 @@ class BridgeServer::Connection : public std::enable_shared_from_this<Connection>
  public:
   virtual ~Connection() = default;
   virtual void Start() = 0;
-  virtual void Offer(const std::string& topic, const std::string& publish_message) = 0;
+  /// A publish message in both dialects (`ros2` may be empty when no client speaks ROS 2).
+  virtual void Offer(const std::string& topic, const std::string& ros1,
+                     const std::string& ros2) = 0;
+  virtual bool Ros2() const = 0;
   virtual void Close() = 0;
   /// Messages waiting to be written (replies and subscriptions), not counting one in flight.
   virtual std::size_t Pending() const = 0;
@@ -81,11 +84,13 @@ class BasicConnection : public BridgeServer::Connection {
     }
   }
 
-  void Offer(const std::string& topic, const std::string& publish_message) override {
+  void Offer(const std::string& topic, const std::string& ros1, const std::string& ros2) override {
     if (closed_) return;
-    session_.OfferSerialised(topic, publish_message, server_.clock_());
+    session_.OfferSerialised(topic, session_.Ros2() && !ros2.empty() ? ros2 : ros1,
+                             server_.clock_());
     Pump();
   }
+  bool Ros2() const override { return session_.Ros2(); }
 
   std::size_t Pending() const override { return replies_.size() + session_.Pending(); }
 
@@ -133,6 +138,12 @@ class BasicConnection : public BridgeServer::Connection {
       server_.device_owner_ = session;
       return true;
     };
+    access.latched = [this](const std::string& topic) -> std::optional<nlohmann::json> {
+      const auto it = server_.latched_.find(topic);
+      if (it == server_.latched_.end()) return std::nullopt;
+      return it->second;
+    };
+    access.ros_time = server_.ros_time_;
     return access;
   }
 
@@ -292,11 +303,20 @@ void BridgeServer::Accept() {
 
 void BridgeServer::Broadcast(const std::string& topic, const nlohmann::json& msg) {
   if (connections_.empty()) return;
-  const std::string publish_message = Session::PublishMessage(topic, msg);  // serialised once
+  // Serialised once per dialect in use.
+  const std::string ros1 = Session::PublishMessage(topic, msg);
+  bool any_ros2 = false;
+  for (const auto& c : connections_) any_ros2 |= c->Ros2();
+  const std::string ros2 = any_ros2 ? Session::PublishMessage(topic, ToRos2Stamps(msg)) : "";
   for (const auto& c :
        std::vector<std::shared_ptr<Connection>>(connections_.begin(), connections_.end())) {
-    c->Offer(topic, publish_message);
+    c->Offer(topic, ros1, ros2);
   }
+}
+
+void BridgeServer::Latch(const std::string& topic, const nlohmann::json& msg) {
+  latched_[topic] = msg;
+  Broadcast(topic, msg);
 }
 
 std::size_t BridgeServer::Connections() const { return connections_.size(); }

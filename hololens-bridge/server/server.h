@@ -18,6 +18,7 @@
 #include <boost/asio/ip/tcp.hpp>
 #include <boost/asio/ssl/context.hpp>
 #include <functional>
+#include <map>
 #include <memory>
 #include <set>
 #include <string>
@@ -51,8 +52,13 @@ class BridgeServer {
   /// Binds and listens; an error names the address (e.g. the port is in use).
   Status Start();
   unsigned short Port() const { return port_; }
-  /// Offers a message on an outgoing topic to every subscribed connection.
+  /// Offers a message on an outgoing topic to every subscribed connection (ROS 2 clients get it
+  /// with ROS 2 stamps).
   void Broadcast(const std::string& topic, const nlohmann::json& msg);
+  /// The same, and kept: every later subscriber gets it at once (a latched topic: /map).
+  void Latch(const std::string& topic, const nlohmann::json& msg);
+  /// The clock of the outgoing stamps, for /rosapi/get_time (before Start; default: wall).
+  void SetRosTime(std::function<double()> ros_time) { ros_time_ = std::move(ros_time); }
   std::size_t Connections() const;
   /// The most messages waiting on any one connection (the io_context's thread; tests).
   std::size_t MaxPending() const;
@@ -75,6 +81,8 @@ class BridgeServer {
   boost::asio::ip::tcp::acceptor acceptor_;
   unsigned short port_ = 0;
   std::set<std::shared_ptr<Connection>> connections_;
+  std::map<std::string, nlohmann::json> latched_;
+  std::function<double()> ros_time_;
   const void* device_owner_ = nullptr;
 };
 

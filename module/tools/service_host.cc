@@ -60,8 +60,18 @@ Result<std::unique_ptr<ServiceHost>> ServiceHost::Start(service::HoloNavService&
             break;
         }
       });
+  h->bridge_->SetRosTime(robot_now);  // /rosapi/get_time: the clock of the topics' stamps
   if (Status st = h->bridge_->Start(); !st.ok) return Error{st.message};
   h->bridge_port_ = h->bridge_->Port();
+  {  // The floor map, latched on /map (the servers' thread has not started: no race).
+    const nav::OccupancyGrid& map = service.Map();
+    std::vector<std::int8_t> cells(static_cast<std::size_t>(map.width) * map.height);
+    for (int y = 0; y < map.height; ++y)
+      for (int x = 0; x < map.width; ++x)
+        cells[static_cast<std::size_t>(y) * map.width + x] = map.At({x, y});
+    h->bridge_->Latch("/map", bridge::OccupancyGridToJson(robot_now(), map.width, map.height,
+                                                          map.resolution, map.origin, cells));
+  }
 
   // The service's outputs onto the bridge's topics (posted: the bridge lives on its thread).
   service.SetPairingCodeSource([raw]() -> Result<std::string> {
@@ -91,8 +101,14 @@ Result<std::unique_ptr<ServiceHost>> ServiceHost::Start(service::HoloNavService&
   });
   service.AddFootPoseListener([raw](const localization::FootPose& foot) {
     const bridge::PoseStamped out{foot.robot_time, "map", foot.map_T_foot};
-    boost::asio::post(raw->io_, [raw, json = bridge::PoseStampedToJson(out)] {
+    std::optional<nlohmann::json> tf;  // map -> odom -> base_footprint, while localized
+    if (foot.state == localization::LocalizationState::kOk) {
+      tf = bridge::TfToJson(foot.robot_time, foot.map_T_foot * foot.odom_T_foot.inverse(),
+                            foot.odom_T_foot);
+    }
+    boost::asio::post(raw->io_, [raw, json = bridge::PoseStampedToJson(out), tf = std::move(tf)] {
       raw->bridge_->Broadcast("/holonav/foot_pose", json);
+      if (tf) raw->bridge_->Broadcast("/tf", *tf);
     });
   });
   // The web page.

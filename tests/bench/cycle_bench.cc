@@ -54,7 +54,7 @@ BENCHMARK(BM_LocalizationCycle);
 
 void BM_DecodePoseStamped(benchmark::State& state) {
   const std::string message =
-      R"({"op":"publish","topic":"/hololens/pose","msg":{"header":{"seq":1042,"stamp":{"secs":1702560000,"nsecs":123456789},"frame_id":"unity"},"pose":{"position":{"x":1.2345678,"y":1.4567891,"z":-0.2345678},"orientation":{"x":0.0123456,"y":0.7071067,"z":-0.0234567,"w":0.7066543}}}})";
+      R"({"op":"publish","topic":"/hololens/pose","msg":{"header":{"seq":1042,"stamp":{"secs":1702560000,"nsecs":123456789},"frame_id":"holonav_unity"},"pose":{"position":{"x":1.2345678,"y":1.4567891,"z":-0.2345678},"orientation":{"x":0.0123456,"y":0.7071067,"z":-0.0234567,"w":0.7066543}}}})";
   for (auto _ : state) {
     auto j = io::ParseJson(message, "message");
     auto pose = io::PoseFromJson((*j)["msg"]["pose"], "msg.pose");

@@ -67,7 +67,7 @@ function closed(ws) {
   });
 }
 
-function posePublish(frame = 'unity', extra = {}) {
+function posePublish(frame = 'holonav_unity', extra = {}) {
   stamp += 1;
   return JSON.stringify({
     op: 'publish', topic: '/hololens/pose', id: `p${stamp}`,
@@ -98,7 +98,7 @@ test('ROS#: binary frames in 1024-byte fragments', async () => {
   const ws = await connect(`/?token=${token}`);
   ws.send(JSON.stringify({ op: 'subscribe', topic: '/holonav/device_pose' }));
   const reply = next(ws, isDevicePose);
-  const payload = Buffer.from(posePublish('unity', { padding: 'x'.repeat(3000) }));  // extra keys are tolerated
+  const payload = Buffer.from(posePublish('holonav_unity', { padding: 'x'.repeat(3000) }));  // extra keys are tolerated
   for (let i = 0; i < payload.length; i += 1024) {
     const chunk = payload.subarray(i, i + 1024);
     ws.send(chunk, { binary: true, fin: i + 1024 >= payload.length });
@@ -120,10 +120,10 @@ test('bad input gets an error status, and a good client is still served', async 
     ['{not json', /malformed/],
     ['{"op": "publish", "topic": "/hololens/pose", "msg": {"header": {"stamp": {"secs": 1}}, "pose": {"position": {"x": NaN}}}}', /malformed/],
     [JSON.stringify({ op: 'publish', topic: '/hololens/pose', msg: { header: { stamp: { secs: stamp + 100 } }, pose: { position: { x: 0, y: 0, z: 0 }, orientation: { x: 0, y: 0, z: 0, w: 0 } } } }), /quaternion norm/],
-    [JSON.stringify({ op: 'publish', topic: '/hololens/pose', msg: { header: { stamp: { secs: 5 }, frame_id: 'unity' }, pose: { position: { x: 0, y: 0, z: 0 }, orientation: { x: 0, y: 0, z: 0, w: 1 } } } }), /not after the last one|quaternion/],
+    [JSON.stringify({ op: 'publish', topic: '/hololens/pose', msg: { header: { stamp: { secs: 5 }, frame_id: 'holonav_unity' }, pose: { position: { x: 0, y: 0, z: 0 }, orientation: { x: 0, y: 0, z: 0, w: 1 } } } }), /not after the last one|quaternion/],
     [JSON.stringify({ op: 'teleport' }), /unknown op/],
     [JSON.stringify({ op: 'publish', topic: '/cmd_vel', msg: {} }), /unknown topic/],
-    [posePublish('unity', { padding: 'x'.repeat(70 * 1024) }), /larger than 65536 bytes/],
+    [posePublish('holonav_unity', { padding: 'x'.repeat(70 * 1024) }), /larger than 65536 bytes/],
   ];
   // A first good pose sets the stamp the backwards one is compared with.
   const first = next(ws, isDevicePose);

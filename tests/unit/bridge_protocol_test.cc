@@ -32,7 +32,7 @@ TEST(Messages, PoseStampedInBothStampStylesAnyKeyOrderIntegers) {
   auto ros1 =
       PoseStampedFromJson(json::parse(R"({"pose": {"orientation": {"w": 1, "x": 0, "y": 0, "z": 0},
       "position": {"x": 1, "y": 2, "z": 3}}, "header": {"seq": 7, "stamp": {"secs": 100, "nsecs": 500000000},
-      "frame_id": "unity"}, "extra": null})"));
+      "frame_id": "holonav_unity"}, "extra": null})"));
   ASSERT_TRUE(ros1.ok()) << ros1.error();
   EXPECT_DOUBLE_EQ(ros1->stamp_s, 100.5);
   EXPECT_EQ(ros1->world_T_device.translation(), Eigen::Vector3d(3, -1, 2));
@@ -158,7 +158,7 @@ Access TestAccess(const void** device_owner) {
   return access;
 }
 
-std::string Pose(double secs, const std::string& frame = "unity") {
+std::string Pose(double secs, const std::string& frame = "holonav_unity") {
   return json{{"op", "publish"},
               {"topic", "/hololens/pose"},
               {"msg",

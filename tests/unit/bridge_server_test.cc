@@ -76,7 +76,7 @@ class BridgeServerTest : public ::testing::Test {
     json j = {{"op", "publish"},
               {"topic", "/hololens/pose"},
               {"msg",
-               {{"header", {{"stamp", {{"secs", secs}, {"nsecs", 0}}}, {"frame_id", "unity"}}},
+               {{"header", {{"stamp", {{"secs", secs}, {"nsecs", 0}}}, {"frame_id", "holonav_unity"}}},
                 {"pose",
                  {{"position", {{"x", 1}, {"y", 2}, {"z", 3}}},
                   {"orientation", {{"x", 0}, {"y", 0}, {"z", 0}, {"w", 1}}}}}}}};

@@ -81,7 +81,8 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "holonav: config: %s\n", config.error().c_str());
     return 2;
   }
-  for (const std::string& file : {config->service.calibration_path, config->token_path}) {
+  for (const std::string& file :
+       {config->service.calibration_path, config->token_path, config->operator_key_path}) {
     std::error_code ec;  // the state files' folder (kept across package updates)
     std::filesystem::create_directories(std::filesystem::path(file).parent_path(), ec);
   }
@@ -93,9 +94,10 @@ int main(int argc, char** argv) {
     naoqi::NaoqiTablet tablet(session);
     naoqi::SteadyRobotClock clock;
     service::ServiceOptions options = config->service;
-    if (options.web_url.empty()) {
-      options.web_url =
-          "http://" + tablet.robotIp() + ":" + std::to_string(config->http.port) + "/";
+    // Login links for other devices name the robot's own address (the tablet's is internal).
+    if (config->http.public_url.empty()) {
+      config->http.public_url =
+          "http://" + tablet.robotIp() + ":" + std::to_string(config->http.port);
     }
     service::Robot robot{motion,
                          memory,
@@ -112,7 +114,9 @@ int main(int argc, char** argv) {
       return 1;
     }
     std::unique_ptr<service::HoloNavService> holonav = std::move(created).value();
-    auto host = tools::ServiceHost::Start(*holonav, *config, [&clock] { return clock.Now(); });
+    // The tablet opens the page at the head's address on its internal link, with the key.
+    auto host = tools::ServiceHost::Start(*holonav, *config, [&clock] { return clock.Now(); },
+                                          &tablet, "198.18.0.1");
     if (!host) {
       std::fprintf(stderr, "holonav: %s\n", host.error().c_str());
       return 1;
