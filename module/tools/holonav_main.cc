@@ -1,7 +1,7 @@
 // holonav: the HoloNav service.
 //   holonav --sim [--config F] [--map M.yaml] [--port 9090] [--http-port 8080] [--state-dir D]
 //                 [--token-file F] [--seconds S] [--seed N] [--fast] [--no-companion]
-//                 [--frames ros-sharp|roslibjs]
+//                 [--frames ros-sharp|roslibjs] [--allow-origin O1,O2]
 //   holonav --config F        on the robot (needs the NAOqi adapter: -DHOLONAV_WITH_NAOQI=ON)
 // --sim runs the whole system on a PC: the simulated Pepper (the mocked SDK) with the
 // simulated HoloLens, the simulated companion app over a loopback websocket (rosbridge v2 on
@@ -9,7 +9,9 @@
 // With --no-companion no app is simulated: an outside client is the device. The config file
 // (docs/config.md) sets the map, ports, files and limits; flags override it. State files (the
 // calibration, the app's token) live in --state-dir (default: the current folder).
-// --fast runs the simulation at ten times the wall clock. Prints one status line a second. Stops
+// --allow-origin adds browser origins the bridge accepts (a web viewer such as Foxglove's, or a
+// roslibjs page served elsewhere; the config's bridge.allowed_origins). --fast runs the
+// simulation at ten times the wall clock. Prints one status line a second. Stops
 // after --seconds (0: on SIGINT / SIGTERM). Exit status: 0 done, 1 failed, 2 bad usage or config.
 
 #include <cmath>
@@ -29,7 +31,7 @@ constexpr const char* kTool = "holonav";
 constexpr const char* kUsage =
     "usage: holonav --sim [--config F] [--map M.yaml] [--port 9090] [--http-port 8080]\n"
     "                     [--state-dir D] [--token-file F] [--seconds S] [--seed N] [--fast]\n"
-    "                     [--no-companion] [--frames ros-sharp|roslibjs]\n"
+    "                     [--no-companion] [--frames ros-sharp|roslibjs] [--allow-origin O1,O2]\n"
     "       holonav --config F   (on the robot, with the NAOqi adapter)\n";
 
 volatile std::sig_atomic_t g_stop = 0;
@@ -38,7 +40,7 @@ void OnSignal(int) { g_stop = 1; }
 int Main(int argc, char** argv) {
   auto args = tools::Args::Parse(argc, argv, 1,
                                  {"config", "map", "port", "http-port", "state-dir", "token-file",
-                                  "seconds", "seed", "frames"},
+                                  "seconds", "seed", "frames", "allow-origin"},
                                  {"sim", "fast", "no-companion", "help"});
   if (!args) return tools::Usage(kTool, args.error(), kUsage);
   if (args->Has("help")) {
@@ -72,6 +74,14 @@ int Main(int argc, char** argv) {
     config.operator_key_path = state_dir + "/holonav-operator-key";
   }
   if (args->Has("token-file")) config.token_path = args->Get("token-file", "");
+  for (std::string origins = args->Get("allow-origin", ""); !origins.empty();) {
+    const auto comma = origins.find(',');
+    const std::string origin = origins.substr(0, comma);
+    if (origin.rfind("http://", 0) != 0 && origin.rfind("https://", 0) != 0)
+      return tools::Usage(kTool, "--allow-origin: " + origin + " is not an http(s) origin", kUsage);
+    config.bridge.allowed_origins.push_back(origin);
+    origins = comma == std::string::npos ? "" : origins.substr(comma + 1);
+  }
   auto port = args->Integer("port", config.bridge.port);
   if (!port || *port < 0 || *port > 65535)
     return tools::Usage(kTool, "--port must be in [0, 65535]", kUsage);

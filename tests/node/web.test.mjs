@@ -7,21 +7,43 @@
 import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
 import { spawn } from 'node:child_process';
-import { mkdirSync, mkdtempSync } from 'node:fs';
+import { createReadStream, mkdirSync, mkdtempSync, readFileSync, statSync } from 'node:fs';
+import { createServer } from 'node:http';
 import { tmpdir } from 'node:os';
-import { join } from 'node:path';
+import { extname, join, normalize } from 'node:path';
 import { chromium } from 'playwright-core';
 
 const holonavBin = process.env.HOLONAV_BIN ?? '../../build/module/holonav';
 const artifacts = process.env.HOLONAV_ARTIFACTS ?? 'artifacts';
 // The simulated robot starts here (SimServiceOptions' default: willow's long corridor).
 const START = { x: 40.0, y: 45.0, yaw: -2.0 };
-let server, browser, page, url, base;
+let server, browser, page, url, base, stateDir, files, filesOrigin;
+
+/// A static server for tests/node (the roslib viewer and node_modules), as a user's own web
+/// server would serve a roslibjs page.
+function serveFiles() {
+  const types = { '.html': 'text/html', '.js': 'text/javascript', '.mjs': 'text/javascript', '.json': 'application/json' };
+  const root = process.cwd();
+  files = createServer((req, res) => {
+    const path = normalize(decodeURIComponent(new URL(req.url, 'http://x').pathname));
+    const full = join(root, path);
+    if (!full.startsWith(root) || !statSync(full, { throwIfNoEntry: false })?.isFile()) {
+      res.writeHead(404).end();
+      return;
+    }
+    res.writeHead(200, { 'Content-Type': types[extname(full)] ?? 'application/octet-stream' });
+    createReadStream(full).pipe(res);
+  });
+  return new Promise((resolve) => files.listen(0, '127.0.0.1', () => resolve(files.address().port)));
+}
 
 before(async () => {
   mkdirSync(artifacts, { recursive: true });
   const dir = mkdtempSync(join(tmpdir(), 'holonav-web-'));
-  server = spawn(holonavBin, ['--sim', '--fast', '--port', '0', '--http-port', '0', '--state-dir', dir]);
+  stateDir = dir;
+  filesOrigin = `http://127.0.0.1:${await serveFiles()}`;
+  server = spawn(holonavBin, ['--sim', '--fast', '--port', '0', '--http-port', '0', '--state-dir', dir,
+    '--allow-origin', filesOrigin]);
   [url, base] = await new Promise((resolve, reject) => {
     let out = '';
     server.stdout.on('data', (d) => {
@@ -45,6 +67,7 @@ before(async () => {
 after(async () => {
   await browser?.close();
   server?.kill();
+  files?.close();
 });
 
 const state = () => page.evaluate(() => window.holonav.state());
@@ -225,4 +248,34 @@ test('a login code held on the tablet logs a laptop in once; the typed key does 
   await third.waitForFunction(() => window.holonav.state() !== null);
   assert.equal(await third.isVisible('#login'), false);
   await laptop.close();
+});
+
+test('a roslibjs page (the npm roslib modules) draws /map and the robot from /holonav/foot_pose and /tf', async () => {
+  const out = readFileSync(join(stateDir, 'holonav-token'), 'utf8').trim();
+  const bridgePort = await page.evaluate(async () => {
+    const r = await fetch('/api/pair', { method: 'POST', headers: { 'Content-Type': 'application/json' } });
+    return new URL((await r.json()).url).port;
+  });
+  const bridge = `ws://127.0.0.1:${bridgePort}/?token=${out}`;
+  const viewer = await (await browser.newContext({ viewport: { width: 1280, height: 800 } })).newPage();
+  const errors = [];
+  viewer.on('pageerror', (e) => errors.push(e.message));
+  await viewer.goto(`${filesOrigin}/viewer/index.html?bridge=${encodeURIComponent(bridge)}`);
+  await viewer.waitForFunction(() => window.viewer?.map && window.viewer.foot.length >= 10 && window.viewer.tf >= 5,
+    null, { timeout: 30000 });
+  assert.deepEqual(errors, []);
+  const seen = await viewer.evaluate(() => window.viewer);
+  const mapMeta = await page.evaluate(async () => (await fetch('/api/map')).json());
+  assert.equal(seen.map.width, mapMeta.width);
+  assert.equal(seen.map.height, mapMeta.height);
+  // The robot as drawn: the pixel at its last foot pose is the viewer's red.
+  const [x, y] = seen.foot.at(-1);
+  const rgb = await viewer.evaluate(([x, y]) => {
+    const [px, py] = window.viewerToPixel(x, y);
+    return [...document.getElementById('view').getContext('2d').getImageData(Math.round(px), Math.round(py), 1, 1).data];
+  }, [x, y]);
+  assert.deepEqual(rgb.slice(0, 3), [255, 0, 0], `at the robot: ${rgb}`);
+  const truth = (await state()).localization.map_T_foot;
+  assert.ok(Math.hypot(truth[0] - x, truth[1] - y) < 0.5, `viewer ${x},${y} vs page ${truth}`);
+  await viewer.screenshot({ path: join(artifacts, '12-roslib-viewer.png') });
 });

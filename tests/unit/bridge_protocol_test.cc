@@ -7,6 +7,7 @@
 #include "geometry/rigid_transform.h"
 #include "protocol/messages.h"
 #include "protocol/pairing.h"
+#include "protocol/rosapi.h"
 #include "test_dir.h"
 
 namespace holonav::bridge {
@@ -299,6 +300,91 @@ TEST(Session, RosbridgeDefaultsMeanNewestOnlyAndMessagesLeaveInOfferOrder) {
   std::vector<int> order;
   while (auto m = s.TakeNext()) order.push_back(json::parse(*m)["msg"]["i"]);
   EXPECT_EQ(order, (std::vector<int>{13, 4, 14})) << "oldest offered first";
+}
+
+}  // namespace
+}  // namespace holonav::bridge
+
+namespace holonav::bridge {
+namespace {
+
+// The frame rule, byte for byte as each client sends it: stock ROS#'s PoseStampedPublisher
+// converts Unity -> REP-103 itself and stamps frame_id "Unity" (Newtonsoft's serialisation of
+// its Publication, "id" null included); HoloNav's companion app sends Unity's raw values with
+// frame_id "holonav_unity". The same physical pose (1, 2, 3) in Unity, turned 90 degrees left,
+// must come out the same.
+TEST(FrameRule, RosSharpAndTheCompanionAppReadTheSame) {
+  const std::string ros_sharp =
+      R"({"op":"publish","id":null,"topic":"/hololens/pose","msg":{"header":{"seq":0,)"
+      R"("stamp":{"secs":1702560000,"nsecs":123456789},"frame_id":"Unity"},"pose":{"position":)"
+      R"({"x":3.0,"y":-1.0,"z":2.0},"orientation":{"x":-0.0,"y":0.0,"z":0.7071067811865476,)"
+      R"("w":0.7071067811865476}}}})";
+  const std::string companion =
+      R"({"op":"publish","topic":"/hololens/pose","msg":{"header":{"stamp":{"secs":1702560001,)"
+      R"("nsecs":123456789},"frame_id":"holonav_unity"},"pose":{"position":{"x":1.0,"y":2.0,)"
+      R"("z":3.0},"orientation":{"x":0.0,"y":-0.7071067811865476,"z":0.0,)"
+      R"("w":0.7071067811865476}}}})";
+  Eigen::Isometry3d read[2];
+  const std::string* texts[] = {&ros_sharp, &companion};
+  for (int i = 0; i < 2; ++i) {
+    const void* owner = nullptr;
+    Session s(TestAccess(&owner), true);
+    const auto replies = s.Handle(*texts[i], 0);
+    ASSERT_TRUE(replies.empty()) << replies.front();
+    const auto in = s.TakeInbound();
+    ASSERT_EQ(in.size(), 1u);
+    read[i] = in[0].pose.world_T_device;
+  }
+  EXPECT_LT((read[0].translation() - Eigen::Vector3d(3, -1, 2)).norm(), 1e-12);
+  EXPECT_LT((read[1].translation() - read[0].translation()).norm(), 1e-12);
+  EXPECT_LT(geometry::AngleBetween(Eigen::Quaterniond(read[0].rotation()),
+                                   Eigen::Quaterniond(read[1].rotation())),
+            1e-9);
+  // Turned left: the device's forward (ROS x) now points along the world's +y.
+  EXPECT_LT((read[1].rotation() * Eigen::Vector3d::UnitX() - Eigen::Vector3d::UnitY()).norm(),
+            1e-9);
+}
+
+TEST(Messages, Ros2StampsReplaceRos1OnesEverywhereAndHeadersLoseSeq) {
+  const json path = PathToJson(12.5, {Eigen::Vector2d(1, 2)});
+  const json ros2 = ToRos2Stamps(path);
+  EXPECT_EQ(ros2["header"]["stamp"], (json{{"sec", 12}, {"nanosec", 500000000}}));
+  EXPECT_EQ(ros2["poses"][0]["header"]["stamp"]["sec"], 12);
+  json with_seq = {{"header", {{"seq", 4}, {"stamp", {{"secs", 1}, {"nsecs", 2}}}, {"frame_id", "m"}}},
+                   {"seq", 9}};
+  const json out = ToRos2Stamps(with_seq);
+  EXPECT_FALSE(out["header"].contains("seq"));
+  EXPECT_EQ(out["seq"], 9) << "a field named seq outside a header stays";
+}
+
+TEST(Rosapi, DefinitionsCarryEveryDependencyAndUnknownServicesAreErrors) {
+  const std::string grid = MessageDefinition("nav_msgs/OccupancyGrid");
+  for (const char* dep : {"MSG: std_msgs/Header", "MSG: nav_msgs/MapMetaData",
+                          "MSG: geometry_msgs/Pose", "MSG: geometry_msgs/Quaternion"})
+    EXPECT_NE(grid.find(dep), std::string::npos) << dep;
+  for (const auto& [topic, type] : BridgeTopics())
+    EXPECT_FALSE(MessageDefinition(type).empty()) << topic << " " << type;
+  EXPECT_EQ((*CallRosapi("/rosapi/topic_type", {{"topic", "/nowhere"}}, 0))["type"], "");
+  EXPECT_FALSE(CallRosapi("/rosapi/topic_type", {{"topic", 5}}, 0).ok());
+  EXPECT_NE(CallRosapi("/rosapi/get_param", {}, 0).error().find("no service /rosapi/get_param"),
+            std::string::npos);
+  const json time = *CallRosapi("/rosapi/get_time", {}, 12.25);
+  EXPECT_EQ(time["time"], (json{{"secs", 12}, {"nsecs", 250000000}}));
+  // Through a session: roslibjs 2 names services without the leading slash.
+  const void* owner = nullptr;
+  Session s(TestAccess(&owner), true);
+  const json answer = json::parse(
+      s.Handle(R"({"op":"call_service","id":"c1","service":"rosapi/topics","args":{}})", 0).at(0));
+  EXPECT_EQ(answer["op"], "service_response");
+  EXPECT_EQ(answer["id"], "c1");
+  EXPECT_EQ(answer["result"], true);
+  const json failed =
+      json::parse(s.Handle(R"({"op":"call_service","id":"c2","service":"/x"})", 0).at(0));
+  EXPECT_EQ(failed["result"], false);
+  EXPECT_TRUE(failed["values"].is_string());
+  Session unpaired(TestAccess(&owner), false);
+  EXPECT_TRUE(IsError(unpaired.Handle(R"({"op":"call_service","service":"/rosapi/topics"})", 0),
+                      "not paired"));
 }
 
 }  // namespace
