@@ -79,7 +79,10 @@ target_link_libraries(holonav-localize PRIVATE holonav_localization holonav_io h
 # service: the HoloNav service (state machine, calibration behavior, localization, alignment,
 # navigation) over the SDK interface; config file and status JSON.
 add_library(holonav_service
+  service/anchor_keeper.cc
+  service/calibration_job.cc
   service/holonav_service.cc
+  service/navigator.cc
   service/service_config.cc
   service/service_options.cc
   service/status_json.cc)

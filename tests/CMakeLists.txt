@@ -116,6 +116,10 @@ endif()
 holonav_test(service_test unit/service_test.cc)
 target_link_libraries(service_test PRIVATE holonav_sim_service)
 
+# The service's parts on their own: the calibration job, the anchor keeper, the navigator.
+holonav_test(service_parts_test unit/service_parts_test.cc)
+target_link_libraries(service_parts_test PRIVATE holonav_service holonav_sim)
+
 # The whole system over real sockets in real time (bridge + service + simulated app).
 # Timing-sensitive (a 200 ms bound on a shared machine): run alone.
 holonav_test(system_test SERIAL unit/system_test.cc)

@@ -1,15 +1,9 @@
 #include "service/holonav_service.h"
 
-#include <sys/stat.h>
-
 #include <cmath>
 #include <sstream>
 
-#include "calibration/observability.h"
-#include "common/atomic_file.h"
 #include "geometry/rigid_transform.h"
-#include "io/calibration_json.h"
-#include "io/json_fields.h"
 #include "map/map_io.h"
 #include "service/status_json.h"
 
@@ -20,43 +14,6 @@ using Eigen::Vector2d;
 using Eigen::Vector3d;
 using localization::LocalizationState;
 
-namespace {
-
-Vector3d Vector3OrNan(const nlohmann::json& j) {
-  Vector3d v = Vector3d::Constant(NAN);
-  if (!j.is_array() || j.size() != 3) return v;
-  for (int i = 0; i < 3; ++i) v[i] = j[i].is_number() ? j[i].get<double>() : NAN;
-  return v;
-}
-
-/// The summary of a holonav.calibration.v1 document (validated by the caller).
-CalibrationSummary SummaryFromJson(const nlohmann::json& doc, const Isometry3d& head_T_device) {
-  CalibrationSummary s;
-  s.head_T_device = head_T_device;
-  s.method = doc.value("method", "");
-  s.created = doc.value("created", "");
-  if (doc.contains("stddev") && doc["stddev"].is_object()) {
-    s.stddev_translation_m = Vector3OrNan(doc["stddev"].value("translation_m", nlohmann::json()));
-    s.stddev_rotation_rad = Vector3OrNan(doc["stddev"].value("rotation_rad", nlohmann::json()));
-  }
-  if (doc.contains("residual_rms") && doc["residual_rms"].is_object()) {
-    for (const auto& [term, value] : doc["residual_rms"].items()) {
-      if (value.is_number()) s.residual_rms[term] = value.get<double>();
-    }
-  }
-  return s;
-}
-
-bool FileExists(const std::string& path) {
-  struct stat st {};
-  return ::stat(path.c_str(), &st) == 0;
-}
-
-const char* MethodArgument(bool two_rotation) {
-  return two_rotation ? "two-rotation" : "horizontal";
-}
-
-}  // namespace
 
 const char* CalibrationStateName(CalibrationState state) {
   switch (state) {
@@ -93,20 +50,15 @@ Result<std::unique_ptr<HoloNavService>> HoloNavService::Create(Robot robot,
 
   // The calibration in force from the last run.
   std::string load_error;
-  if (FileExists(options.calibration_path)) {
-    auto doc = io::ReadJsonFile(options.calibration_path);
-    Result<Isometry3d> mount =
-        doc ? io::HeadTDeviceFromCalibrationJson(*doc) : Result<Isometry3d>(Error{doc.error()});
-    if (mount) {
-      service->head_T_device_ = *mount;
-      service->status_.calibration.state = CalibrationState::kDone;
-      service->status_.calibration.result = SummaryFromJson(*doc, *mount);
-      service->status_.calibration.method = service->status_.calibration.result->method;
-    } else {
-      load_error = "the calibration file " + options.calibration_path + " is unusable (" +
-                   mount.error() + "): calibrate again";
-      service->status_.calibration.last_error = load_error;
-    }
+  auto loaded = CalibrationJob::Load(options.calibration_path);
+  if (!loaded) {
+    load_error = loaded.error();
+    service->status_.calibration.last_error = load_error;
+  } else if (*loaded) {
+    service->head_T_device_ = (*loaded)->head_T_device;
+    service->status_.calibration.state = CalibrationState::kDone;
+    service->status_.calibration.result = (*loaded)->summary;
+    service->status_.calibration.method = (*loaded)->summary.method;
   }
   service->RebuildLocalizerLocked();
   service->move_failed_ = robot.memory.subscriber("ALMotion/MoveFailed",
@@ -127,11 +79,9 @@ Result<std::unique_ptr<HoloNavService>> HoloNavService::Create(Robot robot,
 
 HoloNavService::HoloNavService(Robot robot, const ServiceOptions& options, nav::OccupancyGrid map)
     : robot_(robot), options_(options), map_(std::move(map)) {
-  costmap_ = std::make_unique<nav::Costmap>(map_, options_.costmap);
-  chamfer_ = std::make_unique<nav::ChamferField>(map_);
-  planner_ = std::make_unique<nav::GridPlanner>(*costmap_);
-  dwa_ = std::make_unique<nav::DwaController>(*costmap_, options_.dwa);
-  reanchorer_ = std::make_unique<nav::Reanchorer>(*chamfer_, options_.reanchor);
+  navigator_ = std::make_unique<Navigator>(map_, options_.costmap, options_.dwa);
+  anchors_ = std::make_unique<AnchorKeeper>(
+      map_, AnchorKeeperOptions{options_.alignment, options_.reanchoring, options_.reanchor});
   head_T_device_ = options_.nominal_head_T_device;
 }
 
@@ -140,26 +90,22 @@ HoloNavService::~HoloNavService() = default;
 // ------------------------------------------------------------------------------ methods
 
 Status HoloNavService::Calibrate(const std::string& method) {
-  Job job;
-  if (method == "two-rotation") {
-    job = Job::kTwoRotation;
-  } else if (method == "horizontal") {
-    job = Job::kHorizontal;
-  } else {
+  const auto job = CalibrationJob::MethodFromName(method);
+  if (!job) {
     return Status::Failure("calibrate: unknown method \"" + method +
                            "\" (use \"two-rotation\" or \"horizontal\")");
   }
   {
     std::lock_guard<std::mutex> lock(mutex_);
     const double now = robot_.clock.Now();
-    if (status_.calibration.state == CalibrationState::kRunning || pending_job_ != Job::kNone)
+    if (status_.calibration.state == CalibrationState::kRunning || pending_job_)
       return Status::Failure("calibrate: a calibration is already running");
     if (status_.navigation.state != NavigationState::kIdle)
       return Status::Failure("calibrate: the robot is navigating: stop first");
     if (now - last_pose_received_ > options_.device_timeout_s)
       return Status::Failure("calibrate: no HoloLens poses: pair the companion app first");
     if (!tracking_ok_) return Status::Failure("calibrate: the HoloLens is not tracking");
-    if (job == Job::kHorizontal) {
+    if (*job == CalibrationJob::Method::kHorizontal) {
       if (Status s = CheckHorizontalSpace(); !s.ok)
         return Status::Failure("calibrate: " + s.message);
     }
@@ -203,6 +149,7 @@ Result<AlignmentStatus> HoloNavService::SetInitialPose(double x, double y, doubl
   std::shared_ptr<const geometry::TriangleMesh> mesh;
   Eigen::Vector4d floor;
   Isometry3d world_T_foot;
+  Vector2d anchor = Vector2d::Zero();
   {
     std::lock_guard<std::mutex> lock(mutex_);
     if (!map_.CellAt(x, y)) return Error{"setInitialPose: (x, y) is outside the floor map"};
@@ -217,31 +164,21 @@ Result<AlignmentStatus> HoloNavService::SetInitialPose(double x, double y, doubl
     mesh = mesh_;
     floor = *floor_plane_;
     world_T_foot = *w;
+    if (world_T_device_latest_) anchor = world_T_device_latest_->translation().head<2>();
   }
-  // The guess: the robot stands at (x, y, theta) on the map, so map_T_world = map_T_foot ·
-  // world_T_foot⁻¹ (planar).
-  const Vector3d world_foot = geometry::ToPlanar(world_T_foot);
-  const Isometry3d guess_T =
-      geometry::FromPlanar(x, y, theta) *
-      geometry::FromPlanar(world_foot.x(), world_foot.y(), world_foot.z()).inverse(Eigen::Isometry);
-  nav::AlignmentOptions alignment_options = options_.alignment;
-  alignment_options.pivot_in_world = world_foot.head<2>();  // the guess is about the robot
-  const nav::AlignmentResult result =
-      nav::Align(*mesh, floor, *chamfer_, geometry::ToPlanar(guess_T), alignment_options);
-  if (!result.accepted) {
-    RaiseError("alignment refused: " + result.reason);
-    return Error{"setInitialPose: alignment refused: " + result.reason +
+  auto aligned_to = anchors_->Align(*mesh, floor, world_T_foot, x, y, theta, anchor,
+                                    robot_.clock.Now());
+  if (!aligned_to) {
+    RaiseError("alignment refused: " + aligned_to.error());
+    return Error{"setInitialPose: alignment refused: " + aligned_to.error() +
                  " (the previous alignment stays in force; move the guess and retry)"};
   }
+  const nav::AlignmentResult& result = *aligned_to;
   AlignmentStatus aligned;
   {
     std::lock_guard<std::mutex> lock(mutex_);
     const double now = robot_.clock.Now();
     map_T_world_ = result.map_T_world;
-    const Vector2d anchor = world_T_device_latest_
-                                ? Vector2d(world_T_device_latest_->translation().head<2>())
-                                : Vector2d::Zero();
-    reanchorer_->SetAnchor(map_T_world_, anchor, now);
     localizer_->SetMapTWorld(map_T_world_, Vector3d(anchor.x(), anchor.y(), 0.0));
     localizer_->ResetTrack();  // the step to the new alignment is not a jump
     latest_foot_.reset();      // it was on the previous alignment: wait for the next pose
@@ -261,12 +198,7 @@ Result<AlignmentStatus> HoloNavService::SetInitialPose(double x, double y, doubl
 }
 
 Status HoloNavService::CheckGoal(double x, double y) const {
-  if (!std::isfinite(x) || !std::isfinite(y)) return Status::Failure("the goal must be finite");
-  const auto cell = map_.CellAt(x, y);
-  if (!cell) return Status::Failure("the goal is outside the floor map");
-  if (!costmap_->Traversable(*cell))
-    return Status::Failure("the goal is in an obstacle (or too close to one for the robot)");
-  return Status::Ok();
+  return navigator_->CheckGoal(x, y);  // the costmap is read-only: no lock needed
 }
 
 Status HoloNavService::NavigateTo(double x, double y, double theta) {
@@ -288,10 +220,9 @@ Status HoloNavService::NavigateTo(double x, double y, double theta) {
       return Status::Failure("navigateTo: localization is not ok (" +
                              std::string(localization::StateName(health.state)) +
                              (health.reason.empty() ? "" : ": " + health.reason) + ")");
-    const nav::Plan plan = planner_->PlanPath(geometry::ToPlanar(*pose).head<2>(), Vector2d(x, y));
-    if (!plan.found()) return Status::Failure("navigateTo: no path: " + plan.reason);
-    dwa_ = std::make_unique<nav::DwaController>(*costmap_, options_.dwa);
-    dwa_->SetPath(plan.path, theta);
+    auto started = navigator_->Start(geometry::ToPlanar(*pose).head<2>(), Vector3d(x, y, theta));
+    if (!started) return Status::Failure("navigateTo: no path: " + started.error());
+    const nav::Plan& plan = *started;
     stop_requested_ = false;
     collision_ = false;
     status_.navigation.state = NavigationState::kNavigating;
@@ -352,15 +283,7 @@ std::vector<Vector2d> HoloNavService::MeshRender(std::size_t max_points) const {
     mesh = mesh_;
     floor = *floor_plane_;
   }
-  std::vector<Vector2d> points =
-      nav::RenderWallPoints(*mesh, floor, map_.resolution, options_.alignment);
-  if (max_points == 0 || points.size() <= max_points) return points;
-  std::vector<Vector2d> some;
-  some.reserve(max_points);
-  const double step = static_cast<double>(points.size()) / max_points;
-  for (std::size_t i = 0; i < max_points; ++i)
-    some.push_back(points[static_cast<std::size_t>(i * step)]);
-  return some;
+  return anchors_->RenderWalls(*mesh, floor, max_points);
 }
 
 // ------------------------------------------------------------------------- device input
@@ -533,7 +456,7 @@ void HoloNavService::UpdateOverallLocked(double now, const std::string& reason) 
 
 void HoloNavService::RebuildLocalizerLocked() {
   localizer_ = std::make_unique<localization::Localizer>(head_T_device_, options_.localizer);
-  const Vector2d anchor = reanchorer_->AnchorInWorld();
+  const Vector2d anchor = anchors_->AnchorInWorld();
   localizer_->SetMapTWorld(map_T_world_, Vector3d(anchor.x(), anchor.y(), 0.0));
   latest_foot_.reset();
 }
@@ -561,7 +484,8 @@ Status HoloNavService::CheckHorizontalSpace() const {
   const double needed = options_.costmap.inscribed_radius_m + options_.calibration_clearance_m;
   auto clear_at = [&](const Vector2d& q) {
     const auto cell = map_.CellAt(q.x(), q.y());
-    return cell && costmap_->Traversable(*cell) && costmap_->ObstacleDistance(*cell) >= needed;
+    const nav::Costmap& costmap = navigator_->CostmapInUse();
+    return cell && costmap.Traversable(*cell) && costmap.ObstacleDistance(*cell) >= needed;
   };
   if (!clear_at(p.head<2>()))
     return Status::Failure("no room to spin here: move the robot at least " +
@@ -587,13 +511,13 @@ void HoloNavService::Run(const std::atomic<bool>& stop) {
 }
 
 void HoloNavService::Step() {
-  Job job = Job::kNone;
+  std::optional<CalibrationJob::Method> job;
   {
     std::lock_guard<std::mutex> lock(mutex_);
     std::swap(job, pending_job_);
   }
-  if (job != Job::kNone) {
-    RunCalibration(job);
+  if (job) {
+    RunCalibration(*job);
     return;
   }
   const double now = robot_.clock.Now();
@@ -625,11 +549,6 @@ void HoloNavService::Step() {
   robot_.clock.Sleep(options_.robot_sample_period_s);
 }
 
-void HoloNavService::StopAllMotion() {
-  robot_.motion.stopMove();
-  robot_.motion.killTasksUsingResources({"Head"});
-}
-
 void HoloNavService::ControlCycle(double now) {
   // Re-anchoring (not while navigation blends would surprise the user: it blends itself).
   std::shared_ptr<const geometry::TriangleMesh> mesh;
@@ -638,10 +557,8 @@ void HoloNavService::ControlCycle(double now) {
   bool try_reanchor = false;
   {
     std::lock_guard<std::mutex> lock(mutex_);
-    if (options_.reanchoring && status_.alignment.aligned && mesh_ && floor_plane_ &&
-        world_T_device_latest_ && mesh_changed_ &&
-        (world_T_device_latest_->translation().head<2>() - reanchorer_->AnchorInWorld()).norm() >
-            options_.reanchor.distance_m) {
+    if (status_.alignment.aligned && mesh_ && floor_plane_ && world_T_device_latest_ &&
+        mesh_changed_ && anchors_->ReanchorDue(world_T_device_latest_->translation().head<2>())) {
       mesh = mesh_;
       floor = *floor_plane_;
       device = world_T_device_latest_->translation().head<2>();
@@ -649,7 +566,7 @@ void HoloNavService::ControlCycle(double now) {
     }
   }
   if (try_reanchor) {
-    const auto attempt = reanchorer_->Update(now, device, *mesh, floor);
+    const auto attempt = anchors_->Reanchor(now, device, *mesh, floor);
     std::lock_guard<std::mutex> lock(mutex_);
     if (attempt.attempted) mesh_changed_ = false;  // wait for a newer mesh before retrying
     if (attempt.accepted) ++status_.alignment.reanchors;
@@ -664,8 +581,8 @@ void HoloNavService::ControlCycle(double now) {
   {
     std::lock_guard<std::mutex> lock(mutex_);
     if (options_.reanchoring && status_.alignment.aligned) {
-      map_T_world_ = reanchorer_->MapTWorld(now);
-      const Vector2d anchor = reanchorer_->AnchorInWorld();
+      map_T_world_ = anchors_->MapTWorld(now);
+      const Vector2d anchor = anchors_->AnchorInWorld();
       localizer_->SetMapTWorld(map_T_world_, Vector3d(anchor.x(), anchor.y(), 0.0));
       status_.alignment.map_T_world = geometry::ToPlanar(map_T_world_);
     }
@@ -711,39 +628,25 @@ void HoloNavService::ControlCycle(double now) {
           nav.state = NavigationState::kNavigating;
           reason = "localization ok again: navigation resumed";
         }
-        const auto pose = MapTFootNow();
-        command = dwa_->Compute(geometry::ToPlanar(*pose), velocity, true);
-        switch (command.status) {
-          case nav::DwaCommand::Status::kGoalReached:
-            nav.state = NavigationState::kIdle;
-            nav.last_result = "goal reached";
-            reason = "goal reached";
-            action = Action::kStop;
-            finished = command.status;
-            finish_reason = "goal reached";
-            break;
-          case nav::DwaCommand::Status::kBlocked: {
-            const nav::Plan plan =
-                planner_->PlanPath(geometry::ToPlanar(*pose).head<2>(), nav.goal->head<2>());
-            if (plan.found()) {
-              dwa_->SetPath(plan.path, nav.goal->z());
-              nav.path = plan.path;
-              action = Action::kStop;  // moves again next cycle on the new path
-            } else {
-              nav.state = NavigationState::kIdle;
-              nav.last_result = "blocked: " + plan.reason;
-              reason = nav.last_result;
-              action = Action::kStop;
-              finished = command.status;
-              finish_reason = nav.last_result;
-            }
-            break;
-          }
-          case nav::DwaCommand::Status::kMoving:
+        const Navigator::Cycle cycle =
+            navigator_->Step(geometry::ToPlanar(*MapTFootNow()), velocity);
+        command = cycle.command;
+        if (cycle.replanned) nav.path = navigator_->Path();
+        switch (cycle.kind) {
+          case Navigator::Cycle::Kind::kMove:
             action = Action::kMove;
             break;
-          case nav::DwaCommand::Status::kStopped:
+          case Navigator::Cycle::Kind::kWait:
             action = Action::kStop;
+            break;
+          case Navigator::Cycle::Kind::kGoalReached:
+          case Navigator::Cycle::Kind::kBlocked:
+            nav.state = NavigationState::kIdle;
+            nav.last_result = cycle.reason;
+            reason = cycle.reason;
+            action = Action::kStop;
+            finished = command.status;
+            finish_reason = cycle.reason;
             break;
         }
       }
@@ -774,8 +677,8 @@ void HoloNavService::ControlCycle(double now) {
   Publish(false);
 }
 
-void HoloNavService::RunCalibration(Job job) {
-  const bool two_rotation = job == Job::kTwoRotation;
+void HoloNavService::RunCalibration(CalibrationJob::Method method) {
+  const std::string name = CalibrationJob::Name(method);
   if (robot_.resume) robot_.resume();
   auto progress = [this](const behavior::Progress& p) {
     {
@@ -788,55 +691,37 @@ void HoloNavService::RunCalibration(Job job) {
     Publish(false);
   };
   auto cancelled = [this] { return cancel_requested_.load(); };
-  behavior::CalibrationMotions motions(robot_.motion, robot_.clock, feed_, options_.motions);
-  auto log = two_rotation ? motions.RunTwoRotation(progress, cancelled)
-                          : motions.RunHorizontal(progress, cancelled);
-  auto finish = [this](const std::string& error, const std::string& reason) {
-    {
-      std::lock_guard<std::mutex> lock(mutex_);
-      status_.calibration.state =
-          status_.calibration.result ? CalibrationState::kDone : CalibrationState::kNone;
-      status_.calibration.last_error = error;
-      status_.calibration.step = error.empty() ? "done" : error;
-      UpdateOverallLocked(robot_.clock.Now(), reason);
+  CalibrationJob job(robot_.motion, robot_.clock, feed_, options_.motions, options_.calibration,
+                     options_.calibration_path);
+  auto done = job.Run(method, progress, cancelled);
+  std::string error, reason;
+  if (done) {
+    reason = "calibration (" + name + ") done";
+  } else {
+    error = done.error();
+    if (error.rfind("solve failed", 0) == 0) {
+      reason = "calibration failed; the previous one is kept";
+    } else if (error.rfind("could not save", 0) == 0) {
+      reason = "calibration not saved; the previous one is kept";
+    } else {  // cancelled, or the motions failed
+      reason = "calibration " + error + "; the previous calibration is kept";
     }
-    if (!error.empty() && error != "cancelled") RaiseError("calibration: " + error);
-    Publish(false);
-  };
-  if (!log || cancel_requested_) {
-    StopAllMotion();
-    const std::string error = cancel_requested_ ? "cancelled" : log.error();
-    finish(error, "calibration " + error + "; the previous calibration is kept");
-    return;
-  }
-  progress({1.0, "solving"});
-  const calibration::Method method =
-      two_rotation ? calibration::Method::kTwoRotation : calibration::Method::kHorizontal;
-  const calibration::CalibrationOutcome outcome =
-      calibration::Calibrate(*log, method, options_.calibration);
-  if (!outcome.ok()) {
-    finish("solve failed: " + outcome.message, "calibration failed; the previous one is kept");
-    return;
-  }
-  const nlohmann::json doc = io::CalibrationResultToJson(*outcome.result,
-                                                         {{"source", "holonav service"},
-                                                          {"method", MethodArgument(two_rotation)},
-                                                          {"stations", log->stations.size()},
-                                                          {"transitions", log->transitions.size()}},
-                                                         io::NowIso8601());
-  if (Status s = common::WriteFileAtomically(options_.calibration_path, doc.dump(2) + "\n");
-      !s.ok) {
-    finish("could not save the calibration: " + s.message,
-           "calibration not saved; the previous one is kept");
-    return;
   }
   {
     std::lock_guard<std::mutex> lock(mutex_);
-    head_T_device_ = outcome.result->head_T_device;
-    status_.calibration.result = SummaryFromJson(doc, head_T_device_);
-    RebuildLocalizerLocked();
+    if (done) {
+      head_T_device_ = done->head_T_device;
+      status_.calibration.result = done->summary;
+      RebuildLocalizerLocked();
+    }
+    status_.calibration.state =
+        status_.calibration.result ? CalibrationState::kDone : CalibrationState::kNone;
+    status_.calibration.last_error = error;
+    status_.calibration.step = error.empty() ? "done" : error;
+    UpdateOverallLocked(robot_.clock.Now(), reason);
   }
-  finish("", "calibration (" + std::string(MethodArgument(two_rotation)) + ") done");
+  if (!error.empty() && error != "cancelled") RaiseError("calibration: " + error);
+  Publish(false);
 }
 
 }  // namespace holonav::service

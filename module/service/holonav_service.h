@@ -1,6 +1,9 @@
 #pragma once
 // The HoloNav service: one object on the robot that ties together the HoloLens input, the
-// calibration behavior, localization, alignment and navigation, and reports what it does.
+// calibration behavior, localization, alignment and navigation, and reports what it does. It is
+// a thin state machine over three parts, each its own file: the calibration job
+// (calibration_job.h: the motions, the solve, the file), the anchor keeper (anchor_keeper.h:
+// the alignment and re-anchoring) and the navigator (navigator.h: the plan and DWA).
 // SDK-agnostic: it talks to the robot through sdk::Motion / Memory / Tablet and a
 // RobotClock; the libqi adapter (sdk/naoqi/) and the simulated Pepper both plug in.
 //
@@ -30,19 +33,18 @@
 #include <string>
 #include <vector>
 
-#include "alignment/alignment.h"
-#include "alignment/reanchoring.h"
 #include "behavior/device_feed.h"
 #include "common/result.h"
 #include "costmap/costmap.h"
-#include "dwa/dwa_controller.h"
 #include "geometry/triangle_mesh.h"
 #include "localization/localizer.h"
 #include "map/occupancy_grid.h"
-#include "planning/grid_planner.h"
 #include "sdk/memory.h"
 #include "sdk/motion.h"
 #include "sdk/tablet.h"
+#include "service/anchor_keeper.h"
+#include "service/calibration_job.h"
+#include "service/navigator.h"
 #include "service/service_options.h"
 #include "service/service_status.h"
 
@@ -119,7 +121,7 @@ class HoloNavService {
 
   // --- for the web page and tests ---
   const nav::OccupancyGrid& Map() const { return map_; }
-  const nav::Costmap& CostmapInUse() const { return *costmap_; }
+  const nav::Costmap& CostmapInUse() const { return navigator_->CostmapInUse(); }
   /// The rendered walls of the latest mesh (world frame, 2D), for the alignment overlay.
   std::vector<Eigen::Vector2d> MeshRender(std::size_t max_points) const;
   /// Is a goal acceptable (inside the map, traversable)? The reason when not.
@@ -128,11 +130,9 @@ class HoloNavService {
 
  private:
   HoloNavService(Robot robot, const ServiceOptions& options, nav::OccupancyGrid map);
-  enum class Job { kNone, kTwoRotation, kHorizontal };
 
-  void RunCalibration(Job job);
+  void RunCalibration(CalibrationJob::Method method);
   void ControlCycle(double now);
-  void StopAllMotion();
   Status CheckHorizontalSpace() const;                     // with mutex_ held
   std::optional<Eigen::Isometry3d> MapTFootNow() const;    // with mutex_ held
   std::optional<Eigen::Isometry3d> WorldTFootNow() const;  // with mutex_ held
@@ -146,8 +146,6 @@ class HoloNavService {
   Robot robot_;
   ServiceOptions options_;
   nav::OccupancyGrid map_;
-  std::unique_ptr<nav::Costmap> costmap_;
-  std::unique_ptr<nav::ChamferField> chamfer_;
   PairingCodeSource pairing_;
   behavior::DeviceFeed feed_;
 
@@ -167,14 +165,13 @@ class HoloNavService {
   std::optional<Eigen::Vector4d> floor_plane_;
   std::shared_ptr<const geometry::TriangleMesh> mesh_;
   bool mesh_changed_ = false;
-  std::unique_ptr<nav::Reanchorer> reanchorer_;
-  Eigen::Isometry3d map_T_world_ = Eigen::Isometry3d::Identity();
-  Job pending_job_ = Job::kNone;
+  std::unique_ptr<AnchorKeeper> anchors_;  ///< thread-safe itself
+  Eigen::Isometry3d map_T_world_ = Eigen::Isometry3d::Identity();  ///< the keeper's, this cycle
+  std::optional<CalibrationJob::Method> pending_job_;
   bool navigation_requested_ = false;  // a new goal for the robot loop to plan
   double paused_since_ = 0.0;
   localization::LocalizationState last_health_ = localization::LocalizationState::kInitializing;
-  std::unique_ptr<nav::GridPlanner> planner_;
-  std::unique_ptr<nav::DwaController> dwa_;
+  std::unique_ptr<Navigator> navigator_;
   bool collision_ = false;
   std::vector<std::function<void(const ServiceStatus&)>> status_listeners_;
   std::vector<std::function<void(const localization::FootPose&)>> foot_listeners_;
