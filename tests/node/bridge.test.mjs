@@ -6,30 +6,17 @@
 //   node --test bridge.test.mjs      (HOLONAV_BIN: the holonav executable)
 import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
-import { spawn } from 'node:child_process';
-import { mkdtempSync, readFileSync } from 'node:fs';
-import { tmpdir } from 'node:os';
+import { readFileSync } from 'node:fs';
 import { join } from 'node:path';
 import WebSocket from 'ws';
+import { startHolonav } from './holonav.mjs';
 
-const holonavBin = process.env.HOLONAV_BIN ?? '../../build/module/holonav';
 let server, port, token, stamp = 1700000000;
 
 before(async () => {
-  const dir = mkdtempSync(join(tmpdir(), 'holonav-node-'));
-  const tokenFile = join(dir, 'token');
-  server = spawn(holonavBin, ['--sim', '--no-companion', '--port', '0', '--http-port', '0', '--seconds', '120',
-                             '--state-dir', dir, '--token-file', tokenFile]);
-  port = await new Promise((resolve, reject) => {
-    let out = '';
-    server.stdout.on('data', (d) => {
-      out += d;
-      const m = out.match(/listens on port (\d+)/);
-      if (m) resolve(Number(m[1]));
-    });
-    server.on('exit', (code) => reject(new Error(`holonav exited (${code}): ${out}`)));
-  });
-  token = readFileSync(tokenFile, 'utf8').trim();
+  let dir;
+  ({ proc: server, port, dir } = await startHolonav(['--no-companion', '--seconds', '120']));
+  token = readFileSync(join(dir, 'holonav-token'), 'utf8').trim();
 });
 
 after(() => server?.kill());

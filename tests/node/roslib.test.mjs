@@ -7,31 +7,19 @@
 //   node --test roslib.test.mjs      (HOLONAV_BIN: the holonav executable)
 import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
-import { spawn } from 'node:child_process';
-import { mkdtempSync, readFileSync } from 'node:fs';
-import { tmpdir } from 'node:os';
+import { readFileSync } from 'node:fs';
 import { join } from 'node:path';
 import * as ROSLIB from 'roslib';
+import { startHolonav } from './holonav.mjs';
 
-const holonavBin = process.env.HOLONAV_BIN ?? '../../build/module/holonav';
 let server, url;
 let stamp = 1700000000;
 
 before(async () => {
-  const dir = mkdtempSync(join(tmpdir(), 'holonav-roslib-'));
-  server = spawn(holonavBin, ['--sim', '--no-companion', '--port', '0', '--http-port', '0', '--seconds', '300',
-    '--state-dir', dir]);
-  const port = await new Promise((resolve, reject) => {
-    let out = '';
-    server.stdout.on('data', (d) => {
-      out += d;
-      const m = out.match(/listens on port (\d+)/);
-      if (m) resolve(Number(m[1]));
-    });
-    server.on('exit', (code) => reject(new Error(`holonav exited (${code}): ${out}`)));
-  });
-  const token = readFileSync(join(dir, 'holonav-token'), 'utf8').trim();
-  url = `ws://127.0.0.1:${port}/?token=${token}`;
+  const started = await startHolonav(['--no-companion', '--seconds', '300']);
+  server = started.proc;
+  const token = readFileSync(join(started.dir, 'holonav-token'), 'utf8').trim();
+  url = `ws://127.0.0.1:${started.port}/?token=${token}`;
 });
 
 after(() => server?.kill());

@@ -6,14 +6,12 @@
 //   node --test web.test.mjs      (HOLONAV_BIN: the holonav executable; CHROMIUM: the browser)
 import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
-import { spawn } from 'node:child_process';
-import { createReadStream, mkdirSync, mkdtempSync, readFileSync, statSync } from 'node:fs';
+import { createReadStream, mkdirSync, readFileSync, statSync } from 'node:fs';
 import { createServer } from 'node:http';
-import { tmpdir } from 'node:os';
 import { extname, join, normalize } from 'node:path';
 import { chromium } from 'playwright-core';
+import { startHolonav } from './holonav.mjs';
 
-const holonavBin = process.env.HOLONAV_BIN ?? '../../build/module/holonav';
 const artifacts = process.env.HOLONAV_ARTIFACTS ?? 'artifacts';
 // The simulated robot starts here (SimServiceOptions' default: willow's long corridor).
 const START = { x: 40.0, y: 45.0, yaw: -2.0 };
@@ -39,21 +37,12 @@ function serveFiles() {
 
 before(async () => {
   mkdirSync(artifacts, { recursive: true });
-  const dir = mkdtempSync(join(tmpdir(), 'holonav-web-'));
-  stateDir = dir;
   filesOrigin = `http://127.0.0.1:${await serveFiles()}`;
-  server = spawn(holonavBin, ['--sim', '--fast', '--port', '0', '--http-port', '0', '--state-dir', dir,
-    '--allow-origin', filesOrigin]);
-  [url, base] = await new Promise((resolve, reject) => {
-    let out = '';
-    server.stdout.on('data', (d) => {
-      out += d;
-      // The login URL, as the tablet opens it: the operator key in the fragment.
-      const m = out.match(/open (http:\/\/127\.0\.0\.1:\d+\/)(#key=[0-9a-f]{32})/);
-      if (m) resolve([m[1] + m[2], m[1]]);
-    });
-    server.on('exit', (code) => reject(new Error(`holonav exited (${code}): ${out}`)));
-  });
+  // The login URL, as the tablet opens it: the operator key in the fragment.
+  const started = await startHolonav(['--fast', '--allow-origin', filesOrigin],
+    /open (http:\/\/127\.0\.0\.1:\d+\/)(#key=[0-9a-f]{32})/);
+  ({ proc: server, dir: stateDir } = started);
+  [url, base] = [started.match[1] + started.match[2], started.match[1]];
   browser = await chromium.launch({
     executablePath: process.env.CHROMIUM ?? '/usr/bin/chromium',
     headless: true,
