@@ -130,13 +130,16 @@ std::vector<std::string> Session::Handle(const std::string& text, double now) {
       return replies;
     }
     if (j.contains("pairing_code") && j["pairing_code"].is_string() && access_.exchange_code) {
-      if (auto token = access_.exchange_code(j["pairing_code"].get<std::string>())) {
+      auto token = access_.exchange_code(j["pairing_code"].get<std::string>());
+      if (token) {
         authorised_ = true;
         json reply = {{"op", "auth"}, {"token", *token}, {"msg", "paired: keep this token"}};
         if (!id.is_null()) reply["id"] = id;
         replies.push_back(Dump(reply));
         return replies;
       }
+      ++counters_.unauthorised;
+      return reject("pairing failed: " + token.error(), id);
     }
     ++counters_.unauthorised;
     return reject("authentication failed: wrong token or pairing code (or too many attempts)", id);

@@ -54,7 +54,9 @@ struct SessionCounters {
 /// Checks a token or pairing code for a session (the server's Pairing behind it).
 struct Access {
   std::function<bool(const std::string& token)> check_token;
-  std::function<std::optional<std::string>(const std::string& code)> exchange_code;  ///< the token
+  /// The token for a pairing code, or why not ("wrong pairing code", "no pairing code is valid
+  /// now: ...", "too many failed attempts ...").
+  std::function<Result<std::string>(const std::string& code)> exchange_code;
   /// Asked before a session may publish /hololens/*: true when no other session does.
   std::function<bool(const void* session)> claim_device;
   /// A latched topic's newest message body (sent at once to a new subscriber), if any.

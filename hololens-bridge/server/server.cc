@@ -128,10 +128,8 @@ class BasicConnection : public BridgeServer::Connection {
       return server_.pairing_.CheckToken(address_, token, server_.clock_()) ==
              AccessVerdict::kGranted;
     };
-    access.exchange_code = [this](const std::string& code) -> std::optional<std::string> {
-      auto token = server_.pairing_.ExchangeCode(address_, code, server_.clock_());
-      if (!token) return std::nullopt;
-      return *token;
+    access.exchange_code = [this](const std::string& code) {
+      return server_.pairing_.ExchangeCode(address_, code, server_.clock_());
     };
     access.claim_device = [this](const void* session) {
       if (server_.device_owner_ && server_.device_owner_ != session) return false;

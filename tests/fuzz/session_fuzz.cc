@@ -14,8 +14,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   static const void* owner = nullptr;
   Access access;
   access.check_token = [](const std::string& t) { return t == "0123456789abcdef0123456789abcdef"; };
-  access.exchange_code = [](const std::string&) -> std::optional<std::string> {
-    return std::nullopt;
+  access.exchange_code = [](const std::string&) -> holonav::Result<std::string> {
+    return holonav::Error{"wrong pairing code"};
   };
   access.claim_device = [](const void* s) {
     owner = s;

@@ -147,9 +147,9 @@ namespace {
 Access TestAccess(const void** device_owner) {
   Access access;
   access.check_token = [](const std::string& t) { return t == "0123456789abcdef0123456789abcdef"; };
-  access.exchange_code = [](const std::string& c) -> std::optional<std::string> {
+  access.exchange_code = [](const std::string& c) -> Result<std::string> {
     if (c == "424242") return std::string("0123456789abcdef0123456789abcdef");
-    return std::nullopt;
+    return Error{"wrong pairing code"};
   };
   access.claim_device = [device_owner](const void* s) {
     if (*device_owner && *device_owner != s) return false;
@@ -187,6 +187,9 @@ TEST(Session, UnpairedClientsMayNotPublishOrSubscribe) {
   EXPECT_TRUE(
       IsError(s.Handle(R"({"op":"subscribe","topic":"/holonav/device_pose"})", 0), "not paired"));
   EXPECT_TRUE(IsError(s.Handle(R"({"op":"auth","token":"wrong"})", 0), "authentication failed"));
+  EXPECT_TRUE(IsError(s.Handle(R"({"op":"auth","pairing_code":"000000"})", 0),
+                      "pairing failed: wrong pairing code"))
+      << "the app can say what went wrong";
   EXPECT_TRUE(
       s.Handle(R"({"op":"auth","token":"0123456789abcdef0123456789abcdef","id":"a1"})", 0).size() ==
       1);
