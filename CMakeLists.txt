@@ -63,4 +63,6 @@ add_subdirectory(hololens-bridge)
 if(HOLONAV_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+  # The HoloLens 2 app's core in C# with its tests (Mono here; Unity on the device).
+  add_subdirectory(hololens-bridge/companion-app)
 endif()
