@@ -6,7 +6,7 @@ target_include_directories(holonav_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(holonav_common PRIVATE holonav_warnings)
 
 # Geometry: rigid transforms named by frames (no JSON, no middleware).
-add_library(holonav_geometry geometry/rigid_transform.cc)
+add_library(holonav_geometry geometry/mesh_patches.cc geometry/rigid_transform.cc)
 target_include_directories(holonav_geometry PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(holonav_geometry PUBLIC Eigen3::Eigen PRIVATE holonav_warnings)
 

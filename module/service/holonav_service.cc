@@ -3,6 +3,7 @@
 #include <cmath>
 #include <sstream>
 
+#include "geometry/mesh_patches.h"
 #include "geometry/rigid_transform.h"
 #include "map/map_io.h"
 #include "service/status_json.h"
@@ -334,9 +335,17 @@ void HoloNavService::OnTracking(const std::string& locatability) {
 }
 
 void HoloNavService::OnMesh(geometry::TriangleMesh mesh_in_world) {
-  auto mesh = std::make_shared<const geometry::TriangleMesh>(std::move(mesh_in_world));
+  // A message carries the surfaces that changed: merged into what the service has
+  // (geometry/mesh_patches.h), outside the lock; readers keep the mesh they took.
+  std::shared_ptr<const geometry::TriangleMesh> before;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    before = mesh_;
+  }
+  auto merged = std::make_shared<geometry::TriangleMesh>(before ? *before : geometry::TriangleMesh{});
+  geometry::MergeMeshPatch(merged.get(), mesh_in_world);
   std::lock_guard<std::mutex> lock(mutex_);
-  mesh_ = std::move(mesh);
+  mesh_ = std::move(merged);
   mesh_changed_ = true;
 }
 

@@ -104,6 +104,8 @@ class HoloNavService {
   void OnFloor(const Eigen::Vector4d& plane_in_world);
   /// Tracking state by its SpatialLocatability name; only PositionalTrackingActive is ok.
   void OnTracking(const std::string& locatability);
+  /// The surfaces of the spatial mesh that changed (world frame), merged into the mesh the
+  /// service holds: they replace what it had where they lie (geometry/mesh_patches.h).
   void OnMesh(geometry::TriangleMesh mesh_in_world);
 
   /// Where GetPairingCode gets its code (the bridge's owner); set before other threads call.

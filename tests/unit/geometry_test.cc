@@ -163,3 +163,65 @@ TEST_F(RandomPoses, AverageOfSymmetricPerturbationsIsTheCentre) {
 
 }  // namespace
 }  // namespace holonav::geometry
+
+#include "geometry/mesh_patches.h"
+
+namespace holonav::geometry {
+namespace {
+
+/// A wall of triangles along x at y = y0, from x0 to x1, 2 m high, 0.1 m cells.
+TriangleMesh Wall(double x0, double x1, double y0) {
+  TriangleMesh m;
+  for (double x = x0; x < x1 - 1e-9; x += 0.1) {
+    for (double z = 0.0; z < 2.0 - 1e-9; z += 0.1) {
+      const auto base = static_cast<std::uint32_t>(m.vertices.size());
+      m.vertices.push_back({x, y0, z});
+      m.vertices.push_back({x + 0.1, y0, z});
+      m.vertices.push_back({x, y0, z + 0.1});
+      m.triangles.push_back({base, base + 1, base + 2});
+    }
+  }
+  return m;
+}
+
+TEST(MeshPatches, APatchReplacesWhatItCoversAndKeepsTheRest) {
+  TriangleMesh mesh = Wall(0.0, 10.0, 0.0);
+  const std::size_t whole = mesh.triangles.size();
+  MergeMeshPatch(&mesh, Wall(0.0, 10.0, 5.0));  // another wall, far away: both kept
+  EXPECT_EQ(mesh.triangles.size(), 2 * whole);
+  // The first wall re-meshed between x = 2 and 4, moved 2 cm (drift): the old part goes, and
+  // at most one 0.25 m cell beyond each end with it; the rest of both walls stays.
+  MergeMeshPatch(&mesh, Wall(2.0, 4.0, 0.02));
+  std::size_t old_inside = 0, fresh = 0, old_kept = 0, far_wall = 0;
+  for (const auto& t : mesh.triangles) {
+    const Eigen::Vector3d c = (mesh.vertices[t[0]] + mesh.vertices[t[1]] + mesh.vertices[t[2]]) / 3;
+    if (c.y() > 1.0) {
+      ++far_wall;
+    } else if (c.y() > 0.01) {
+      ++fresh;
+    } else if (c.x() > 2.0 && c.x() < 4.0) {
+      ++old_inside;
+    } else if (c.x() < 1.5 || c.x() > 4.5) {
+      ++old_kept;
+    }
+  }
+  EXPECT_EQ(old_inside, 0u) << "no doubled wall where it was re-meshed";
+  EXPECT_EQ(fresh, 400u);
+  EXPECT_EQ(old_kept, 1400u) << "1.5 m + 5.5 m of the old wall, 200 triangles a metre";
+  EXPECT_EQ(far_wall, whole);
+}
+
+TEST(MeshPatches, EveryIndexPointsAtAVertexAfterMerging) {
+  TriangleMesh mesh = Wall(0.0, 3.0, 0.0);
+  for (int i = 0; i < 5; ++i) MergeMeshPatch(&mesh, Wall(0.5 * i, 0.5 * i + 1.0, 0.01 * i));
+  for (const auto& t : mesh.triangles)
+    for (auto v : t) ASSERT_LT(v, mesh.vertices.size());
+  std::vector<bool> used(mesh.vertices.size(), false);
+  for (const auto& t : mesh.triangles)
+    for (auto v : t) used[v] = true;
+  // Only the last patch may carry vertices of its own triangles: none is left unused.
+  EXPECT_EQ(std::count(used.begin(), used.end(), false), 0);
+}
+
+}  // namespace
+}  // namespace holonav::geometry
