@@ -26,3 +26,7 @@ target_compile_definitions(holonav-bench-reanchoring PRIVATE HOLONAV_SHARED_DATA
 
 add_executable(holonav-bench-bridge bridge_bench.cc)
 target_link_libraries(holonav-bench-bridge PRIVATE holonav_bridge_server holonav_localization holonav_warnings)
+
+# The simulated companion app measured as companion_bench.sh measures the C# core.
+add_executable(holonav-bench-companion companion_bench.cc)
+target_link_libraries(holonav-bench-companion PRIVATE holonav_companion_sim holonav_warnings)

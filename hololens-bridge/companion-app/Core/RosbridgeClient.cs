@@ -13,6 +13,10 @@ namespace HoloNav.Companion
 {
     public class RosbridgeClient : IDisposable
     {
+        // Small frames at 60 Hz: Nagle's algorithm would hold each pose for the previous one's
+        // ACK (Mono's ClientWebSocket opens its socket through the ServicePoint machinery).
+        static RosbridgeClient() { System.Net.ServicePointManager.UseNagleAlgorithm = false; }
+
         readonly ClientWebSocket socket = new ClientWebSocket();
         readonly CancellationTokenSource stop = new CancellationTokenSource();
         public readonly SendQueue Outgoing = new SendQueue();
