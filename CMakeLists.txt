@@ -53,7 +53,7 @@ if(HOLONAV_WERROR)
 endif()
 
 # The shared data (floor maps, MovingAI, hand-eye datasets): tests, benchmarks and the demo's map.
-set(HOLONAV_SHARED_DATA "${CMAKE_SOURCE_DIR}/../shared/data" CACHE PATH
+set(HOLONAV_SHARED_DATA "${CMAKE_SOURCE_DIR}/tests/data" CACHE PATH
     "The shared data folder (floor maps, MovingAI, hand-eye datasets)")
 
 add_subdirectory(module)

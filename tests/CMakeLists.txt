@@ -40,7 +40,7 @@ if(HOLONAV_BUILD_BENCHMARKS)
   add_subdirectory(bench)
 endif()
 
-# The hand-eye datasets are zips in shared/data; unpack them into the build tree (CMake does it
+# The hand-eye datasets are zips in tests/data; unpack them into the build tree (CMake does it
 # itself: no unzip needed).
 set(HOLONAV_HANDEYE_DIR "${CMAKE_BINARY_DIR}/data/handeye")
 file(GLOB _handeye_zips "${HOLONAV_SHARED_DATA}/handeye/*.zip")

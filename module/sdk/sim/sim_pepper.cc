@@ -458,6 +458,11 @@ void SimPepper::StepBase(double dt) {
 
 // ---------------------------------------------------------------- time
 
+namespace {
+/// How far (wall seconds) paced simulation may fall behind before robot time is slowed.
+constexpr double kMaxPacingLagS = 0.01;
+}  // namespace
+
 void SimPepper::Step() {
   const double dt = options_.physics_dt_s;
   now_ += dt;
@@ -469,7 +474,14 @@ void SimPepper::Step() {
     const double wall = WallSeconds();
     if (wall_start_ < 0.0) wall_start_ = wall - now_ / scale;
     const double ahead = (wall_start_ + now_ / scale) - wall;
-    if (ahead > 0.0) std::this_thread::sleep_for(std::chrono::duration<double>(ahead));
+    if (ahead > 0.0) {
+      std::this_thread::sleep_for(std::chrono::duration<double>(ahead));
+    } else if (ahead < -kMaxPacingLagS) {
+      // The host stalled (a loaded machine): robot time slows down instead of racing to catch
+      // up, which would outrun everything that runs on the wall clock (the websocket, the
+      // servers' thread) and make a live device look stale.
+      wall_start_ = wall - now_ / scale;
+    }
   }
 }
 

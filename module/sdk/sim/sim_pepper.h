@@ -33,7 +33,9 @@ namespace holonav::sim {
 struct SimPepperOptions {
   std::uint64_t seed = 1;
   double physics_dt_s = 0.005;  ///< simulation step, seconds (200 Hz)
-  bool real_time = false;       ///< pace Step() to the wall clock (the demo)
+  /// Pace Step() to the wall clock (the demo). Paced runs that fall more than 10 ms of wall time
+  /// behind (a stalled host) slow robot time down rather than catch up.
+  bool real_time = false;
   /// Without real_time: > 0 paces the simulation at this many times the wall clock (so that
   /// other processes and threads, e.g. a websocket server, keep up); 0: as fast as it can.
   double time_scale = 0.0;
