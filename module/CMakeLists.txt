@@ -19,6 +19,11 @@ add_library(holonav_calibration
 target_include_directories(holonav_calibration PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(holonav_calibration PUBLIC holonav_geometry holonav_common Ceres::ceres
   PRIVATE holonav_warnings)
+if(HOLONAV_SANITIZE)
+  # ./run sanitize checks the servers and the service; the Ceres solver code is its slowest
+  # part to build instrumented and takes no network input: built plain there (tested in ./run test).
+  target_compile_options(holonav_calibration PRIVATE -fno-sanitize=all)
+endif()
 
 # localization: the on-line foot localization (Eigen only; no JSON, no SDK).
 add_library(holonav_localization

@@ -132,6 +132,20 @@ namespace HoloNav.Companion.Tests
                 var status = JObject.Parse((string)m["data"]);
                 deviceConnected = (bool)status["device"]["connected"];
             };
+            // The bridge's own conversion of what the app sends: its echo on /holonav/device_pose
+            // must be Frames.UnityToRos of the scripted pose at that stamp.
+            double worstEcho = -1;
+            session.DevicePoseReceived += (m) =>
+            {
+                var stamp = m["header"]["stamp"];
+                double t = (long)stamp["secs"] + (long)stamp["nsecs"] * 1e-9 - 500.0;
+                Vec3 p; Quat q;
+                ScriptedHead.At(t, out p, out q);
+                Vec3 expected = Frames.UnityToRos(p);
+                var got = m["pose"]["position"];
+                var error = new Vec3((double)got["x"], (double)got["y"], (double)got["z"]) - expected;
+                worstEcho = Math.Max(worstEcho, error.Norm());
+            };
             session.OnTracking("PositionalTrackingActive");
             var cancel = new CancellationTokenSource();
             session.RunAsync(cancel.Token);
@@ -141,6 +155,7 @@ namespace HoloNav.Companion.Tests
             Assert.IsNotNull(new TokenStore(tokens).Get(session.Robot), "the token is kept");
             WaitFor(() => deviceConnected, 30, () => "the robot to see the device");
             WaitFor(() => Interlocked.Read(ref session.FootPoses) >= 30, 30, () => "foot poses: " + session.FootPoses);
+            Assert.That(worstEcho, Is.InRange(0.0, 1e-6), "the bridge converts as Frames.UnityToRos does");
 
             // The robot goes away: the app says so and retries; back, it connects with its token.
             StopHolonav();
