@@ -107,7 +107,7 @@ TEST(System, DisconnectGoesStaleWithin200msOverTheWebsocketAndReconnectResumes) 
   };
   {
     StatusWatcher watcher(system.BridgePort(), system.Token());
-    ASSERT_TRUE(watcher.WaitFor(Clock::now(), localization_is("ok"), 10.0)) << "never localized";
+    ASSERT_TRUE(watcher.WaitFor(Clock::now(), localization_is("ok"), 30.0)) << "never localized";
     std::this_thread::sleep_for(std::chrono::milliseconds(500));
 
     const Clock::time_point dropped = Clock::now();
@@ -121,7 +121,9 @@ TEST(System, DisconnectGoesStaleWithin200msOverTheWebsocketAndReconnectResumes) 
 
     const Clock::time_point back = Clock::now();
     ASSERT_TRUE(system.ReconnectCompanion().ok);
-    EXPECT_TRUE(watcher.WaitFor(back, localization_is("ok"), 3.0)) << "no recovery";
+    // Recovery is not what this test bounds (the stale time is): a deadline for a slow machine
+    // (under ./run sanitize the whole system runs several times slower).
+    EXPECT_TRUE(watcher.WaitFor(back, localization_is("ok"), 20.0)) << "no recovery";
     stop = true;
     robot.join();
     system.Shutdown();  // closes the watcher's connection too
