@@ -70,14 +70,13 @@ Result<PoseStamped> PoseStampedFromJson(const json& msg) {
 
 json PoseStampedToJson(const PoseStamped& pose) {
   const double secs = std::floor(pose.stamp_s);
-  return {
-      {"header",
-       {{"stamp",
-         {{"secs", static_cast<long long>(secs)},
-          {"nsecs", static_cast<long long>((pose.stamp_s - secs) * 1e9)}}},
-        {"frame_id",
-         pose.frame_id == kUnityRawFrame || pose.frame_id.empty() ? "world" : pose.frame_id}}},
-      {"pose", io::PoseToJson(pose.world_T_device)}};
+  return {{"header",
+           {{"stamp",
+             {{"secs", static_cast<long long>(secs)},
+              {"nsecs", static_cast<long long>((pose.stamp_s - secs) * 1e9)}}},
+            {"frame_id",
+             pose.frame_id == kUnityRawFrame || pose.frame_id.empty() ? "world" : pose.frame_id}}},
+          {"pose", io::PoseToJson(pose.world_T_device)}};
 }
 
 json HeaderJson(double stamp_s, const std::string& frame_id) {
@@ -148,8 +147,9 @@ json TfToJson(double stamp_s, const Eigen::Isometry3d& map_T_odom,
                  {{"translation", {{"x", t.x()}, {"y", t.y()}, {"z", t.z()}}},
                   {"rotation", {{"x", q.x()}, {"y", q.y()}, {"z", q.z()}, {"w", q.w()}}}}}};
   };
-  return {{"transforms", json::array({transform("map", "odom", map_T_odom),
-                                      transform("odom", "base_footprint", odom_T_base_footprint)})}};
+  return {
+      {"transforms", json::array({transform("map", "odom", map_T_odom),
+                                  transform("odom", "base_footprint", odom_T_base_footprint)})}};
 }
 
 namespace {

@@ -45,7 +45,6 @@ class Pairing {
  private:
   Pairing(PairingOptions options, std::string token);
 
-
   PairingOptions options_;
   std::string token_;
   std::optional<std::string> code_;

@@ -57,9 +57,9 @@ const std::map<std::string, std::pair<std::string, std::vector<std::string>>>& D
   return kDefs;
 }
 
-const char* const kServices[] = {"/rosapi/topics",   "/rosapi/topic_type",
-                                 "/rosapi/topics_and_raw_types", "/rosapi/services",
-                                 "/rosapi/nodes",    "/rosapi/get_time"};
+const char* const kServices[] = {
+    "/rosapi/topics",   "/rosapi/topic_type", "/rosapi/topics_and_raw_types",
+    "/rosapi/services", "/rosapi/nodes",      "/rosapi/get_time"};
 
 }  // namespace
 
@@ -123,7 +123,8 @@ Result<json> CallRosapi(const std::string& service, const json& args, double now
                  {{"secs", static_cast<long long>(secs)},
                   {"nsecs", static_cast<long long>((now_s - secs) * 1e9)}}}};
   }
-  return Error{"no service " + service + " on this bridge (it answers /rosapi/topics, "
+  return Error{"no service " + service +
+               " on this bridge (it answers /rosapi/topics, "
                "/rosapi/topic_type, /rosapi/topics_and_raw_types, /rosapi/services, "
                "/rosapi/nodes and /rosapi/get_time)"};
 }

@@ -79,11 +79,11 @@ std::string Session::CallService(const json& j, const json& id) {
   // Names resolve as in ROS: roslibjs 2 asks for "rosapi/topics", rosbridge answers it as
   // "/rosapi/topics".
   if (service.empty() || service[0] != '/') service = "/" + service;
-  const double now = access_.ros_time
-                         ? access_.ros_time()
-                         : std::chrono::duration<double>(
-                               std::chrono::system_clock::now().time_since_epoch())
-                               .count();
+  const double now =
+      access_.ros_time
+          ? access_.ros_time()
+          : std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch())
+                .count();
   auto values = CallRosapi(service, j.contains("args") ? j["args"] : json::object(), now);
   if (!values) {
     ++counters_.rejected;
@@ -189,9 +189,9 @@ std::vector<std::string> Session::Handle(const std::string& text, double now) {
     }
     if (j.contains("compression") && !j["compression"].is_null() &&
         j["compression"] != json("none")) {
-      return reject("subscribe: compression " + Dump(j["compression"]) +
-                        " is not supported (use \"none\")",
-                    id);
+      return reject(
+          "subscribe: compression " + Dump(j["compression"]) + " is not supported (use \"none\")",
+          id);
     }
     Subscription s;
     if (j.contains("throttle_rate") && !j["throttle_rate"].is_null()) {

@@ -14,7 +14,9 @@ namespace {
 
 using nlohmann::json;
 
-ApiResponse Json(int status, const json& body) { return {status, "application/json", body.dump(), {}}; }
+ApiResponse Json(int status, const json& body) {
+  return {status, "application/json", body.dump(), {}};
+}
 ApiResponse Fail(int status, const std::string& message) {
   return Json(status, json{{"error", message}});
 }
@@ -74,10 +76,10 @@ double SteadySeconds() {
 ApiResponse Unauthorised(AccessKind kind) {
   if (kind == AccessKind::kRateLimited)
     return Fail(429, "too many wrong keys from this address: wait a minute");
-  ApiResponse r = Fail(401, kind == AccessKind::kRefused
-                                ? "wrong operator key"
-                                : "log in with the operator key (POST /api/login, or "
-                                  "Authorization: Bearer <key>)");
+  ApiResponse r =
+      Fail(401, kind == AccessKind::kRefused ? "wrong operator key"
+                                             : "log in with the operator key (POST /api/login, or "
+                                               "Authorization: Bearer <key>)");
   r.headers.emplace_back("WWW-Authenticate", "Bearer realm=\"holonav\"");
   return r;
 }
@@ -97,8 +99,7 @@ Result<json> ParseObject(const std::string& body) {
 
 }  // namespace
 
-Api::Api(service::HoloNavService& service, ApiContext context, OperatorAccess& access,
-         Clock clock)
+Api::Api(service::HoloNavService& service, ApiContext context, OperatorAccess& access, Clock clock)
     : service_(service),
       context_(std::move(context)),
       access_(access),
@@ -167,9 +168,8 @@ ApiResponse Api::Route(const ApiRequest& request, const std::string& path) {
     if (method != "POST") return only("POST");
     auto link = access_.NewLoginLink(clock_());
     if (!link) return Fail(500, link.error());
-    const std::string base = context_.public_base_url.empty()
-                                 ? "http://" + request.host_with_port
-                                 : context_.public_base_url;
+    const std::string base = context_.public_base_url.empty() ? "http://" + request.host_with_port
+                                                              : context_.public_base_url;
     const std::string url = base + "/#login=" + *link;
     return Json(200, {{"url", url},
                       {"qr", QrDataUrl(url)},

@@ -12,9 +12,7 @@ Result<OperatorAccess> OperatorAccess::Open(const std::string& key_path,
 }
 
 OperatorAccess::OperatorAccess(std::string key, OperatorAccessOptions options)
-    : key_(std::move(key)),
-      options_(options),
-      failures_(options.max_failures_per_minute, 60.0) {}
+    : key_(std::move(key)), options_(options), failures_(options.max_failures_per_minute, 60.0) {}
 
 std::string OperatorAccess::CookieValue(const std::string& cookie_header, const std::string& name) {
   std::size_t pos = 0;

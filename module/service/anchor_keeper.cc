@@ -26,8 +26,8 @@ Result<nav::AlignmentResult> AnchorKeeper::Align(const geometry::TriangleMesh& m
       geometry::FromPlanar(world_foot.x(), world_foot.y(), world_foot.z()).inverse(Eigen::Isometry);
   nav::AlignmentOptions alignment_options = options_.alignment;
   alignment_options.pivot_in_world = world_foot.head<2>();
-  const nav::AlignmentResult result = nav::Align(mesh, floor_in_world, *chamfer_,
-                                                 geometry::ToPlanar(guess_T), alignment_options);
+  const nav::AlignmentResult result =
+      nav::Align(mesh, floor_in_world, *chamfer_, geometry::ToPlanar(guess_T), alignment_options);
   if (!result.accepted) return Error{result.reason};
   std::lock_guard<std::mutex> lock(mutex_);
   reanchorer_->SetAnchor(result.map_T_world, device_in_world, now);

@@ -29,8 +29,8 @@ class CalibrationJob {
  public:
   enum class Method { kTwoRotation, kHorizontal };
 
-  CalibrationJob(sdk::Motion& motion, behavior::RobotClock& clock,
-                 const behavior::DeviceFeed& feed, const behavior::CalibrationMotionOptions& motions,
+  CalibrationJob(sdk::Motion& motion, behavior::RobotClock& clock, const behavior::DeviceFeed& feed,
+                 const behavior::CalibrationMotionOptions& motions,
                  const calibration::CalibrationOptions& solver, std::string calibration_path);
 
   /// "two-rotation" / "horizontal" (the API's names), or nullopt.

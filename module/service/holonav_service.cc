@@ -15,7 +15,6 @@ using Eigen::Vector2d;
 using Eigen::Vector3d;
 using localization::LocalizationState;
 
-
 const char* CalibrationStateName(CalibrationState state) {
   switch (state) {
     case CalibrationState::kNone:
@@ -167,8 +166,8 @@ Result<AlignmentStatus> HoloNavService::SetInitialPose(double x, double y, doubl
     world_T_foot = *w;
     if (world_T_device_latest_) anchor = world_T_device_latest_->translation().head<2>();
   }
-  auto aligned_to = anchors_->Align(*mesh, floor, world_T_foot, x, y, theta, anchor,
-                                    robot_.clock.Now());
+  auto aligned_to =
+      anchors_->Align(*mesh, floor, world_T_foot, x, y, theta, anchor, robot_.clock.Now());
   if (!aligned_to) {
     RaiseError("alignment refused: " + aligned_to.error());
     return Error{"setInitialPose: alignment refused: " + aligned_to.error() +
@@ -342,7 +341,8 @@ void HoloNavService::OnMesh(geometry::TriangleMesh mesh_in_world) {
     std::lock_guard<std::mutex> lock(mutex_);
     before = mesh_;
   }
-  auto merged = std::make_shared<geometry::TriangleMesh>(before ? *before : geometry::TriangleMesh{});
+  auto merged =
+      std::make_shared<geometry::TriangleMesh>(before ? *before : geometry::TriangleMesh{});
   geometry::MergeMeshPatch(merged.get(), mesh_in_world);
   std::lock_guard<std::mutex> lock(mutex_);
   mesh_ = std::move(merged);

@@ -167,7 +167,7 @@ class HoloNavService {
   std::optional<Eigen::Vector4d> floor_plane_;
   std::shared_ptr<const geometry::TriangleMesh> mesh_;
   bool mesh_changed_ = false;
-  std::unique_ptr<AnchorKeeper> anchors_;  ///< thread-safe itself
+  std::unique_ptr<AnchorKeeper> anchors_;                          ///< thread-safe itself
   Eigen::Isometry3d map_T_world_ = Eigen::Isometry3d::Identity();  ///< the keeper's, this cycle
   std::optional<CalibrationJob::Method> pending_job_;
   bool navigation_requested_ = false;  // a new goal for the robot loop to plan

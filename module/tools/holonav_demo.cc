@@ -153,12 +153,13 @@ int Main(int argc, char** argv) {
   // The page logs in with the key from the tablet's URL fragment (#key=...), as Pepper's tablet
   // does; everything after goes with the session cookie.
   std::string cookie;
-  if (auto login = Call(port, &cookie, bhttp::verb::post, "/api/login",
-                        {{"key", system.OperatorKey()}});
+  if (auto login =
+          Call(port, &cookie, bhttp::verb::post, "/api/login", {{"key", system.OperatorKey()}});
       !login || cookie.empty()) {
     stop = true;
     robot.join();
-    return tools::Fail(kTool, "login: " + (login ? std::string("no session cookie") : login.error()));
+    return tools::Fail(kTool,
+                       "login: " + (login ? std::string("no session cookie") : login.error()));
   }
   auto state = [&] { return Call(port, &cookie, bhttp::verb::get, "/api/state"); };
   auto wait_for = [&](const std::function<bool(const json&)>& done, double robot_seconds) {
@@ -190,7 +191,8 @@ int Main(int argc, char** argv) {
   // 2. Calibrate (two-rotation).
   if (failure.empty()) {
     step("2/5 calibrating: the head turns and nods (two-rotation)");
-    if (auto r = Call(port, &cookie, bhttp::verb::post, "/api/calibration", {{"method", "two-rotation"}});
+    if (auto r = Call(port, &cookie, bhttp::verb::post, "/api/calibration",
+                      {{"method", "two-rotation"}});
         !r)
       failure = r.error();
   }

@@ -16,8 +16,8 @@
 
 #include "common/result.h"
 #include "http/operator_access.h"
-#include "sdk/tablet.h"
 #include "protocol/pairing.h"
+#include "sdk/tablet.h"
 #include "server/server.h"
 #include "service/holonav_service.h"
 #include "service/service_config.h"

@@ -16,9 +16,9 @@ Result<std::unique_ptr<SimSystem>> SimSystem::Start(const SimSystemOptions& opti
   SimSystem* raw = s.get();
   s->sim_->World().pepper.AddStepListener([raw](double now) { raw->robot_now_ = now; });
   s->robot_now_ = s->sim_->World().pepper.Now();
-  auto host = ServiceHost::Start(s->sim_->Service(), options.config,
-                                 [raw] { return raw->robot_now_.load(); },
-                                 &s->sim_->World().tablet, "127.0.0.1");
+  auto host = ServiceHost::Start(
+      s->sim_->Service(), options.config, [raw] { return raw->robot_now_.load(); },
+      &s->sim_->World().tablet, "127.0.0.1");
   if (!host) return Error{host.error()};
   s->host_ = std::move(host).value();
 

@@ -39,13 +39,18 @@ int main(int argc, char** argv) {
   std::string token;
   double seconds = 10.0, rate = 60.0;
   for (int i = 1; i + 1 < argc; i += 2) {
-    if (!std::strcmp(argv[i], "--port")) port = std::atoi(argv[i + 1]);
-    else if (!std::strcmp(argv[i], "--token")) token = argv[i + 1];
-    else if (!std::strcmp(argv[i], "--seconds")) seconds = std::atof(argv[i + 1]);
-    else if (!std::strcmp(argv[i], "--rate")) rate = std::atof(argv[i + 1]);
+    if (!std::strcmp(argv[i], "--port"))
+      port = std::atoi(argv[i + 1]);
+    else if (!std::strcmp(argv[i], "--token"))
+      token = argv[i + 1];
+    else if (!std::strcmp(argv[i], "--seconds"))
+      seconds = std::atof(argv[i + 1]);
+    else if (!std::strcmp(argv[i], "--rate"))
+      rate = std::atof(argv[i + 1]);
   }
   if (port <= 0 || token.empty() || seconds <= 0 || rate <= 0) {
-    std::fprintf(stderr, "usage: holonav-bench-companion --port P --token T [--seconds S] [--rate HZ]\n");
+    std::fprintf(stderr,
+                 "usage: holonav-bench-companion --port P --token T [--seconds S] [--rate HZ]\n");
     return 2;
   }
   // The echo reader.
@@ -54,8 +59,8 @@ int main(int argc, char** argv) {
   tcp::resolver resolver(io);
   boost::asio::connect(echo.next_layer(), resolver.resolve("127.0.0.1", std::to_string(port)));
   echo.handshake("127.0.0.1", "/?token=" + token);
-  echo.write(boost::asio::buffer(std::string(
-      R"({"op":"subscribe","topic":"/holonav/device_pose","queue_length":100})")));
+  echo.write(boost::asio::buffer(
+      std::string(R"({"op":"subscribe","topic":"/holonav/device_pose","queue_length":100})")));
   std::mutex mutex;
   std::map<long long, double> sent_at;  // stamp in ms -> send time
   std::vector<double> latencies;
@@ -69,8 +74,8 @@ int main(int argc, char** argv) {
       const auto j = nlohmann::json::parse(beast::buffers_to_string(buffer.data()), nullptr, false);
       if (!j.is_object() || j.value("topic", "") != "/holonav/device_pose") continue;
       const auto& stamp = j["msg"]["header"]["stamp"];
-      const long long key = stamp["secs"].get<long long>() * 1000 +
-                            std::llround(stamp["nsecs"].get<double>() / 1e6);
+      const long long key =
+          stamp["secs"].get<long long>() * 1000 + std::llround(stamp["nsecs"].get<double>() / 1e6);
       std::lock_guard<std::mutex> lock(mutex);
       if (auto it = sent_at.find(key); it != sent_at.end()) latencies.push_back(Now() - it->second);
     }
@@ -90,7 +95,8 @@ int main(int argc, char** argv) {
     const double t = Now() - start;
     localization::DeviceSample sample;
     sample.stamp = 2000.0 + std::round(t * 1000.0) / 1000.0;  // ms steps: exact echo keys
-    sample.world_T_device = geometry::FromPlanar(0.02 * std::sin(0.5 * t), 0.0, 0.3 * std::sin(0.5 * t));
+    sample.world_T_device =
+        geometry::FromPlanar(0.02 * std::sin(0.5 * t), 0.0, 0.3 * std::sin(0.5 * t));
     sample.world_T_device.translation().z() = 1.2;
     {
       std::lock_guard<std::mutex> lock(mutex);
@@ -117,9 +123,10 @@ int main(int argc, char** argv) {
   echo.next_layer().close(ignored);
   std::sort(latencies.begin(), latencies.end());
   auto pct = [&](double f) {
-    return latencies.empty() ? NAN
-                             : 1000.0 * latencies[std::min(latencies.size() - 1,
-                                                           static_cast<std::size_t>(f * latencies.size()))];
+    return latencies.empty()
+               ? NAN
+               : 1000.0 * latencies[std::min(latencies.size() - 1,
+                                             static_cast<std::size_t>(f * latencies.size()))];
   };
   std::printf(
       "{\"pose_rate_hz\": %.1f, \"poses_sent\": %ld, \"echoes\": %zu, \"echo_latency_ms_median\": "

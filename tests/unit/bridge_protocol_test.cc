@@ -293,8 +293,8 @@ TEST(Session, RosbridgeDefaultsMeanNewestOnlyAndMessagesLeaveInOfferOrder) {
       "throttle_rate":0,"queue_length":0,"fragment_size":null})",
                        0)
                   .empty());
-  EXPECT_TRUE(s.Handle(R"({"op":"subscribe","topic":"/holonav/status","queue_length":2})", 0)
-                  .empty());
+  EXPECT_TRUE(
+      s.Handle(R"({"op":"subscribe","topic":"/holonav/status","queue_length":2})", 0).empty());
   for (int i = 0; i < 5; ++i) {
     s.Offer("/holonav/device_pose", json{{"i", i}}, 0.0);
     s.Offer("/holonav/status", json{{"i", 10 + i}}, 0.0);
@@ -353,8 +353,9 @@ TEST(Messages, Ros2StampsReplaceRos1OnesEverywhereAndHeadersLoseSeq) {
   const json ros2 = ToRos2Stamps(path);
   EXPECT_EQ(ros2["header"]["stamp"], (json{{"sec", 12}, {"nanosec", 500000000}}));
   EXPECT_EQ(ros2["poses"][0]["header"]["stamp"]["sec"], 12);
-  json with_seq = {{"header", {{"seq", 4}, {"stamp", {{"secs", 1}, {"nsecs", 2}}}, {"frame_id", "m"}}},
-                   {"seq", 9}};
+  json with_seq = {
+      {"header", {{"seq", 4}, {"stamp", {{"secs", 1}, {"nsecs", 2}}}, {"frame_id", "m"}}},
+      {"seq", 9}};
   const json out = ToRos2Stamps(with_seq);
   EXPECT_FALSE(out["header"].contains("seq"));
   EXPECT_EQ(out["seq"], 9) << "a field named seq outside a header stays";

@@ -73,13 +73,14 @@ class BridgeServerTest : public ::testing::Test {
     return ws;
   }
   static std::string Pose(double secs, std::size_t padding = 0) {
-    json j = {{"op", "publish"},
-              {"topic", "/hololens/pose"},
-              {"msg",
-               {{"header", {{"stamp", {{"secs", secs}, {"nsecs", 0}}}, {"frame_id", "holonav_unity"}}},
-                {"pose",
-                 {{"position", {{"x", 1}, {"y", 2}, {"z", 3}}},
-                  {"orientation", {{"x", 0}, {"y", 0}, {"z", 0}, {"w", 1}}}}}}}};
+    json j = {
+        {"op", "publish"},
+        {"topic", "/hololens/pose"},
+        {"msg",
+         {{"header", {{"stamp", {{"secs", secs}, {"nsecs", 0}}}, {"frame_id", "holonav_unity"}}},
+          {"pose",
+           {{"position", {{"x", 1}, {"y", 2}, {"z", 3}}},
+            {"orientation", {{"x", 0}, {"y", 0}, {"z", 0}, {"w", 1}}}}}}}};
     if (padding) j["msg"]["padding"] = std::string(padding, 'p');  // extra keys are tolerated
     return j.dump();
   }
@@ -151,14 +152,14 @@ TEST_F(BridgeServerTest, ASubscriberThatNeverReadsCostsItsQueueLengthAndNothingE
   beast::error_code ec;
   auto stalled = Connect("/?token=" + pairing_->Token(), ec);
   ASSERT_FALSE(ec) << ec.message();
-  stalled->write(boost::asio::buffer(std::string(
-      R"({"op":"subscribe","topic":"/holonav/device_pose","queue_length":3})")));
+  stalled->write(boost::asio::buffer(
+      std::string(R"({"op":"subscribe","topic":"/holonav/device_pose","queue_length":3})")));
   std::vector<std::unique_ptr<websocket::stream<tcp::socket>>> readers;
   for (int i = 0; i < 20; ++i) {
     readers.push_back(Connect("/?token=" + pairing_->Token(), ec));
     ASSERT_FALSE(ec) << ec.message();
-    readers.back()->write(boost::asio::buffer(
-        std::string(R"({"op":"subscribe","topic":"/holonav/device_pose"})")));
+    readers.back()->write(
+        boost::asio::buffer(std::string(R"({"op":"subscribe","topic":"/holonav/device_pose"})")));
   }
   // Every subscription is in place once a reply to a later request came back on each.
   for (auto* ws : {stalled.get()}) {
@@ -186,11 +187,11 @@ TEST_F(BridgeServerTest, ASubscriberThatNeverReadsCostsItsQueueLengthAndNothingE
   }
   std::size_t most_pending = 0;
   for (int i = 0; i < kMessages; ++i) {
-    most_pending = std::max(most_pending, OnServer(io_, [&] {
-                              server_->Broadcast("/holonav/device_pose",
-                                                 json{{"i", next++}, {"padding", padding}});
-                              return server_->MaxPending();
-                            }));
+    most_pending = std::max(
+        most_pending, OnServer(io_, [&] {
+          server_->Broadcast("/holonav/device_pose", json{{"i", next++}, {"padding", padding}});
+          return server_->MaxPending();
+        }));
   }
   for (auto& t : threads) t.join();
   EXPECT_EQ(done_readers, 20) << "every reader got the last message";
@@ -206,8 +207,8 @@ TEST_F(BridgeServerTest, ClientsDroppingMidWriteAndInCrowdsLeaveTheServerServing
   {
     auto ws = Connect("/?token=" + pairing_->Token(), ec);
     ASSERT_FALSE(ec) << ec.message();
-    ws->write(boost::asio::buffer(
-        std::string(R"({"op":"subscribe","topic":"/holonav/device_pose"})")));
+    ws->write(
+        boost::asio::buffer(std::string(R"({"op":"subscribe","topic":"/holonav/device_pose"})")));
     ws->write(boost::asio::buffer(std::string(R"({"op":"ping"})")));
     Read(*ws);
     const std::string big(4 * 1024 * 1024, 'b');
@@ -221,13 +222,14 @@ TEST_F(BridgeServerTest, ClientsDroppingMidWriteAndInCrowdsLeaveTheServerServing
   for (int i = 0; i < 200; ++i) {
     auto ws = Connect("/?token=" + pairing_->Token(), ec);
     ASSERT_FALSE(ec) << i << ": " << ec.message();
-    ws->write(boost::asio::buffer(
-        std::string(R"({"op":"subscribe","topic":"/holonav/device_pose"})")));
+    ws->write(
+        boost::asio::buffer(std::string(R"({"op":"subscribe","topic":"/holonav/device_pose"})")));
     crowd.push_back(std::make_unique<tcp::socket>(std::move(ws->next_layer())));
   }
   for (int i = 0; i < 50; ++i) {
     OnServer(io_, [&] {
-      server_->Broadcast("/holonav/device_pose", json{{"i", i}, {"padding", std::string(8192, 'c')}});
+      server_->Broadcast("/holonav/device_pose",
+                         json{{"i", i}, {"padding", std::string(8192, 'c')}});
       return 0;
     });
     if (i == 25) crowd.clear();  // all 200 drop at once, abruptly
@@ -239,8 +241,8 @@ TEST_F(BridgeServerTest, ClientsDroppingMidWriteAndInCrowdsLeaveTheServerServing
   }
   auto fresh = Connect("/?token=" + pairing_->Token(), ec);
   ASSERT_FALSE(ec) << ec.message();
-  fresh->write(boost::asio::buffer(
-      std::string(R"({"op":"subscribe","topic":"/holonav/device_pose"})")));
+  fresh->write(
+      boost::asio::buffer(std::string(R"({"op":"subscribe","topic":"/holonav/device_pose"})")));
   fresh->write(boost::asio::buffer(Pose(5.0)));
   EXPECT_EQ(Read(*fresh)["msg"]["header"]["stamp"]["secs"], 5);
 }

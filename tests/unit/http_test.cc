@@ -245,8 +245,8 @@ TEST_F(HttpServerTest, WithoutTheKeyEveryCallButStopIs401AndLeaksNothing) {
     EXPECT_EQ(Request(bhttp::verb::get, "/api/state", "", "", "", "Bearer 0000").result_int(), 401);
   }
   EXPECT_EQ(Request(bhttp::verb::get, "/api/state").result_int(), 429);
-  EXPECT_EQ(Request(bhttp::verb::post, "/api/login", std::string(R"({"key": ")") + kKey + "\"}",
-                    "", "application/json", "")
+  EXPECT_EQ(Request(bhttp::verb::post, "/api/login", std::string(R"({"key": ")") + kKey + "\"}", "",
+                    "application/json", "")
                 .result_int(),
             429);
   EXPECT_EQ(Request(bhttp::verb::post, "/api/stop", "", "", "", "").result_int(), 200)
@@ -254,13 +254,13 @@ TEST_F(HttpServerTest, WithoutTheKeyEveryCallButStopIs401AndLeaksNothing) {
 }
 
 TEST_F(HttpServerTest, TheKeyLogsInABrowserWithAStrictHttpOnlyCookie) {
-  const auto wrong = Request(bhttp::verb::post, "/api/login", R"({"key": "nope"})", Own(),
-                             "application/json", "");
+  const auto wrong =
+      Request(bhttp::verb::post, "/api/login", R"({"key": "nope"})", Own(), "application/json", "");
   EXPECT_EQ(wrong.result_int(), 401);
   EXPECT_EQ(wrong.find(bhttp::field::set_cookie), wrong.end());
-  const auto login = Request(bhttp::verb::post, "/api/login",
-                             std::string(R"({"key": ")") + kKey + "\"}", Own(), "application/json",
-                             "");
+  const auto login =
+      Request(bhttp::verb::post, "/api/login", std::string(R"({"key": ")") + kKey + "\"}", Own(),
+              "application/json", "");
   ASSERT_EQ(login.result_int(), 200) << login.body();
   const std::string set_cookie(login[bhttp::field::set_cookie]);
   EXPECT_NE(set_cookie.find("HttpOnly"), std::string::npos) << set_cookie;
@@ -269,19 +269,19 @@ TEST_F(HttpServerTest, TheKeyLogsInABrowserWithAStrictHttpOnlyCookie) {
   const std::string cookie = set_cookie.substr(0, set_cookie.find(';'));
   EXPECT_EQ(Request(bhttp::verb::get, "/api/state", "", Own(), "", "", cookie).result_int(), 200);
   // A login link for another device: once, and only with a credential.
-  const auto link = Request(bhttp::verb::post, "/api/login-link", "", Own(), "application/json", "",
-                            cookie);
+  const auto link =
+      Request(bhttp::verb::post, "/api/login-link", "", Own(), "application/json", "", cookie);
   ASSERT_EQ(link.result_int(), 200) << link.body();
   const std::string url = json::parse(link.body())["url"];
   EXPECT_EQ(url.rfind(Own() + "/#login=", 0), 0u) << url;
   const std::string secret = url.substr(url.find('=') + 1);
   const std::string body = R"({"link": ")" + secret + "\"}";
-  EXPECT_EQ(Request(bhttp::verb::post, "/api/login", body, Own(), "application/json", "")
-                .result_int(),
-            200);
-  EXPECT_EQ(Request(bhttp::verb::post, "/api/login", body, Own(), "application/json", "")
-                .result_int(),
-            401)
+  EXPECT_EQ(
+      Request(bhttp::verb::post, "/api/login", body, Own(), "application/json", "").result_int(),
+      200);
+  EXPECT_EQ(
+      Request(bhttp::verb::post, "/api/login", body, Own(), "application/json", "").result_int(),
+      401)
       << "a login link works once";
   // Logging out ends the session.
   EXPECT_EQ(Request(bhttp::verb::post, "/api/logout", "", Own(), "application/json", "", cookie)
@@ -348,8 +348,8 @@ TEST(OperatorAccess, LoginLinksExpireAndSessionsAreBounded) {
   EXPECT_FALSE(access.Check("a", "", "holonav_session=" + sessions[0], 410.0).granted())
       << "the oldest was logged out";
   EXPECT_TRUE(access.Check("a", "", "x=1; holonav_session=" + sessions[4], 410.0).granted());
-  EXPECT_FALSE(access.Check("a", "", "holonav_session=" + sessions[4], 400.0 + 13 * 3600.0)
-                   .granted())
+  EXPECT_FALSE(
+      access.Check("a", "", "holonav_session=" + sessions[4], 400.0 + 13 * 3600.0).granted())
       << "sessions expire";
   EXPECT_EQ(access.Check("b", "Basic abc", "", 0.0).kind, AccessKind::kMissing);
 }

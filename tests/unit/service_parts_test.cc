@@ -131,7 +131,8 @@ TEST(Navigator, PlansDrivesToTheGoalAndRefusesWhatItCannotReach) {
     pose += dt * Vector3d(c * velocity.x() - s * velocity.y(), s * velocity.x() + c * velocity.y(),
                           velocity.z());
     const auto cell = map.CellAt(pose.x(), pose.y());
-    ASSERT_TRUE(cell && navigator.CostmapInUse().Traversable(*cell)) << "hit at " << pose.transpose();
+    ASSERT_TRUE(cell && navigator.CostmapInUse().Traversable(*cell))
+        << "hit at " << pose.transpose();
   }
   ASSERT_EQ(cycle.kind, Navigator::Cycle::Kind::kGoalReached) << cycle.reason;
   EXPECT_LT((pose.head<2>() - Vector2d(33.0, 29.0)).norm(), dwa.goal_tolerance_m + 0.01);

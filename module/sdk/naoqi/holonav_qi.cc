@@ -115,8 +115,8 @@ int main(int argc, char** argv) {
     }
     std::unique_ptr<service::HoloNavService> holonav = std::move(created).value();
     // The tablet opens the page at the head's address on its internal link, with the key.
-    auto host = tools::ServiceHost::Start(*holonav, *config, [&clock] { return clock.Now(); },
-                                          &tablet, "198.18.0.1");
+    auto host = tools::ServiceHost::Start(
+        *holonav, *config, [&clock] { return clock.Now(); }, &tablet, "198.18.0.1");
     if (!host) {
       std::fprintf(stderr, "holonav: %s\n", host.error().c_str());
       return 1;
