@@ -1,11 +1,11 @@
 #include "http/api.h"
 
-#include <chrono>
 #include <cmath>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <opencv2/objdetect.hpp>
 
+#include "common/steady_seconds.h"
 #include "service/status_json.h"
 
 namespace holonav::http {
@@ -68,10 +68,6 @@ Result<double> NumberField(const json& body, const std::string& key) {
   return v;
 }
 
-double SteadySeconds() {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
-}
-
 /// The answer to a request without a valid credential: it says what to send, nothing more.
 ApiResponse Unauthorised(AccessKind kind) {
   if (kind == AccessKind::kRateLimited)
@@ -103,7 +99,7 @@ Api::Api(service::HoloNavService& service, ApiContext context, OperatorAccess& a
     : service_(service),
       context_(std::move(context)),
       access_(access),
-      clock_(clock ? std::move(clock) : Clock(SteadySeconds)),
+      clock_(clock ? std::move(clock) : Clock(common::SteadySeconds)),
       map_png_(MapPng(service.Map())) {}
 
 std::string Api::StateJson() const { return service::StatusToJson(service_.GetStatus()).dump(); }

@@ -1,23 +1,15 @@
 #include "tools/service_host.h"
 
 #include <boost/asio/post.hpp>
-#include <chrono>
 #include <cstdio>
 #include <future>
 
+#include "common/steady_seconds.h"
 #include "http/http_server.h"
 #include "protocol/messages.h"
 #include "service/status_json.h"
 
 namespace holonav::tools {
-
-namespace {
-
-double SteadySeconds() {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
-}
-
-}  // namespace
 
 Result<std::unique_ptr<ServiceHost>> ServiceHost::Start(service::HoloNavService& service,
                                                         const service::HoloNavConfig& config,
@@ -42,7 +34,7 @@ Result<std::unique_ptr<ServiceHost>> ServiceHost::Start(service::HoloNavService&
   options.tls_private_key = config.bridge.tls_private_key;
   // The pairing code's 5 minutes are wall-clock minutes, whatever the robot clock does.
   h->bridge_ = std::make_unique<bridge::BridgeServer>(
-      h->io_, options, *h->pairing_, SteadySeconds,
+      h->io_, options, *h->pairing_, common::SteadySeconds,
       [raw, &service, robot_now](const bridge::Inbound& in) {
         switch (in.kind) {
           case bridge::Inbound::Kind::kDevicePose:
@@ -64,23 +56,20 @@ Result<std::unique_ptr<ServiceHost>> ServiceHost::Start(service::HoloNavService&
   if (Status st = h->bridge_->Start(); !st.ok) return Error{st.message};
   h->bridge_port_ = h->bridge_->Port();
   {  // The floor map, latched on /map (the servers' thread has not started: no race).
-    const nav::OccupancyGrid& map = service.Map();
-    std::vector<std::int8_t> cells(static_cast<std::size_t>(map.width) * map.height);
-    for (int y = 0; y < map.height; ++y)
-      for (int x = 0; x < map.width; ++x)
-        cells[static_cast<std::size_t>(y) * map.width + x] = map.At({x, y});
+    const nav::OccupancyGrid& map = service.Map();  // row-major from the lower-left, as ROS's
     h->bridge_->Latch("/map", bridge::OccupancyGridToJson(robot_now(), map.width, map.height,
-                                                          map.resolution, map.origin, cells));
+                                                          map.resolution, map.origin, map.data));
   }
 
   // The service's outputs onto the bridge's topics (posted: the bridge lives on its thread).
   service.SetPairingCodeSource([raw]() -> Result<std::string> {
     // The pairing lives on the servers' thread: call it there (the web API already is).
     if (raw->io_.get_executor().running_in_this_thread()) {
-      return raw->pairing_->NewCode(SteadySeconds());
+      return raw->pairing_->NewCode(common::SteadySeconds());
     }
     std::promise<Result<std::string>> code;
-    boost::asio::post(raw->io_, [&] { code.set_value(raw->pairing_->NewCode(SteadySeconds())); });
+    boost::asio::post(raw->io_,
+                      [&] { code.set_value(raw->pairing_->NewCode(common::SteadySeconds())); });
     return code.get_future().get();
   });
   service.AddStatusListener([raw](const service::ServiceStatus& status) {
