@@ -14,7 +14,7 @@ endif()
 option(HOLONAV_WERROR "Treat compiler warnings as errors (CI)" ON)
 option(HOLONAV_BUILD_TESTS "Build unit tests" ON)
 option(HOLONAV_BUILD_BENCHMARKS "Build benchmarks" ON)
-option(HOLONAV_WITH_NAOQI "Build the libqi adapter (needs the NAOqi C++ SDK)" OFF)
+option(HOLONAV_WITH_NAOQI "Build the libqi adapter and holonav --robot (builds libqi from source, once per machine)" OFF)
 
 find_program(CCACHE_PROGRAM ccache)
 if(CCACHE_PROGRAM)

@@ -1,7 +1,7 @@
 <?xml version="1.0" encoding="UTF-8" ?>
 <!-- The HoloNav package for Pepper (qipkg layout: ./run package builds build/holonav-<version>.pkg).
-     Paths are relative to the package's root. The service starts with NAOqi (autorun) and
-     registers "HoloNav"; the behaviors call it. -->
+     Paths are relative to the package's root (this folder, with holonav.pml). The service starts
+     with NAOqi (autorun), connects to it and registers "HoloNav"; the behaviors call it. -->
 <package version="0.2.0" uuid="holonav">
     <names>
         <name lang="en_US">HoloNav</name>
@@ -13,12 +13,15 @@
     </supportedLanguages>
     <descriptionLanguages>
         <language>en_US</language>
+        <language>ja_JP</language>
     </descriptionLanguages>
     <descriptions>
         <description lang="en_US">Indoor navigation with a HoloLens on Pepper's head: calibration, localization, alignment to a floor map, planning and driving.</description>
+        <description lang="ja_JP">Pepperの頭に載せたHoloLensによる屋内ナビゲーション：キャリブレーション、自己位置推定、フロアマップへの位置合わせ、経路計画と走行。</description>
     </descriptions>
     <contents>
         <behaviorContent path="behaviors/calibrate-head">
+            <userRequestable />
             <nature>interactive</nature>
             <names>
                 <name lang="en_US">Calibrate head</name>
@@ -35,6 +38,7 @@
             </loadingResponses>
         </behaviorContent>
         <behaviorContent path="behaviors/calibrate-base">
+            <userRequestable />
             <nature>interactive</nature>
             <names>
                 <name lang="en_US">Calibrate base</name>
@@ -50,6 +54,7 @@
             </loadingResponses>
         </behaviorContent>
         <behaviorContent path="behaviors/navigate">
+            <userRequestable />
             <nature>interactive</nature>
             <names>
                 <name lang="en_US">Navigate</name>
@@ -68,10 +73,10 @@
     </contents>
     <requirements>
         <naoqiRequirement minVersion="2.5" />
-        <robotRequirement model="JULIETTE" />
+        <robotRequirement model="JULIETTE_Y20" />
     </requirements>
     <services>
-        <service name="holonav" autorun="true" execStart="./bin/holonav --config holonav.json" />
+        <service name="holonav" autorun="true" execStart="./bin/holonav --robot tcp://127.0.0.1:9559 --config holonav.json" />
     </services>
     <executableFiles>
         <file path="bin/holonav" />

@@ -53,6 +53,8 @@ add_library(holonav_sim
   sdk/sim/sim_hololens.cc
   sdk/sim/sim_memory.cc
   sdk/sim/sim_pepper.cc
+  sdk/sim/sim_site.cc
+  sdk/sim/live_sim.cc
   sdk/sim/sim_world.cc
   sdk/sim/spatial_mesh.cc)
 target_include_directories(holonav_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
@@ -113,30 +115,59 @@ target_include_directories(holonav_service_host PUBLIC ${CMAKE_CURRENT_SOURCE_DI
 target_link_libraries(holonav_service_host PUBLIC holonav_service holonav_bridge_server holonav_http
   PRIVATE holonav_warnings)
 
-add_library(holonav_sim_system tools/sim_system.cc)
+add_library(holonav_sim_system tools/sim_system.cc tools/sim_companion.cc)
 target_include_directories(holonav_sim_system PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(holonav_sim_system PUBLIC holonav_sim_service holonav_service_host
   holonav_companion_sim PRIVATE holonav_warnings)
 
-# holonav: the service executable. On a PC: `holonav --sim` (the mocked SDK). With
-# -DHOLONAV_WITH_NAOQI=ON (the NAOqi C++ SDK, Pepper's cross toolchain): the robot's holonav,
-# the libqi adapter in sdk/naoqi/ (not buildable on these machines: see the README).
-option(HOLONAV_WITH_NAOQI "Build the robot's holonav with the NAOqi adapter (needs the NAOqi C++ SDK)" OFF)
+# sdk/naoqi: the libqi adapter (the robot's SDK), with -DHOLONAV_WITH_NAOQI=ON (./run's
+# default): libqi is built from source once per machine (sdk/naoqi/libqi/libqi.cmake).
 if(HOLONAV_WITH_NAOQI)
-  find_package(qi REQUIRED)
-  add_library(holonav_naoqi sdk/naoqi/naoqi_robot.cc)
+  include(sdk/naoqi/libqi/libqi.cmake)
+  set(HOLONAV_NAOQI_SOURCES sdk/naoqi/naoqi_robot.cc sdk/naoqi/holonav_qi.cc sdk/naoqi/robot_mode.cc)
+  add_library(holonav_naoqi ${HOLONAV_NAOQI_SOURCES})
   target_include_directories(holonav_naoqi PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-  target_link_libraries(holonav_naoqi PUBLIC holonav_behavior qi::qi nlohmann_json::nlohmann_json)
-  add_executable(holonav sdk/naoqi/holonav_qi.cc)
-  target_link_libraries(holonav PRIVATE holonav_naoqi holonav_service_host holonav_warnings)
-else()
-  add_executable(holonav tools/holonav_main.cc)
-  target_link_libraries(holonav PRIVATE holonav_sim_system holonav_tools_args holonav_warnings)
-  add_executable(holonav-demo tools/holonav_demo.cc)
-  target_link_libraries(holonav-demo PRIVATE holonav_sim_system holonav_tools_args holonav_warnings)
-  foreach(tool holonav holonav-demo)
-    target_compile_definitions(${tool} PRIVATE
-      HOLONAV_DEFAULT_MAP="${HOLONAV_SHARED_DATA}/maps/willow-2010-02-18-0.10.yaml"
-      HOLONAV_WEB_ROOT="${CMAKE_SOURCE_DIR}/web")
-  endforeach()
+  target_link_libraries(holonav_naoqi PUBLIC holonav_behavior holonav_service holonav_service_host
+    qi::qi nlohmann_json::nlohmann_json PRIVATE holonav_warnings)
+  # qi's headers: GNU extensions (its log macros) and the Boost 1.74 shim, for every user.
+  target_compile_options(holonav_naoqi PUBLIC -include ${HOLONAV_QI_SHIM})
+  set_target_properties(holonav_naoqi PROPERTIES CXX_EXTENSIONS ON)
+  # The fake NAOqi services (tests, holonav-fake-naoqi).
+  add_library(holonav_fake_naoqi sdk/naoqi/fake_naoqi.cc)
+  target_link_libraries(holonav_fake_naoqi PUBLIC holonav_naoqi PRIVATE holonav_warnings)
+  set_target_properties(holonav_fake_naoqi PROPERTIES CXX_EXTENSIONS ON)
+  # The same sources against libqi 2.5.7.1's headers (NAOqi 2.5, Pepper's API level), syntax
+  # only: what works with libqi 4 alone fails the build here.
+  add_library(holonav_naoqi_api25 OBJECT ${HOLONAV_NAOQI_SOURCES} sdk/naoqi/fake_naoqi.cc)
+  target_include_directories(holonav_naoqi_api25 BEFORE PRIVATE ${HOLONAV_LIBQI_25_CONFIG}
+    ${HOLONAV_LIBQI_25_HEADERS} ${CMAKE_CURRENT_SOURCE_DIR})
+  target_link_libraries(holonav_naoqi_api25 PRIVATE holonav_behavior holonav_service
+    holonav_service_host Boost::boost nlohmann_json::nlohmann_json holonav_warnings)
+  target_compile_options(holonav_naoqi_api25 PRIVATE -fsyntax-only -include ${HOLONAV_QI_SHIM})
+  set_target_properties(holonav_naoqi_api25 PROPERTIES CXX_EXTENSIONS ON CXX_COMPILER_LAUNCHER "")
 endif()
+
+# holonav: the service executable. `holonav --sim` (the whole system in simulation) always;
+# `holonav --robot tcp://HOST:9559` (on a robot's NAOqi) with -DHOLONAV_WITH_NAOQI=ON.
+add_executable(holonav tools/holonav_main.cc)
+target_link_libraries(holonav PRIVATE holonav_sim_system holonav_tools_args holonav_warnings)
+if(HOLONAV_WITH_NAOQI)
+  target_link_libraries(holonav PRIVATE holonav_naoqi)
+  target_compile_definitions(holonav PRIVATE HOLONAV_WITH_NAOQI=1)
+  set_target_properties(holonav PROPERTIES CXX_EXTENSIONS ON)
+  # holonav-fake-naoqi: fake ALMotion / ALMemory / ALTabletService over the live simulated
+  # Pepper, in a qi session: what `holonav --robot` is tested against.
+  add_executable(holonav-fake-naoqi tools/holonav_fake_naoqi.cc)
+  target_link_libraries(holonav-fake-naoqi PRIVATE holonav_fake_naoqi holonav_sim_system
+    holonav_tools_args holonav_warnings)
+  set_target_properties(holonav-fake-naoqi PROPERTIES CXX_EXTENSIONS ON)
+  target_compile_definitions(holonav-fake-naoqi PRIVATE
+    HOLONAV_DEFAULT_MAP="${HOLONAV_SHARED_DATA}/maps/willow-2010-02-18-0.10.yaml")
+endif()
+add_executable(holonav-demo tools/holonav_demo.cc)
+target_link_libraries(holonav-demo PRIVATE holonav_sim_system holonav_tools_args holonav_warnings)
+foreach(tool holonav holonav-demo)
+  target_compile_definitions(${tool} PRIVATE
+    HOLONAV_DEFAULT_MAP="${HOLONAV_SHARED_DATA}/maps/willow-2010-02-18-0.10.yaml"
+    HOLONAV_WEB_ROOT="${CMAKE_SOURCE_DIR}/web")
+endforeach()

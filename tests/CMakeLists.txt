@@ -130,9 +130,23 @@ find_package(Python3 COMPONENTS Interpreter)
 if(Python3_FOUND)
   add_test(NAME package_layout COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/package/package_test.py
            ${CMAKE_SOURCE_DIR} $<TARGET_FILE:holonav> ${HOLONAV_SHARED_DATA})
+  add_test(NAME package_boxes_python3 COMMAND ${Python3_EXECUTABLE}
+           ${CMAKE_CURRENT_SOURCE_DIR}/package/compile_boxes.py ${CMAKE_SOURCE_DIR})
 else()
   message(WARNING "python3 not found: the package test is not registered")
 endif()
+# The boxes under Python 2.7, NAOqi 2.5's: Debian 12 has none, these machines' image carries
+# one under pyenv. Where there is none the test reports itself skipped (exit 77), not passed.
+file(GLOB HOLONAV_PYENV_27 "$ENV{HOME}/.pyenv/versions/2.7*/bin")
+find_program(HOLONAV_PYTHON27 NAMES python2.7 HINTS ${HOLONAV_PYENV_27} NO_CACHE)
+if(HOLONAV_PYTHON27)
+  add_test(NAME package_boxes_python27 COMMAND ${HOLONAV_PYTHON27}
+           ${CMAKE_CURRENT_SOURCE_DIR}/package/compile_boxes.py ${CMAKE_SOURCE_DIR})
+else()
+  add_test(NAME package_boxes_python27 COMMAND sh -c
+           "echo 'no Python 2.7 on this machine (pyenv versions): the boxes are not checked with it'; exit 77")
+endif()
+set_tests_properties(package_boxes_python27 PROPERTIES SKIP_RETURN_CODE 77)
 
 # The headless demo (the paper's Fig. 7 as a script through the web API); fails unless every
 # target is met. Its report goes to build/artifacts/demo-report.json. Timing-sensitive: alone.
@@ -142,3 +156,24 @@ set_tests_properties(demo_headless PROPERTIES RUN_SERIAL TRUE TIMEOUT 600)
 
 holonav_test(http_test unit/http_test.cc)
 target_link_libraries(http_test PRIVATE holonav_http holonav_sim_service)
+
+# The libqi adapter against fake NAOqi services in real qi sessions (-DHOLONAV_WITH_NAOQI=ON;
+# ./run's default). ctest names start with "naoqi.".
+if(HOLONAV_WITH_NAOQI)
+  add_executable(naoqi_adapter_test naoqi/naoqi_adapter_test.cc)
+  target_link_libraries(naoqi_adapter_test PRIVATE GTest::gtest_main holonav_fake_naoqi
+    holonav_naoqi holonav_sim_service holonav_warnings)
+  set_target_properties(naoqi_adapter_test PROPERTIES CXX_EXTENSIONS ON)
+  target_compile_definitions(naoqi_adapter_test PRIVATE HOLONAV_SHARED_DATA="${HOLONAV_SHARED_DATA}"
+    HOLONAV_BINARY_DIR="${CMAKE_BINARY_DIR}")
+  gtest_discover_tests(naoqi_adapter_test TEST_PREFIX "naoqi." DISCOVERY_TIMEOUT 60
+                       PROPERTIES TIMEOUT 300 LABELS naoqi_adapter_test)
+endif()
+if(HOLONAV_WITH_NAOQI AND Python3_FOUND)
+  # holonav --robot against holonav-fake-naoqi: calibration and a navigation leg over a real qi
+  # session, then NAOqi killed and started again. Real time (a few minutes): alone.
+  add_test(NAME naoqi_remote_robot COMMAND ${Python3_EXECUTABLE}
+           ${CMAKE_CURRENT_SOURCE_DIR}/naoqi/remote_test.py ${CMAKE_BINARY_DIR}
+           ${CMAKE_BINARY_DIR}/test-tmp/naoqi_remote --report ${CMAKE_BINARY_DIR}/artifacts/naoqi-remote-report.json)
+  set_tests_properties(naoqi_remote_robot PROPERTIES TIMEOUT 900 RUN_SERIAL TRUE)
+endif()

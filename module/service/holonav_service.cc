@@ -102,6 +102,8 @@ Status HoloNavService::Calibrate(const std::string& method) {
       return Status::Failure("calibrate: a calibration is already running");
     if (status_.navigation.state != NavigationState::kIdle)
       return Status::Failure("calibrate: the robot is navigating: stop first");
+    if (!robot_unavailable_.empty())
+      return Status::Failure("calibrate: the robot is unavailable: " + robot_unavailable_);
     if (now - last_pose_received_ > options_.device_timeout_s)
       return Status::Failure("calibrate: no HoloLens poses: pair the companion app first");
     if (!tracking_ok_) return Status::Failure("calibrate: the HoloLens is not tracking");
@@ -209,6 +211,8 @@ Status HoloNavService::NavigateTo(double x, double y, double theta) {
     std::lock_guard<std::mutex> lock(mutex_);
     if (status_.calibration.state == CalibrationState::kRunning)
       return Status::Failure("navigateTo: a calibration is running");
+    if (!robot_unavailable_.empty())
+      return Status::Failure("navigateTo: the robot is unavailable: " + robot_unavailable_);
     if (status_.calibration.state != CalibrationState::kDone)
       return Status::Failure("navigateTo: not calibrated: run calibrate first");
     if (!status_.alignment.aligned)
@@ -406,12 +410,12 @@ void HoloNavService::Publish(bool force) {
       return;
     }
   }
-  robot_.memory.raiseEvent("HoloNav/Status", StatusToJson(status));
+  RaiseEvent("HoloNav/Status", StatusToJson(status));
   for (const auto& l : listeners) l(status);
 }
 
 void HoloNavService::RaiseError(const std::string& message) {
-  robot_.memory.raiseEvent("HoloNav/Error", nlohmann::json{{"message", message}});
+  RaiseEvent("HoloNav/Error", nlohmann::json{{"message", message}});
 }
 
 // ----------------------------------------------------------------------------- state
@@ -423,7 +427,9 @@ void HoloNavService::UpdateOverallLocked(double now, const std::string& reason) 
   status_.localization.state = localization::StateName(health.state);
   status_.localization.reason = health.reason;
   std::string state;
-  if (status_.calibration.state == CalibrationState::kRunning) {
+  if (!robot_unavailable_.empty()) {
+    state = "robot_unavailable";
+  } else if (status_.calibration.state == CalibrationState::kRunning) {
     state = "calibrating";
   } else if (status_.navigation.state == NavigationState::kPaused) {
     state = "lost";
@@ -520,6 +526,50 @@ void HoloNavService::Run(const std::atomic<bool>& stop) {
 }
 
 void HoloNavService::Step() {
+  try {
+    StepRobot();
+    OnRobotAvailable();  // a whole period of SDK calls answered
+  } catch (const std::exception& e) {
+    OnRobotUnavailable(std::string("the robot did not answer: ") + e.what());
+    robot_.clock.Sleep(options_.robot_sample_period_s);
+  }
+}
+
+void HoloNavService::OnRobotUnavailable(const std::string& reason) {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    auto& nav = status_.navigation;
+    if (nav.state != NavigationState::kIdle) {
+      nav.state = NavigationState::kIdle;
+      nav.last_result = "stopped: " + reason;
+    }
+    if (status_.calibration.state == CalibrationState::kRunning) cancel_requested_ = true;
+    const bool first = robot_unavailable_.empty();
+    robot_unavailable_ = reason;
+    if (first) UpdateOverallLocked(robot_.clock.Now(), reason);
+  }
+  if (robot_.interrupt) robot_.interrupt();
+  Publish(false);
+}
+
+void HoloNavService::OnRobotAvailable() {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (robot_unavailable_.empty()) return;
+    robot_unavailable_.clear();
+    UpdateOverallLocked(robot_.clock.Now(), "the robot answers again; it stays where it is");
+  }
+  Publish(false);
+}
+
+void HoloNavService::RaiseEvent(const std::string& name, const nlohmann::json& value) {
+  try {
+    robot_.memory.raiseEvent(name, value);
+  } catch (const std::exception&) {  // the robot is away; its status says so
+  }
+}
+
+void HoloNavService::StepRobot() {
   std::optional<CalibrationJob::Method> job;
   {
     std::lock_guard<std::mutex> lock(mutex_);
@@ -673,7 +723,7 @@ void HoloNavService::ControlCycle(double now) {
   }
   if (finished) {
     const auto goal = GetStatus().navigation.goal.value_or(Vector3d::Zero());
-    robot_.memory.raiseEvent(
+    RaiseEvent(
         "HoloNav/GoalReached",
         nlohmann::json{{"reached", *finished == nav::DwaCommand::Status::kGoalReached},
                        {"x", goal.x()},
@@ -695,14 +745,22 @@ void HoloNavService::RunCalibration(CalibrationJob::Method method) {
       status_.calibration.progress = p.fraction;
       status_.calibration.step = p.step;
     }
-    robot_.memory.raiseEvent("HoloNav/CalibrationProgress",
+    RaiseEvent("HoloNav/CalibrationProgress",
                              nlohmann::json{{"fraction", p.fraction}, {"step", p.step}});
     Publish(false);
   };
   auto cancelled = [this] { return cancel_requested_.load(); };
   CalibrationJob job(robot_.motion, robot_.clock, feed_, options_.motions, options_.calibration,
                      options_.calibration_path);
-  auto done = job.Run(method, progress, cancelled);
+  std::string robot_error;  // an SDK call threw (the robot went away mid-sequence)
+  auto done = [&]() -> Result<CalibrationInForce> {
+    try {
+      return job.Run(method, progress, cancelled);
+    } catch (const std::exception& e) {
+      robot_error = e.what();
+      return Error{"stopped: the robot did not answer: " + robot_error};
+    }
+  }();
   std::string error, reason;
   if (done) {
     reason = "calibration (" + name + ") done";
@@ -731,6 +789,7 @@ void HoloNavService::RunCalibration(CalibrationJob::Method method) {
   }
   if (!error.empty() && error != "cancelled") RaiseError("calibration: " + error);
   Publish(false);
+  if (!robot_error.empty()) OnRobotUnavailable("the robot did not answer: " + robot_error);
 }
 
 }  // namespace holonav::service

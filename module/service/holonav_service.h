@@ -117,9 +117,20 @@ class HoloNavService {
 
   // --- the robot loop ---
   /// One robot period (blocks for a whole calibration sequence when one was requested).
+  /// An SDK call that throws (the robot's NAOqi gone, a refused command) ends navigation and
+  /// calibration as OnRobotUnavailable does; the loop goes on (and keeps trying the robot).
   void Step();
   /// Steps until `stop` is set.
   void Run(const std::atomic<bool>& stop);
+
+  // --- the robot's own availability (the NAOqi session; any thread) ---
+  /// The robot cannot be commanded (`reason`: NAOqi's session dropped, an SDK call failed):
+  /// navigation and calibration end with the reason, goals and calibrations are refused, and
+  /// the state is "robot_unavailable" until OnRobotAvailable.
+  void OnRobotUnavailable(const std::string& reason);
+  /// The robot answers again (a new NAOqi session; Step calls it after a period whose SDK calls
+  /// all answered): the robot stays still; new goals are taken.
+  void OnRobotAvailable();
 
   // --- for the web page and tests ---
   const nav::OccupancyGrid& Map() const { return map_; }
@@ -141,6 +152,10 @@ class HoloNavService {
   void UpdateOverallLocked(double now, const std::string& reason);
   void Publish(bool force);  // without mutex_: events and listeners on change
   void RaiseError(const std::string& message);
+  /// ALMemory.raiseEvent that never throws: an event lost while the robot is away is no error
+  /// of the caller (a web request, a qi call).
+  void RaiseEvent(const std::string& name, const nlohmann::json& value);
+  void StepRobot();
   void RebuildLocalizerLocked();
   void TakeFootPosesLocked(std::vector<localization::FootPose>* out);
   void NotifyFootPoses(const std::vector<localization::FootPose>& poses);
@@ -180,6 +195,7 @@ class HoloNavService {
 
   std::atomic<bool> cancel_requested_{false};
   std::atomic<bool> stop_requested_{false};
+  std::string robot_unavailable_;  ///< why the robot cannot be commanded; empty: it can (mutex_)
   double next_control_s_ = 0.0;
   std::unique_ptr<sdk::Subscriber> move_failed_;
 };

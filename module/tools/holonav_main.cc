@@ -2,7 +2,10 @@
 //   holonav --sim [--config F] [--map M.yaml] [--port 9090] [--http-port 8080] [--state-dir D]
 //                 [--token-file F] [--seconds S] [--seed N] [--fast] [--no-companion]
 //                 [--frames ros-sharp|roslibjs] [--allow-origin O1,O2]
-//   holonav --config F        on the robot (needs the NAOqi adapter: -DHOLONAV_WITH_NAOQI=ON)
+//   holonav --robot tcp://HOST:9559 [--config F] [--tablet-host H] [the ports and files above]
+//     the service on a robot's NAOqi (sdk/naoqi/robot_mode.h): on the robot (the package runs
+//     it with tcp://127.0.0.1:9559), or on a PC beside it (remote mode). Needs a build with
+//     -DHOLONAV_WITH_NAOQI=ON (./run does that).
 // --sim runs the whole system on a PC: the simulated Pepper (the mocked SDK) with the
 // simulated HoloLens, the simulated companion app over a loopback websocket (rosbridge v2 on
 // --port; any ROS# / roslibjs client may connect with the token), the service and its web page.
@@ -14,15 +17,21 @@
 // simulation at ten times the wall clock. Prints one status line a second. Stops
 // after --seconds (0: on SIGINT / SIGTERM). Exit status: 0 done, 1 failed, 2 bad usage or config.
 
+#include <atomic>
+#include <chrono>
 #include <cmath>
 #include <csignal>
 #include <cstdio>
+#include <thread>
 
 #include "geometry/rigid_transform.h"
 #include "service/service_config.h"
 #include "tools/args.h"
 #include "tools/sim_system.h"
 #include "tools/tool_main.h"
+#ifdef HOLONAV_WITH_NAOQI
+#include "sdk/naoqi/robot_mode.h"
+#endif
 
 namespace holonav {
 namespace {
@@ -32,7 +41,9 @@ constexpr const char* kUsage =
     "usage: holonav --sim [--config F] [--map M.yaml] [--port 9090] [--http-port 8080]\n"
     "                     [--state-dir D] [--token-file F] [--seconds S] [--seed N] [--fast]\n"
     "                     [--no-companion] [--frames ros-sharp|roslibjs] [--allow-origin O1,O2]\n"
-    "       holonav --config F   (on the robot, with the NAOqi adapter)\n";
+    "       holonav --robot tcp://HOST:9559 [--config F] [--map M.yaml] [--port 9090]\n"
+    "                     [--http-port 8080] [--state-dir D] [--token-file F] [--tablet-host H]\n"
+    "                     [--allow-origin O1,O2]   (a build with -DHOLONAV_WITH_NAOQI=ON)\n";
 
 volatile std::sig_atomic_t g_stop = 0;
 void OnSignal(int) { g_stop = 1; }
@@ -40,19 +51,24 @@ void OnSignal(int) { g_stop = 1; }
 int Main(int argc, char** argv) {
   auto args = tools::Args::Parse(argc, argv, 1,
                                  {"config", "map", "port", "http-port", "state-dir", "token-file",
-                                  "seconds", "seed", "frames", "allow-origin"},
+                                  "seconds", "seed", "frames", "allow-origin", "robot",
+                                  "tablet-host"},
                                  {"sim", "fast", "no-companion", "help"});
   if (!args) return tools::Usage(kTool, args.error(), kUsage);
   if (args->Has("help")) {
     std::printf("%s", kUsage);
     return 0;
   }
-  if (!args->Has("sim")) {
+  const bool robot = args->Has("robot");
+  if (args->Has("sim") == robot) return tools::Usage(kTool, "give --sim or --robot URL", kUsage);
+#ifndef HOLONAV_WITH_NAOQI
+  if (robot) {
     return tools::Usage(kTool,
-                        "only --sim is available in this build: the robot needs the NAOqi adapter "
-                        "(cmake -DHOLONAV_WITH_NAOQI=ON with the NAOqi C++ SDK)",
+                        "--robot needs the NAOqi adapter: this build has none (configure with "
+                        "-DHOLONAV_WITH_NAOQI=ON, as ./run does)",
                         kUsage);
   }
+#endif
   // The config: the file, or the defaults with the shared willow map.
   service::HoloNavConfig config;
   if (args->Has("config")) {
@@ -90,6 +106,29 @@ int Main(int argc, char** argv) {
   if (!http_port || *http_port < 0 || *http_port > 65535)
     return tools::Usage(kTool, "--http-port must be in [0, 65535]", kUsage);
   config.http.port = static_cast<int>(*http_port);
+  std::signal(SIGINT, OnSignal);
+  std::signal(SIGTERM, OnSignal);
+  if (robot) {
+#ifdef HOLONAV_WITH_NAOQI
+    const std::string url = args->Get("robot", "");
+    if (url.rfind("tcp://", 0) != 0 && url.rfind("tcps://", 0) != 0)
+      return tools::Usage(kTool, "--robot: " + url + " is not a NAOqi URL (tcp://HOST:9559)",
+                          kUsage);
+    naoqi::RobotModeOptions robot_options;
+    robot_options.url = url;
+    robot_options.config = config;
+    robot_options.tablet_host = args->Get("tablet-host", robot_options.tablet_host);
+    std::atomic<bool> stop{false};
+    std::thread watch([&stop] {  // the signal handler only sets g_stop
+      while (!g_stop) std::this_thread::sleep_for(std::chrono::milliseconds(50));
+      stop = true;
+    });
+    const int status = naoqi::RunRobotMode(robot_options, stop, stdout);
+    g_stop = 1;
+    watch.join();
+    return status;
+#endif
+  }
   auto seconds = args->Number("seconds", 0.0);
   if (!seconds || *seconds < 0)
     return tools::Usage(kTool, "--seconds must be >= 0 (0: run until stopped)", kUsage);
@@ -117,8 +156,6 @@ int Main(int argc, char** argv) {
   if (s.HttpPort() != 0) std::printf("holonav --sim: open %s\n", s.PageUrl().c_str());
   std::fflush(stdout);
 
-  std::signal(SIGINT, OnSignal);
-  std::signal(SIGTERM, OnSignal);
   sim::SimPepper& pepper = s.Sim().World().pepper;
   const double start = pepper.Now();
   double next_print = start + 1.0;

@@ -4,7 +4,7 @@ root and every path the manifest names relative to that root.
 
     make_pkg.py --source DIR --binary build/module/holonav --map M.yaml --out DIR
 
-Contents: manifest.xml, behaviors/ (the Choregraphe project), web/ (the page), bin/holonav,
+Contents: manifest.xml and holonav.pml (the Choregraphe project, next to it), behaviors/ (the Choregraphe project), web/ (the page), bin/holonav,
 holonav.json (the robot's config, module/service/holonav.robot.json), maps/floor.yaml + .pgm.
 Exit status: 0 written, 1 a file is missing, 2 bad usage. The package is written to a
 temporary name and renamed, so a half-written .pkg never exists."""
@@ -12,6 +12,7 @@ temporary name and renamed, so a half-written .pkg never exists."""
 import argparse
 import os
 import re
+import stat
 import sys
 import xml.etree.ElementTree as ET
 import zipfile
@@ -37,6 +38,7 @@ def main():
         fail("cannot read %s: %s" % (manifest_path, error))
     version = manifest.get("version", "")
     files = {"manifest.xml": manifest_path,
+             "holonav.pml": os.path.join(args.source, "holonav.pml"),
              "holonav.json": os.path.join(args.source, "module/service/holonav.robot.json"),
              "bin/holonav": args.binary}
     for folder in ("behaviors", "web"):
@@ -74,7 +76,9 @@ def main():
             info = zipfile.ZipInfo.from_file(path, arc)
             info.compress_type = zipfile.ZIP_DEFLATED
             if arc.startswith("bin/"):
-                info.external_attr = (0o755 << 16)
+                # A regular file, rwxr-xr-x, made on Unix: what unzip and PackageManager read.
+                info.external_attr = (stat.S_IFREG | 0o755) << 16
+                info.create_system = 3
             with open(path, "rb") as f:
                 pkg.writestr(info, f.read())
     os.replace(temporary, target)

@@ -114,16 +114,23 @@ Result<std::unique_ptr<ServiceHost>> ServiceHost::Start(service::HoloNavService&
   if (Status st = h->http_->Start(); !st.ok) return Error{st.message};
   h->http_port_ = h->http_->Port();
   h->thread_ = std::thread([raw] { raw->io_.run(); });
-  if (tablet) {
-    std::string url = h->PageUrl(tablet_host);
-    if (!config.service.web_url.empty()) {
-      url = config.service.web_url.substr(0, config.service.web_url.find('#'));
-      url += "#key=" + h->OperatorKey();
-    }
-    if (!tablet->showWebview(url))  // not fatal: any browser can log in with the key
-      std::fprintf(stderr, "holonav: the tablet did not open the page\n");
-  }
+  h->web_url_ = config.service.web_url;
+  if (tablet) h->ShowOnTablet(*tablet, tablet_host);
   return h;
+}
+
+bool ServiceHost::ShowOnTablet(sdk::Tablet& tablet, const std::string& tablet_host) {
+  std::string url = PageUrl(tablet_host);
+  if (!web_url_.empty()) url = web_url_.substr(0, web_url_.find('#')) + "#key=" + OperatorKey();
+  bool shown = false;
+  try {
+    shown = tablet.showWebview(url);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "holonav: the tablet did not answer: %s\n", e.what());
+  }
+  // Not fatal: any browser can log in with the key.
+  if (!shown) std::fprintf(stderr, "holonav: the tablet did not open the page\n");
+  return shown;
 }
 
 std::string ServiceHost::PageUrl(const std::string& host) const {

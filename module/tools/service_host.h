@@ -51,6 +51,10 @@ class ServiceHost {
   /// The page at http://host:HttpPort()/ with the key in its fragment (#key=...): the page logs
   /// in with it and removes it from the address bar. A fragment is never sent to a server.
   std::string PageUrl(const std::string& host) const;
+  /// Opens the page on the tablet: PageUrl(tablet_host), or config.service.web_url's address
+  /// with the key. Start does it once; call it again when the tablet restarts (NAOqi came
+  /// back). False (and a line on stderr) when the tablet did not open it.
+  bool ShowOnTablet(sdk::Tablet& tablet, const std::string& tablet_host);
   /// Stops the servers and joins their thread.
   void Shutdown();
 
@@ -66,6 +70,7 @@ class ServiceHost {
   std::unique_ptr<http::HttpServer> http_;
   std::thread thread_;
   unsigned short bridge_port_ = 0, http_port_ = 0;
+  std::string web_url_;  ///< config.service.web_url
   std::mutex path_mutex_;  // guards published_path_ (status listeners run on several threads)
   std::vector<Eigen::Vector2d> published_path_;
 };

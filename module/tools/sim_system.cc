@@ -10,6 +10,7 @@ Result<std::unique_ptr<SimSystem>> SimSystem::Start(const SimSystemOptions& opti
   }
   std::unique_ptr<SimSystem> s(new SimSystem());
   s->options_ = options;
+  s->app_ = std::make_unique<SimCompanion>(options.floor_period_s);
   auto sim = service::SimService::Create(options.config.service, options.sim);
   if (!sim) return Error{sim.error()};
   s->sim_ = std::move(sim).value();
@@ -29,11 +30,7 @@ Result<std::unique_ptr<SimSystem>> SimSystem::Start(const SimSystemOptions& opti
         return Error{"the simulated companion app could not connect: " + st.message};
       }
     }
-    s->sim_->SetDeviceSink({[raw](const sim::DeviceMeasurement& m) { raw->PublishFromDevice(m); },
-                            [raw](const geometry::TriangleMesh& mesh) {
-                              std::lock_guard<std::mutex> lock(raw->app_mutex_);
-                              if (raw->app_) (void)raw->app_->PublishMesh(mesh);
-                            }});
+    s->sim_->SetDeviceSink(s->app_->Sink());
   } else {
     s->sim_->SetDeviceSink({});  // an outside client is the device
   }
@@ -42,27 +39,8 @@ Result<std::unique_ptr<SimSystem>> SimSystem::Start(const SimSystemOptions& opti
 
 SimSystem::~SimSystem() { Shutdown(); }
 
-void SimSystem::PublishFromDevice(const sim::DeviceMeasurement& m) {
-  if (tap_) tap_(m);
-  std::lock_guard<std::mutex> lock(app_mutex_);
-  if (!app_) return;
-  const double now = m.sample.received;
-  if (!tracking_sent_ || m.sample.tracking_ok != last_tracking_ok_) {
-    (void)app_->PublishTracking(m.sample.tracking_ok);
-    tracking_sent_ = true;
-    last_tracking_ok_ = m.sample.tracking_ok;
-  }
-  if (now >= next_floor_s_) {
-    next_floor_s_ = now + options_.floor_period_s;
-    (void)app_->PublishFloor(m.floor_plane_world);
-  }
-  if (Status s = app_->PublishPose(m.sample); !s.ok) app_.reset();  // the robot went away
-}
-
 void SimSystem::DisconnectCompanion() {
-  std::lock_guard<std::mutex> lock(app_mutex_);
-  if (app_) app_->Close();
-  app_.reset();
+  if (app_) app_->Disconnect();
 }
 
 Status SimSystem::ReconnectCompanion(const std::string& pairing_code) {
@@ -74,13 +52,8 @@ Status SimSystem::ReconnectCompanion(const std::string& pairing_code) {
     app_options.pairing_code = pairing_code;
   }
   app_options.ros_sharp_frames = options_.ros_sharp_frames;
-  auto app = std::make_unique<bridge::CompanionApp>(app_options);
-  if (Status s = app->Connect(); !s.ok) return s;
-  std::lock_guard<std::mutex> lock(app_mutex_);
-  app_ = std::move(app);
-  tracking_sent_ = false;
-  next_floor_s_ = 0.0;  // the floor at once, and the whole mesh with the next step
-  if (sim_) sim_->ResendFullMesh();
+  if (Status s = app_->Connect(app_options); !s.ok) return s;
+  if (sim_) sim_->ResendFullMesh();  // the whole mesh with the next step
   return Status::Ok();
 }
 

@@ -10,10 +10,10 @@
 #include <mutex>
 
 #include "common/result.h"
-#include "companion-sim/companion_app.h"
 #include "service/service_config.h"
 #include "service/sim_service.h"
 #include "tools/service_host.h"
+#include "tools/sim_companion.h"
 
 namespace holonav::tools {
 
@@ -52,7 +52,7 @@ class SimSystem {
   /// Called with every measurement the simulated HoloLens sends (truth included), on the
   /// robot's thread: the demo's ground truth.
   void SetMeasurementTap(std::function<void(const sim::DeviceMeasurement&)> tap) {
-    tap_ = std::move(tap);
+    app_->SetTap(std::move(tap));
   }
   /// Stops the servers and joins their thread (also done by the destructor); stop calling
   /// Step first.
@@ -60,19 +60,12 @@ class SimSystem {
 
  private:
   SimSystem() = default;
-  void PublishFromDevice(const sim::DeviceMeasurement& m);
 
   SimSystemOptions options_;
   std::unique_ptr<service::SimService> sim_;
   std::unique_ptr<ServiceHost> host_;
   std::atomic<double> robot_now_{0.0};  ///< the robot clock, for the servers' thread
-
-  std::mutex app_mutex_;  // guards app_ (the robot loop publishes, tests reconnect)
-  std::unique_ptr<bridge::CompanionApp> app_;
-  double next_floor_s_ = 0.0;
-  bool last_tracking_ok_ = false;
-  bool tracking_sent_ = false;
-  std::function<void(const sim::DeviceMeasurement&)> tap_;
+  std::unique_ptr<SimCompanion> app_;  ///< the simulated app (connected when options_.companion)
 };
 
 }  // namespace holonav::tools

@@ -6,9 +6,12 @@ adapter's registration against the service's method list, and the built .pkg's l
     package_test.py SOURCE_DIR HOLONAV_BINARY SHARED_DATA_DIR
 """
 
+import importlib.util
+import json
 import os
 import py_compile
 import re
+import stat
 import subprocess
 import sys
 import tempfile
@@ -58,7 +61,16 @@ class Manifest(unittest.TestCase):
         self.assertRegex(self.root.get("version"), r"^\d+\.\d+\.\d+$")
         naoqi = self.root.find("requirements/naoqiRequirement")
         self.assertEqual(naoqi.get("minVersion"), "2.5")
-        self.assertEqual(self.root.find("requirements/robotRequirement").get("model"), "JULIETTE")
+        # Pepper 1.8's model name, as Aldebaran's own Pepper packages give it.
+        self.assertEqual(self.root.find("requirements/robotRequirement").get("model"), "JULIETTE_Y20")
+
+    def test_descriptions_in_every_language_the_package_describes(self):
+        languages = [l.text for l in self.root.findall("descriptionLanguages/language")]
+        self.assertEqual(sorted(languages), ["en_US", "ja_JP"])
+        for language in languages:
+            texts = [d.text for d in self.root.findall("descriptions/description")
+                     if d.get("lang") == language]
+            self.assertTrue(texts and texts[0].strip(), "no description in " + language)
 
     def test_every_behavior_exists_and_speaks_every_supported_language(self):
         languages = [l.text for l in self.root.findall("supportedLanguages/language")]
@@ -74,10 +86,23 @@ class Manifest(unittest.TestCase):
                 for language in languages:
                     self.assertTrue(any(s.get("lang") == language and s.text.strip() for s in sentences),
                                     "%s has no trigger sentence in %s" % (path, language))
+            # A behavior with trigger sentences can be started by voice: userRequestable.
+            if content.findall("triggerSentences/sentence"):
+                self.assertIsNotNone(content.find("userRequestable"), path + " is not userRequestable")
         self.assertEqual(sorted(paths), ["calibrate-base", "calibrate-head", "navigate"])
-        # The Choregraphe project lists the same behaviors.
-        pml = ET.parse(os.path.join(SOURCE, "behaviors/holonav.pml")).getroot()
-        self.assertEqual(sorted(d.get("src") for d in pml.iter("BehaviorDescription")), sorted(paths))
+
+    def test_the_pml_lives_next_to_the_manifest_and_names_behaviors_from_there(self):
+        # qipkg takes the .pml's folder as the package's root.
+        self.assertFalse(os.path.exists(os.path.join(SOURCE, "behaviors/holonav.pml")))
+        pml = ET.parse(os.path.join(SOURCE, "holonav.pml")).getroot()
+        self.assertEqual(pml.find("Manifest").get("src"), "manifest.xml")
+        behaviors = [c.get("path") for c in self.root.findall("contents/behaviorContent")]
+        self.assertEqual(sorted(d.get("src") for d in pml.iter("BehaviorDescription")),
+                         sorted(behaviors))
+        for d in pml.iter("BehaviorDescription"):
+            self.assertTrue(os.path.isfile(os.path.join(SOURCE, d.get("src"), d.get("xar"))))
+        for f in pml.iter("File"):
+            self.assertTrue(os.path.isfile(os.path.join(SOURCE, f.get("src"))), f.get("src"))
 
     def test_the_service_autoruns_an_executable_the_package_marks(self):
         services = self.root.findall("services/service")
@@ -86,8 +111,42 @@ class Manifest(unittest.TestCase):
         command = services[0].get("execStart").split()
         self.assertEqual(command[0], "./bin/holonav")
         self.assertIn("--config", command)
+        self.assertEqual(command[command.index("--robot") + 1], "tcp://127.0.0.1:9559")
         executables = [f.get("path") for f in self.root.findall("executableFiles/file")]
         self.assertEqual(executables, ["bin/holonav"])
+
+
+def load_box_lib():
+    spec = importlib.util.spec_from_file_location(
+        "holonav_box", os.path.join(SOURCE, "behaviors/lib/holonav_box.py"))
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+class FakeService(object):
+    """A NAOqi service proxy that records calls; `fail` names methods that raise."""
+
+    def __init__(self, log, name, answers=None, fail=()):
+        self.log, self.name, self.answers, self.fail = log, name, answers or {}, fail
+
+    def __getattr__(self, method):
+        def call(*args):
+            self.log.append((self.name, method) + args)
+            if method in self.fail:
+                raise RuntimeError("%s.%s failed" % (self.name, method))
+            return self.answers.get(method)
+        return call
+
+
+class FakeSession(object):
+    def __init__(self, services):
+        self.services = services
+
+    def service(self, name):
+        if name not in self.services:
+            raise RuntimeError("no service " + name)
+        return self.services[name]
 
 
 class Behaviors(unittest.TestCase):
@@ -101,6 +160,84 @@ class Behaviors(unittest.TestCase):
                     f.write(script)
                 py_compile.compile(path, doraise=True)
         py_compile.compile(os.path.join(SOURCE, "behaviors/lib/holonav_box.py"), doraise=True)
+
+    def test_stopping_a_behavior_stops_the_robot(self):
+        for folder, box, script in box_scripts():
+            for handler in ("onUnload", "onInput_onStop"):
+                body = re.search(r"def %s\(self\):\n(.*?)(?=\n    def |\Z)" % handler, script, re.S)
+                self.assertIsNotNone(body, "%s has no %s" % (folder, handler))
+                self.assertIn("stop_robot(self.session(), calibrating=%s)"
+                              % ("False" if folder == "navigate" else "True"), body.group(1),
+                              "%s.%s does not stop the robot" % (folder, handler))
+
+    def test_no_link_from_the_root_boxs_on_stop_into_the_diagram(self):
+        for folder in ("calibrate-base", "calibrate-head", "navigate"):
+            root = ET.parse(os.path.join(SOURCE, "behaviors", folder, "behavior.xar")).getroot()
+            box = root.find("{*}Box")
+            on_stop = [i.get("id") for i in box.findall("{*}Input") if i.get("name") == "onStop"]
+            self.assertEqual(len(on_stop), 1)
+            for link in box.iter("{*}Link"):
+                self.assertFalse(link.get("outputowner") == "0" and
+                                 link.get("indexofoutput") == on_stop[0],
+                                 folder + ": the root's onStop is linked into the diagram")
+
+    def test_stop_robot_cancels_a_calibration_then_stops_and_never_raises(self):
+        lib = load_box_lib()
+        log = []
+        lib.stop_robot(FakeSession({"HoloNav": FakeService(log, "HoloNav", fail=("cancelCalibration",))}),
+                       calibrating=True)
+        self.assertEqual([c[1] for c in log], ["cancelCalibration", "stop"])
+        log[:] = []
+        lib.stop_robot(FakeSession({"HoloNav": FakeService(log, "HoloNav", fail=("stop",))}))
+        self.assertEqual([c[1] for c in log], ["stop"])
+        lib.stop_robot(FakeSession({}))  # no service at all: nothing raised
+
+    def test_the_tablet_url_is_the_robots_address_and_the_configured_port(self):
+        lib = load_box_lib()
+        log = []
+        tablet = FakeService(log, "ALTabletService", {"robotIp": "198.18.0.1", "showWebview": True})
+        with tempfile.TemporaryDirectory() as tmp:
+            config = os.path.join(tmp, "holonav.json")
+            with open(config, "w") as f:
+                json.dump({"http": {"port": 8123}}, f)
+            self.assertEqual(lib.page_url(FakeSession({"ALTabletService": tablet}), "calibration", config),
+                             "http://198.18.0.1:8123/#calibration")
+            tablet.answers["robotIp"] = "10.0.0.7"
+            self.assertEqual(lib.page_url(FakeSession({"ALTabletService": tablet}), "navigation", config),
+                             "http://10.0.0.7:8123/#navigation")
+            with open(config, "w") as f:
+                f.write("{not json")
+            self.assertEqual(lib.http_port(config), 8080)
+        # The package's own config names the port the page uses.
+        with open(os.path.join(SOURCE, "module/service/holonav.robot.json")) as f:
+            self.assertEqual(lib.http_port(os.path.join(SOURCE, "module/service/holonav.robot.json")),
+                             json.load(f)["http"]["port"])
+        # No address is written into the boxes.
+        for folder, box, script in box_scripts():
+            self.assertNotIn("198.18.0.1", script, folder)
+        with open(os.path.join(SOURCE, "behaviors/lib/holonav_box.py")) as f:
+            self.assertNotIn("198.18.0.1", f.read())
+
+    def test_the_robot_speaks_every_message_in_english_and_japanese(self):
+        lib = load_box_lib()
+        spoken = set()
+        for folder, box, script in box_scripts():
+            spoken |= set(re.findall(r'say\(session, "(\w+)"', script))
+        self.assertTrue(spoken)
+        self.assertEqual(spoken - set(lib.MESSAGES), set(), "messages without a text")
+        values = {"mm": 1.5, "reason": "x"}
+        for key, (english, japanese) in lib.MESSAGES.items():
+            self.assertTrue(english.strip() and japanese.strip(), key)
+            self.assertNotEqual(english, japanese, key)
+            self.assertTrue(re.search(u"[\u3040-\u30ff\u4e00-\u9fff]", japanese), key + " is not Japanese")
+            # Both take the same values.
+            self.assertEqual(re.findall(r"%\((\w+)\)", english), re.findall(r"%\((\w+)\)", japanese), key)
+        log = []
+        tts = FakeService(log, "ALTextToSpeech", {"getLanguage": "Japanese"})
+        self.assertEqual(lib.text(FakeSession({"ALTextToSpeech": tts}), "arrived"), lib.MESSAGES["arrived"][1])
+        tts.answers["getLanguage"] = "English"
+        self.assertEqual(lib.text(FakeSession({"ALTextToSpeech": tts}), "stopped", reason="blocked"),
+                         "I stopped: blocked")
 
     def test_every_service_call_exists_on_the_service(self):
         methods = set(service_methods())
@@ -140,8 +277,15 @@ class Package(unittest.TestCase):
                     self.assertIn(content.get("path") + "/behavior.xar", names)
                 for f in manifest.findall("executableFiles/file"):
                     self.assertIn(f.get("path"), names)
-                    mode = pkg.getinfo(f.get("path")).external_attr >> 16
-                    self.assertTrue(mode & 0o111, "not executable")
+                    info = pkg.getinfo(f.get("path"))
+                    mode = info.external_attr >> 16
+                    self.assertTrue(stat.S_ISREG(mode), "not recorded as a regular file: %o" % mode)
+                    self.assertEqual(mode & 0o777, 0o755)
+                    self.assertEqual(info.create_system, 3)  # Unix attributes
+                self.assertIn("holonav.pml", names)  # next to manifest.xml
+                pml = ET.fromstring(pkg.read("holonav.pml"))
+                for d in pml.iter("BehaviorDescription"):
+                    self.assertIn(d.get("src") + "/" + d.get("xar"), names)
                 self.assertIn("web/index.html", names)
                 self.assertIn("holonav.json", names)
                 self.assertIn("maps/floor.yaml", names)

@@ -502,7 +502,11 @@ bool SimPepper::StepUntil(const std::function<bool()>& done, double timeout_s) {
       stopMove();
       return false;
     }
-    Step();
+    if (wait_for_step_) {
+      wait_for_step_();
+    } else {
+      Step();
+    }
   }
   return !stopped_early_;
 }

@@ -15,7 +15,7 @@
 // Ground truth (map_T_foot, true joints) is on this class, never on the sdk::Motion interface.
 // Time only advances through Step() (blocking calls step internally); listeners added with
 // AddStepListener run after every step, so the simulated HoloLens samples the same world.
-// Not thread-safe: one thread drives it.
+// Not thread-safe: one thread drives it (sim::LiveSim adds a lock and a stepping thread).
 
 #include <Eigen/Geometry>
 #include <deque>
@@ -112,6 +112,12 @@ class SimPepper : public sdk::Motion {
   void SetInterruptCheck(std::function<bool()> interrupted) {
     interrupted_ = std::move(interrupted);
   }
+  /// For a world stepped by a thread of its own (sim::LiveSim): a blocking call then waits for
+  /// that thread's next step through `wait_for_step` (instead of stepping the world itself),
+  /// so that other calls go on meanwhile, as on the robot. Empty: blocking calls step.
+  void SetStepWaiter(std::function<void()> wait_for_step) {
+    wait_for_step_ = std::move(wait_for_step);
+  }
 
   // --- ground truth (tests, benchmarks, the simulated HoloLens) ---
   const JointAngles& TrueJoints() const { return q_true_; }
@@ -153,6 +159,7 @@ class SimPepper : public sdk::Motion {
   double wall_start_ = -1.0;
   bool awake_ = false;
   std::function<bool()> interrupted_;
+  std::function<void()> wait_for_step_;
   std::vector<std::function<void(double)>> listeners_;
 
   // Joints.
