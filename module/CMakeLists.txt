@@ -130,7 +130,7 @@ if(HOLONAV_WITH_NAOQI)
   target_link_libraries(holonav_naoqi PUBLIC holonav_behavior holonav_service holonav_service_host
     qi::qi nlohmann_json::nlohmann_json PRIVATE holonav_warnings)
   # qi's headers: GNU extensions (its log macros) and the Boost 1.74 shim, for every user.
-  target_compile_options(holonav_naoqi PUBLIC -include ${HOLONAV_QI_SHIM})
+  target_compile_options(holonav_naoqi PUBLIC "SHELL:-include ${HOLONAV_QI_SHIM}")
   set_target_properties(holonav_naoqi PROPERTIES CXX_EXTENSIONS ON)
   # The fake NAOqi services (tests, holonav-fake-naoqi).
   add_library(holonav_fake_naoqi sdk/naoqi/fake_naoqi.cc)
@@ -139,11 +139,14 @@ if(HOLONAV_WITH_NAOQI)
   # The same sources against libqi 2.5.7.1's headers (NAOqi 2.5, Pepper's API level), syntax
   # only: what works with libqi 4 alone fails the build here.
   add_library(holonav_naoqi_api25 OBJECT ${HOLONAV_NAOQI_SOURCES} sdk/naoqi/fake_naoqi.cc)
-  target_include_directories(holonav_naoqi_api25 BEFORE PRIVATE ${HOLONAV_LIBQI_25_CONFIG}
+  target_include_directories(holonav_naoqi_api25 SYSTEM BEFORE PRIVATE ${HOLONAV_LIBQI_25_CONFIG}
     ${HOLONAV_LIBQI_25_HEADERS} ${CMAKE_CURRENT_SOURCE_DIR})
   target_link_libraries(holonav_naoqi_api25 PRIVATE holonav_behavior holonav_service
     holonav_service_host Boost::boost nlohmann_json::nlohmann_json holonav_warnings)
-  target_compile_options(holonav_naoqi_api25 PRIVATE -fsyntax-only -include ${HOLONAV_QI_SHIM})
+  # (libqi 2.5's headers were written against an older Boost whose headers pulled in
+  # boost/type_traits.hpp along the way; 1.74's do not.)
+  target_compile_options(holonav_naoqi_api25 PRIVATE -fsyntax-only
+    "SHELL:-include ${HOLONAV_QI_SHIM}" "SHELL:-include boost/type_traits.hpp")
   set_target_properties(holonav_naoqi_api25 PROPERTIES CXX_EXTENSIONS ON CXX_COMPILER_LAUNCHER "")
 endif()
 

@@ -530,12 +530,16 @@ void HoloNavService::Step() {
     StepRobot();
     OnRobotAvailable();  // a whole period of SDK calls answered
   } catch (const std::exception& e) {
-    OnRobotUnavailable(std::string("the robot did not answer: ") + e.what());
+    RobotUnavailable(std::string("the robot did not answer: ") + e.what(), /*reported=*/false);
     robot_.clock.Sleep(options_.robot_sample_period_s);
   }
 }
 
 void HoloNavService::OnRobotUnavailable(const std::string& reason) {
+  RobotUnavailable(reason, /*reported=*/true);
+}
+
+void HoloNavService::RobotUnavailable(const std::string& reason, bool reported) {
   {
     std::lock_guard<std::mutex> lock(mutex_);
     auto& nav = status_.navigation;
@@ -544,9 +548,12 @@ void HoloNavService::OnRobotUnavailable(const std::string& reason) {
       nav.last_result = "stopped: " + reason;
     }
     if (status_.calibration.state == CalibrationState::kRunning) cancel_requested_ = true;
-    const bool first = robot_unavailable_.empty();
-    robot_unavailable_ = reason;
-    if (first) UpdateOverallLocked(robot_.clock.Now(), reason);
+    // A reported reason (the NAOqi session dropped) stands; a failed call only says so when
+    // nothing was reported (its message changes from call to call).
+    if (robot_unavailable_.empty() || reported) {
+      robot_unavailable_ = reason;
+      UpdateOverallLocked(robot_.clock.Now(), reason);
+    }
   }
   if (robot_.interrupt) robot_.interrupt();
   Publish(false);
@@ -789,7 +796,8 @@ void HoloNavService::RunCalibration(CalibrationJob::Method method) {
   }
   if (!error.empty() && error != "cancelled") RaiseError("calibration: " + error);
   Publish(false);
-  if (!robot_error.empty()) OnRobotUnavailable("the robot did not answer: " + robot_error);
+  if (!robot_error.empty())
+    RobotUnavailable("the robot did not answer: " + robot_error, /*reported=*/false);
 }
 
 }  // namespace holonav::service

@@ -156,6 +156,9 @@ class HoloNavService {
   /// of the caller (a web request, a qi call).
   void RaiseEvent(const std::string& name, const nlohmann::json& value);
   void StepRobot();
+  /// OnRobotUnavailable; `reported` false for a failed SDK call (kept only when nothing else
+  /// was reported).
+  void RobotUnavailable(const std::string& reason, bool reported);
   void RebuildLocalizerLocked();
   void TakeFootPosesLocked(std::vector<localization::FootPose>* out);
   void NotifyFootPoses(const std::vector<localization::FootPose>& poses);

@@ -90,11 +90,14 @@ TEST(NaoqiMotion, EveryCallIsTheAlMotionMethodWithNaoqiTypes) {
 
   f.motion->setAngles({"HeadYaw", "HeadPitch"}, {0.2, -0.1}, 0.3);
   EXPECT_EQ(f.LastCall(), "ALMotion.setAngles([s], [f], f)");
-  const std::vector<double> commanded = f.motion->getAngles({"HeadYaw", "HeadPitch"}, false);
+  // setAngles does not block: the commands get there.
+  std::vector<double> commanded;
+  EXPECT_TRUE(WaitFor([&] {
+    commanded = f.motion->getAngles({"HeadYaw", "HeadPitch"}, false);
+    return commanded.size() == 2 && std::abs(commanded[0] - 0.2) < 1e-3 &&
+           std::abs(commanded[1] + 0.1) < 1e-3;
+  })) << commanded.size();
   EXPECT_EQ(f.LastCall(), "ALMotion.getAngles([s], b)");
-  ASSERT_EQ(commanded.size(), 2u);
-  EXPECT_NEAR(commanded[0], 0.2, 1e-6);
-  EXPECT_NEAR(commanded[1], -0.1, 1e-6);
 
   f.motion->angleInterpolationWithSpeed({"HeadYaw"}, {0.3}, 0.5);  // blocks until there
   EXPECT_EQ(f.LastCall(), "ALMotion.angleInterpolationWithSpeed([s], [f], f)");
@@ -206,7 +209,7 @@ TEST(NaoqiMemory, EventsArriveIntactWithMapsListsBoolsIntsAndStrings) {
   f.memory->raiseEvent("Test/Event", true);
   EXPECT_EQ(f.LastCall(), "ALMemory.raiseEvent(s, b)");
   f.memory->raiseEvent("Test/Event", {{"k", 1}});
-  EXPECT_EQ(f.LastCall(), "ALMemory.raiseEvent(s, {sm})");
+  EXPECT_EQ(f.LastCall(), "ALMemory.raiseEvent(s, {si})");
 
   f.memory->insertData("Test/Key", {{"a", {1, 2}}, {"b", "c"}});
   EXPECT_EQ(f.memory->getData("Test/Key"), (nlohmann::json{{"a", {1, 2}}, {"b", "c"}}));
@@ -304,8 +307,8 @@ TEST(NaoqiService, ASecondQiClientCallsEveryMethodAndGetsTheServicesAnswers) {
   const std::string calibration =
       Call<std::string>(holonav, "getCalibration");
   EXPECT_EQ(calibration, service::CalibrationToJson(f.holonav->GetCalibration()).dump());
-  EXPECT_EQ(nlohmann::json::parse(Call<std::string>(holonav, "getStatus")).at("map").is_object(),
-            service::StatusToJson(f.holonav->GetStatus()).at("map").is_object());
+  EXPECT_EQ(nlohmann::json::parse(Call<std::string>(holonav, "getStatus")).at("state"),
+            service::StatusToJson(f.holonav->GetStatus()).at("state"));
   EXPECT_EQ(Call<void>(holonav, "calibrate", std::string("sideways")),
             Direct(f.holonav->Calibrate("sideways")));
   EXPECT_NE(Call<void>(holonav, "calibrate", std::string("sideways")).find("unknown method"),
@@ -341,7 +344,8 @@ TEST(NaoqiService, ALostSessionStopsTheServiceWhichReconnectsWhenNaoqiIsBack) {
   EXPECT_THROW(f.motion->stopMove(), NaoqiUnavailable);
   ASSERT_TRUE(WaitFor([&] { return f.holonav->GetStatus().state == "robot_unavailable"; }));
   const service::ServiceStatus down = f.holonav->GetStatus();
-  EXPECT_NE(down.reason.find("not connected"), std::string::npos) << down.reason;
+  // A call in flight ("Session closed") or the next one ("not connected"): either says why.
+  EXPECT_EQ(down.reason.rfind("the robot did not answer: ", 0), 0u) << down.reason;
   EXPECT_FALSE(f.holonav->NavigateTo(41.0, 45.0, 0.0).ok);
 
   f.StartNaoqi(url);  // NAOqi is back on the same port

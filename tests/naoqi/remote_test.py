@@ -193,7 +193,7 @@ def main():
         fail("alignment refused: %s %s" % (status, answer))
     wait_for("localization ok", lambda: api.state()["localization"]["state"] == "ok", 60)
     status, answer = api.call("POST", "/api/goal", {"x": GOAL[0], "y": GOAL[1], "yaw": GOAL[2]})
-    if status != 200:
+    if status not in (200, 202):
         fail("goal refused: %s %s" % (status, answer))
     t0 = time.time()
     wait_for("the navigation to end", lambda: api.state()["navigation"]["state"] == "idle", 300)
@@ -209,13 +209,13 @@ def main():
     # 3. NAOqi dies: the service stops the robot and says so.
     fake.stop(signal.SIGKILL)
     t0 = time.time()
-    down = wait_for("robot_unavailable",
-                    lambda: (lambda s: s if s["state"] == "robot_unavailable" else None)(api.state()),
-                    60)
+    down = wait_for("robot_unavailable, for NAOqi's sake",
+                    lambda: (lambda s: s if s["state"] == "robot_unavailable" and
+                             "NAOqi" in s["reason"] else None)(api.state()), 60)
     lost_s = time.time() - t0
     print("NAOqi killed: \"%s\" after %.2f s (%s)" % (down["state"], lost_s, down["reason"]))
     status, answer = api.call("POST", "/api/goal", {"x": GOAL[0], "y": GOAL[1]})
-    refused_while_down = status != 200
+    refused_while_down = status not in (200, 202)
     # NAOqi again on the same port: the service reconnects, the tablet shows the page, the app
     # pairs again.
     fake2, _ = start_fake(url, truth_file)

@@ -21,6 +21,8 @@ T Value(Result<T> r) {
 
 }  // namespace
 
+HoloNavQi::HoloNavQi(service::HoloNavService& service) : service_(service) {}
+
 void HoloNavQi::calibrate(const std::string& method) { Check(service_.Calibrate(method)); }
 void HoloNavQi::cancelCalibration() { Check(service_.CancelCalibration()); }
 std::string HoloNavQi::getCalibration() {

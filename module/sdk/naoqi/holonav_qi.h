@@ -16,7 +16,9 @@ namespace holonav::naoqi {
 
 class HoloNavQi {
  public:
-  explicit HoloNavQi(service::HoloNavService& service) : service_(service) {}
+  /// Defined in holonav_qi.cc, beside the registration, so that whoever makes one links the
+  /// registration too (a static library drops an object file nothing refers to).
+  explicit HoloNavQi(service::HoloNavService& service);
 
   void calibrate(const std::string& method);
   void cancelCalibration();

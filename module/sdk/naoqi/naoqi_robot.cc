@@ -1,6 +1,7 @@
 #include "sdk/naoqi/naoqi_robot.h"
 
 #include <boost/function.hpp>
+#include <boost/weak_ptr.hpp>
 #include <chrono>
 #include <cstdint>
 #include <limits>
@@ -51,11 +52,12 @@ qi::AnyValue ToAnyValue(const nlohmann::json& j) {
       return qi::AnyValue::from(map);
     }
     default:
-      return qi::AnyValue();  // null
+      return qi::AnyValue::makeVoid();  // null: qi's void value (an invalid AnyValue cannot be sent)
   }
 }
 
 nlohmann::json FromAnyValue(const qi::AnyValue& v) {
+  if (!v.isValid()) return nullptr;
   switch (v.kind()) {
     case qi::TypeKind_Int: {
       // qi's bool is an int type of size 0 (TypeBoolImpl).
@@ -113,7 +115,7 @@ Status NaoqiLink::Connect(double timeout_s) {
     }
     services.emplace_back(name, found.value());
   }
-  std::weak_ptr<qi::Session> weak = session;
+  boost::weak_ptr<qi::Session> weak = session;
   session->disconnected.connect(boost::function<void(std::string)>(
       [this, weak](std::string reason) { Lost(weak.lock(), reason); }));
   std::function<void()> connected;

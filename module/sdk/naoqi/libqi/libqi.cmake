@@ -106,7 +106,8 @@ if(NOT EXISTS "${_stamp}")
   elseif(IS_DIRECTORY "${HOLONAV_LIBQI_SOURCE}")
     FetchContent_Declare(holonav_libqi SOURCE_DIR "${HOLONAV_LIBQI_SOURCE}")
   else()
-    FetchContent_Declare(holonav_libqi URL "${HOLONAV_LIBQI_SOURCE}" URL_HASH SHA256=${_source_key})
+    FetchContent_Declare(holonav_libqi URL "${HOLONAV_LIBQI_SOURCE}" URL_HASH SHA256=${_source_key}
+                         DOWNLOAD_EXTRACT_TIMESTAMP TRUE)
   endif()
   FetchContent_GetProperties(holonav_libqi)
   if(NOT holonav_libqi_POPULATED)
@@ -154,7 +155,8 @@ endif()
 # them with -fsyntax-only, so code that only works with libqi 4.x fails the build here.
 set(_h25_tarball "${_third_party}/libqi-2.5.7.1.tar.gz")
 if(EXISTS "${_h25_tarball}")
-  FetchContent_Declare(holonav_libqi25 URL "${_h25_tarball}" URL_HASH SHA256=${HOLONAV_LIBQI_25_SHA256})
+  FetchContent_Declare(holonav_libqi25 URL "${_h25_tarball}" URL_HASH SHA256=${HOLONAV_LIBQI_25_SHA256}
+                       DOWNLOAD_EXTRACT_TIMESTAMP TRUE)
 else()
   FetchContent_Declare(holonav_libqi25 GIT_REPOSITORY "${HOLONAV_LIBQI_REPOSITORY}"
                        GIT_TAG "${HOLONAV_LIBQI_25_COMMIT}")
