@@ -30,3 +30,12 @@ target_link_libraries(holonav-bench-bridge PRIVATE holonav_bridge_server holonav
 # The simulated companion app measured as companion_bench.sh measures the C# core.
 add_executable(holonav-bench-companion companion_bench.cc)
 target_link_libraries(holonav-bench-companion PRIVATE holonav_companion_sim holonav_warnings)
+
+if(HOLONAV_WITH_NAOQI)
+  # Motion commands over a qi session on loopback (remote mode) vs in process.
+  add_executable(holonav-bench-naoqi naoqi_bench.cc)
+  target_link_libraries(holonav-bench-naoqi PRIVATE holonav_fake_naoqi holonav_naoqi holonav_sim
+    holonav_warnings)
+  set_target_properties(holonav-bench-naoqi PROPERTIES CXX_EXTENSIONS ON)
+  target_compile_definitions(holonav-bench-naoqi PRIVATE HOLONAV_SHARED_DATA="${HOLONAV_SHARED_DATA}")
+endif()
