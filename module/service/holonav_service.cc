@@ -730,13 +730,12 @@ void HoloNavService::ControlCycle(double now) {
   }
   if (finished) {
     const auto goal = GetStatus().navigation.goal.value_or(Vector3d::Zero());
-    RaiseEvent(
-        "HoloNav/GoalReached",
-        nlohmann::json{{"reached", *finished == nav::DwaCommand::Status::kGoalReached},
-                       {"x", goal.x()},
-                       {"y", goal.y()},
-                       {"theta", goal.z()},
-                       {"reason", finish_reason}});
+    RaiseEvent("HoloNav/GoalReached",
+               nlohmann::json{{"reached", *finished == nav::DwaCommand::Status::kGoalReached},
+                              {"x", goal.x()},
+                              {"y", goal.y()},
+                              {"theta", goal.z()},
+                              {"reason", finish_reason}});
     if (*finished != nav::DwaCommand::Status::kGoalReached && finish_reason != "stopped")
       RaiseError("navigation: " + finish_reason);
   }
@@ -753,7 +752,7 @@ void HoloNavService::RunCalibration(CalibrationJob::Method method) {
       status_.calibration.step = p.step;
     }
     RaiseEvent("HoloNav/CalibrationProgress",
-                             nlohmann::json{{"fraction", p.fraction}, {"step", p.step}});
+               nlohmann::json{{"fraction", p.fraction}, {"step", p.step}});
     Publish(false);
   };
   auto cancelled = [this] { return cancel_requested_.load(); };

@@ -103,8 +103,8 @@ nlohmann::json Truth(sim::SimSite& site) {
 }
 
 int Main(int argc, char** argv) {
-  auto args = tools::Args::Parse(argc, argv, 1, {"map", "listen", "seed", "pose", "truth-file"},
-                                 {"help"});
+  auto args =
+      tools::Args::Parse(argc, argv, 1, {"map", "listen", "seed", "pose", "truth-file"}, {"help"});
   if (!args) return tools::Usage(kTool, args.error(), kUsage);
   if (args->Has("help")) {
     std::printf("%s", kUsage);

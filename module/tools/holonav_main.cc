@@ -49,11 +49,11 @@ volatile std::sig_atomic_t g_stop = 0;
 void OnSignal(int) { g_stop = 1; }
 
 int Main(int argc, char** argv) {
-  auto args = tools::Args::Parse(argc, argv, 1,
-                                 {"config", "map", "port", "http-port", "state-dir", "token-file",
-                                  "seconds", "seed", "frames", "allow-origin", "robot",
-                                  "tablet-host"},
-                                 {"sim", "fast", "no-companion", "help"});
+  auto args =
+      tools::Args::Parse(argc, argv, 1,
+                         {"config", "map", "port", "http-port", "state-dir", "token-file",
+                          "seconds", "seed", "frames", "allow-origin", "robot", "tablet-host"},
+                         {"sim", "fast", "no-companion", "help"});
   if (!args) return tools::Usage(kTool, args.error(), kUsage);
   if (args->Has("help")) {
     std::printf("%s", kUsage);

@@ -70,7 +70,7 @@ class ServiceHost {
   std::unique_ptr<http::HttpServer> http_;
   std::thread thread_;
   unsigned short bridge_port_ = 0, http_port_ = 0;
-  std::string web_url_;  ///< config.service.web_url
+  std::string web_url_;    ///< config.service.web_url
   std::mutex path_mutex_;  // guards published_path_ (status listeners run on several threads)
   std::vector<Eigen::Vector2d> published_path_;
 };

@@ -65,7 +65,7 @@ class SimSystem {
   std::unique_ptr<service::SimService> sim_;
   std::unique_ptr<ServiceHost> host_;
   std::atomic<double> robot_now_{0.0};  ///< the robot clock, for the servers' thread
-  std::unique_ptr<SimCompanion> app_;  ///< the simulated app (connected when options_.companion)
+  std::unique_ptr<SimCompanion> app_;   ///< the simulated app (connected when options_.companion)
 };
 
 }  // namespace holonav::tools

@@ -27,8 +27,8 @@ std::vector<double> Time(int calls, const std::function<void()>& call) {
   for (int i = 0; i < calls; ++i) {
     const auto t0 = std::chrono::steady_clock::now();
     call();
-    us.push_back(std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0)
-                     .count());
+    us.push_back(
+        std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count());
   }
   return us;
 }
@@ -41,9 +41,8 @@ int main(int argc, char** argv) {
   for (int i = 1; i + 1 < argc; ++i) {
     if (std::string(argv[i]) == "--calls") calls = std::max(10, std::atoi(argv[i + 1]));
   }
-  auto site = sim::SimSite::Create(std::string(HOLONAV_SHARED_DATA) +
-                                       "/maps/willow-2010-02-18-0.10.yaml",
-                                   {});
+  auto site = sim::SimSite::Create(
+      std::string(HOLONAV_SHARED_DATA) + "/maps/willow-2010-02-18-0.10.yaml", {});
   if (!site) {
     std::fprintf(stderr, "holonav-bench-naoqi: %s\n", site.error().c_str());
     return 1;
@@ -68,7 +67,9 @@ int main(int argc, char** argv) {
   };
   const std::vector<Case> cases = {
       {"getAngles(HeadYaw, HeadPitch)",
-       [](sdk::Motion& m) { (void)m.getAngles({"HeadYaw", "HeadPitch"}, true); }},
+       [](sdk::Motion& m) {
+         (void)m.getAngles({"HeadYaw", "HeadPitch"}, true);
+       }},
       {"getTransform(Head)",
        [](sdk::Motion& m) { (void)m.getTransform("Head", sdk::Space::kRobot, true); }},
       {"move(vx, vy, wz)", [](sdk::Motion& m) { m.move(0.0, 0.0, 0.0); }},
@@ -79,9 +80,11 @@ int main(int argc, char** argv) {
          (void)m.getRobotPosition(true);
        }},
   };
-  std::printf("## NAOqi calls over qi on loopback vs in process (holonav-bench-naoqi --calls %d)\n\n",
-              calls);
-  std::printf("| call | in process median / p95 (us) | qi median / p95 / p99 (us) | median ratio |\n");
+  std::printf(
+      "## NAOqi calls over qi on loopback vs in process (holonav-bench-naoqi --calls %d)\n\n",
+      calls);
+  std::printf(
+      "| call | in process median / p95 (us) | qi median / p95 / p99 (us) | median ratio |\n");
   std::printf("|---|---|---|---|\n");
   for (const Case& c : cases) {
     (void)Time(50, [&] { c.call(remote); });  // warm up the session
@@ -89,9 +92,8 @@ int main(int argc, char** argv) {
     const auto over_qi = Time(calls, [&] { c.call(remote); });
     const double ratio = Percentile(over_qi, 0.5) / Percentile(in_process, 0.5);
     std::printf("| %s | %.1f / %.1f | %.0f / %.0f / %.0f | %.0fx |\n", c.name,
-                Percentile(in_process, 0.5), Percentile(in_process, 0.95),
-                Percentile(over_qi, 0.5), Percentile(over_qi, 0.95), Percentile(over_qi, 0.99),
-                ratio);
+                Percentile(in_process, 0.5), Percentile(in_process, 0.95), Percentile(over_qi, 0.5),
+                Percentile(over_qi, 0.95), Percentile(over_qi, 0.99), ratio);
   }
   link.Close();
   return 0;

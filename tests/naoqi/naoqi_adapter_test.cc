@@ -13,6 +13,7 @@
 #include <qi/session.hpp>
 #include <thread>
 
+#include "../unit/test_dir.h"
 #include "geometry/rigid_transform.h"
 #include "sdk/naoqi/fake_naoqi.h"
 #include "sdk/naoqi/holonav_qi.h"
@@ -21,7 +22,6 @@
 #include "service/holonav_service.h"
 #include "service/sim_service.h"
 #include "service/status_json.h"
-#include "../unit/test_dir.h"
 
 namespace holonav::naoqi {
 namespace {
@@ -101,9 +101,8 @@ TEST(NaoqiMotion, EveryCallIsTheAlMotionMethodWithNaoqiTypes) {
 
   f.motion->angleInterpolationWithSpeed({"HeadYaw"}, {0.3}, 0.5);  // blocks until there
   EXPECT_EQ(f.LastCall(), "ALMotion.angleInterpolationWithSpeed([s], [f], f)");
-  const double yaw = f.live->WithSite([&](sim::SimSite& s) {
-    return f.Pepper(s).TrueJoints()[sim::kHeadYaw];
-  });
+  const double yaw =
+      f.live->WithSite([&](sim::SimSite& s) { return f.Pepper(s).TrueJoints()[sim::kHeadYaw]; });
   EXPECT_NEAR(yaw, 0.3, 2e-3);
 
   f.motion->angleInterpolation({"HeadYaw"}, {{0.1, 0.0}}, {{0.3, 0.6}}, true);
@@ -189,7 +188,10 @@ TEST(NaoqiMemory, EventsArriveIntactWithMapsListsBoolsIntsAndStrings) {
       0.25,
       "text",
       nlohmann::json::array({1, 2.5, "x", true}),
-      {{"reached", true}, {"x", 1.5}, {"reason", "goal reached"}, {"list", {1, 2, 3}},
+      {{"reached", true},
+       {"x", 1.5},
+       {"reason", "goal reached"},
+       {"list", {1, 2, 3}},
        {"nested", {{"a", {{"b", false}}}}}},
       nullptr,
   };
@@ -248,7 +250,10 @@ struct ServiceFixture : Fixture {
     service::ServiceOptions options;
     options.map_yaml = kWillow;
     options.calibration_path = dir + "/calibration.json";
-    service::Robot robot{*motion, *memory, *tablet, clock,
+    service::Robot robot{*motion,
+                         *memory,
+                         *tablet,
+                         clock,
                          [this] {
                            try {
                              motion->stopMove();
@@ -304,8 +309,7 @@ TEST(NaoqiService, ASecondQiClientCallsEveryMethodAndGetsTheServicesAnswers) {
   client->connect(f.naoqi->Url()).value(5000);
   qi::AnyObject holonav = client->service("HoloNav").value(5000);
   // Every method of service/methods.h, each answer equal to the service's own.
-  const std::string calibration =
-      Call<std::string>(holonav, "getCalibration");
+  const std::string calibration = Call<std::string>(holonav, "getCalibration");
   EXPECT_EQ(calibration, service::CalibrationToJson(f.holonav->GetCalibration()).dump());
   EXPECT_EQ(nlohmann::json::parse(Call<std::string>(holonav, "getStatus")).at("state"),
             service::StatusToJson(f.holonav->GetStatus()).at("state"));

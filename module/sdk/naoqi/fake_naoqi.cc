@@ -42,7 +42,8 @@ std::string Sig(const T& v) {
 std::vector<std::string> Names(const qi::AnyValue& v) {
   if (v.kind() == qi::TypeKind_String) return {v.toString()};
   if (v.kind() != qi::TypeKind_List)
-    throw std::invalid_argument("ALMotion: names must be a string or a list of strings, got " + Sig(v));
+    throw std::invalid_argument("ALMotion: names must be a string or a list of strings, got " +
+                                Sig(v));
   std::vector<std::string> names;
   for (const qi::AnyValue& e : v.toList<qi::AnyValue>()) names.push_back(e.toString());
   return names;
@@ -147,7 +148,8 @@ class FakeMotion {
   }
   std::vector<float> getTransform(std::string name, int space, bool use_sensor_values) {
     Log("getTransform", {Sig(name), Sig(space), Sig(use_sensor_values)});
-    if (space < 0 || space > 2) throw std::invalid_argument("ALMotion.getTransform: space 0, 1 or 2");
+    if (space < 0 || space > 2)
+      throw std::invalid_argument("ALMotion.getTransform: space 0, 1 or 2");
     return Floats(m_.getTransform(name, static_cast<sdk::Space>(space), use_sensor_values));
   }
 
@@ -251,7 +253,8 @@ struct FakeNaoqi::Impl {
 FakeNaoqi::FakeNaoqi(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
 FakeNaoqi::~FakeNaoqi() { Close(); }
 
-Result<std::unique_ptr<FakeNaoqi>> FakeNaoqi::Start(Backend backend, const std::string& listen_url) {
+Result<std::unique_ptr<FakeNaoqi>> FakeNaoqi::Start(Backend backend,
+                                                    const std::string& listen_url) {
   auto impl = std::make_unique<Impl>();
   impl->motion = boost::make_shared<FakeMotion>(backend.motion, impl->log);
   impl->memory = boost::make_shared<FakeMemory>(backend.memory, impl->log);

@@ -39,8 +39,8 @@ class FakeNaoqi {
     sdk::Tablet& tablet;
   };
   /// Listens on `listen_url` (port 0: a free one) and registers the three services.
-  static Result<std::unique_ptr<FakeNaoqi>> Start(Backend backend,
-                                                  const std::string& listen_url = "tcp://127.0.0.1:0");
+  static Result<std::unique_ptr<FakeNaoqi>> Start(
+      Backend backend, const std::string& listen_url = "tcp://127.0.0.1:0");
   ~FakeNaoqi();
 
   /// The URL clients connect to (tcp://127.0.0.1:PORT).

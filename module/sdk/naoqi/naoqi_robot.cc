@@ -52,7 +52,8 @@ qi::AnyValue ToAnyValue(const nlohmann::json& j) {
       return qi::AnyValue::from(map);
     }
     default:
-      return qi::AnyValue::makeVoid();  // null: qi's void value (an invalid AnyValue cannot be sent)
+      return qi::AnyValue::makeVoid();  // null: qi's void value (an invalid AnyValue cannot be
+                                        // sent)
   }
 }
 
@@ -111,7 +112,7 @@ Status NaoqiLink::Connect(double timeout_s) {
     if (found.wait(Milliseconds(timeout_s)) != qi::FutureState_FinishedWithValue) {
       session->close();
       return Status::Failure(std::string("NAOqi at ") + url_ + " has no " + name + " (" +
-                          (found.hasError(0) ? found.error(0) : "no answer in time") + ")");
+                             (found.hasError(0) ? found.error(0) : "no answer in time") + ")");
     }
     services.emplace_back(name, found.value());
   }
@@ -245,8 +246,8 @@ std::vector<double> NaoqiMotion::getRobotVelocity() {
 
 std::vector<double> NaoqiMotion::getTransform(const std::string& name, sdk::Space space,
                                               bool use_sensors) {
-  return ToDoubles(Motion().call<std::vector<float>>("getTransform", name,
-                                                     static_cast<int>(space), use_sensors));
+  return ToDoubles(Motion().call<std::vector<float>>("getTransform", name, static_cast<int>(space),
+                                                     use_sensors));
 }
 
 // ----------------------------------------------------------------------------- ALMemory
@@ -254,8 +255,8 @@ std::vector<double> NaoqiMotion::getTransform(const std::string& name, sdk::Spac
 struct NaoqiMemory::Subscription {
   std::string event;
   std::function<void(const sdk::MemoryValue&)> callback;
-  std::mutex mutex;            // guards the members below
-  qi::AnyObject subscriber;    // ALMemory's subscriber object on the current session
+  std::mutex mutex;          // guards the members below
+  qi::AnyObject subscriber;  // ALMemory's subscriber object on the current session
   qi::SignalLink link = qi::SignalBase::invalidSignalLink;
   bool alive = true;
 };
@@ -309,14 +310,14 @@ void NaoqiMemory::Subscribe(const std::shared_ptr<Subscription>& s) {
   std::weak_ptr<Subscription> weak = s;
   const qi::SignalLink link =
       sub.connect("signal", boost::function<void(qi::AnyValue)>([weak](qi::AnyValue v) {
-           auto p = weak.lock();
-           if (!p) return;
-           {
-             std::lock_guard<std::mutex> lock(p->mutex);
-             if (!p->alive) return;
-           }
-           p->callback(FromAnyValue(v));
-         }))
+                    auto p = weak.lock();
+                    if (!p) return;
+                    {
+                      std::lock_guard<std::mutex> lock(p->mutex);
+                      if (!p->alive) return;
+                    }
+                    p->callback(FromAnyValue(v));
+                  }))
           .value();
   std::lock_guard<std::mutex> lock(s->mutex);
   s->subscriber = sub;

@@ -110,7 +110,8 @@ int RunRobotMode(const RobotModeOptions& options, const std::atomic<bool>& stop,
   }
   HoloNavQi face(*holonav);
   RegisterService(link, face, log);
-  std::fprintf(log, "holonav: the service \"HoloNav\" runs; bridge on port %u, web page on port %u\n",
+  std::fprintf(log,
+               "holonav: the service \"HoloNav\" runs; bridge on port %u, web page on port %u\n",
                (*host)->BridgePort(), (*host)->HttpPort());
   std::fflush(log);
 

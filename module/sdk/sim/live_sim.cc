@@ -9,8 +9,7 @@ namespace {
 constexpr double kMaxLagS = 0.01;
 
 double WallSeconds() {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch())
-      .count();
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }
 }  // namespace
 
@@ -27,8 +26,12 @@ class LiveSim::LockedMotion : public sdk::Motion {
   }
 
  public:
-  void wakeUp() override { Locked([&] { pepper_.wakeUp(); }); }
-  void rest() override { Locked([&] { pepper_.rest(); }); }
+  void wakeUp() override {
+    Locked([&] { pepper_.wakeUp(); });
+  }
+  void rest() override {
+    Locked([&] { pepper_.rest(); });
+  }
   bool robotIsWakeUp() override {
     return Locked([&] { return pepper_.robotIsWakeUp(); });
   }
@@ -65,7 +68,9 @@ class LiveSim::LockedMotion : public sdk::Motion {
   bool moveTo(double x, double y, double theta) override {
     return Locked([&] { return pepper_.moveTo(x, y, theta); });
   }
-  void stopMove() override { Locked([&] { pepper_.stopMove(); }); }
+  void stopMove() override {
+    Locked([&] { pepper_.stopMove(); });
+  }
   bool moveIsActive() override {
     return Locked([&] { return pepper_.moveIsActive(); });
   }

@@ -48,7 +48,7 @@ class LiveSim {
   void Loop();
 
   std::unique_ptr<SimSite> site_;
-  std::mutex mutex_;                    // held while the world steps and while a face calls in
+  std::mutex mutex_;                     // held while the world steps and while a face calls in
   std::condition_variable_any stepped_;  // notified after every step (blocking calls wait on it)
   std::unique_ptr<LockedMotion> motion_;
   std::unique_ptr<LockedTablet> tablet_;

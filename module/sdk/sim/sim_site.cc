@@ -24,9 +24,9 @@ Result<std::unique_ptr<SimSite>> SimSite::Create(const std::string& map_yaml,
   world_options.hololens.map_T_world_planar = options.map_T_world_planar;
   if (Status st = world_options.Validate(); !st.ok) return Error{st.message};
   s->world_ = std::make_unique<SimWorld>(world_options);
-  s->mesh_in_world_ = MakeSpatialMesh(
-      *s->grid_, s->world_->hololens.Options().MapTWorld().inverse(Eigen::Isometry),
-      world_options.mesh);
+  s->mesh_in_world_ =
+      MakeSpatialMesh(*s->grid_, s->world_->hololens.Options().MapTWorld().inverse(Eigen::Isometry),
+                      world_options.mesh);
   s->mesh_period_s_ = options.mesh_period_s;
   s->mesh_update_radius_m_ = options.mesh_update_radius_m;
   // The mesh goes out on the robot's clock, from a step listener like the device's poses.

@@ -14,10 +14,10 @@
 #include <type_traits>
 
 namespace boost {
-#define HOLONAV_STD_PLACEHOLDER(N)                                                      \
-  template <>                                                                           \
-  struct is_placeholder<std::decay<decltype(std::placeholders::_##N)>::type> {          \
-    enum _vt { value = N };                                                             \
+#define HOLONAV_STD_PLACEHOLDER(N)                                             \
+  template <>                                                                  \
+  struct is_placeholder<std::decay<decltype(std::placeholders::_##N)>::type> { \
+    enum _vt { value = N };                                                    \
   };
 HOLONAV_STD_PLACEHOLDER(1)
 HOLONAV_STD_PLACEHOLDER(2)

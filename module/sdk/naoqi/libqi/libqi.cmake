@@ -4,7 +4,7 @@
 # then found with find_package(qi) from there: a second build tree, or `./run test` on a warm
 # machine, takes it from the cache. The cache entry's name holds a key over everything that
 # changes the binary: the source's SHA-256 (or the pinned commit), the Boost shim below, the
-# compiler and its version, and Boost's version. An entry is complete only with its stamp file
+# build options, the compiler and its version, and Boost's version. An entry is complete only with its stamp file
 # (written last); an incomplete one (a build killed half-way) is removed and built again.
 #
 # One Boost in one process: libqi links Boost's shared libraries (thread, chrono, filesystem,
@@ -74,7 +74,9 @@ else()
                       "(a libqi tarball, an unpacked folder, or git)")
 endif()
 file(SHA256 "${HOLONAV_QI_SHIM}" _shim_key)
-string(SHA256 _key "${_source_key}|${_shim_key}|${CMAKE_CXX_COMPILER_ID}-${CMAKE_CXX_COMPILER_VERSION}|boost-${Boost_VERSION}")
+# How it is built (the options below): a change here is a new cache entry.
+set(_recipe "Release;BUILD_TESTING=OFF;WITH_SYSTEMD=OFF")
+string(SHA256 _key "${_source_key}|${_shim_key}|${_recipe}|${CMAKE_CXX_COMPILER_ID}-${CMAKE_CXX_COMPILER_VERSION}|boost-${Boost_VERSION}")
 string(SUBSTRING "${_key}" 0 16 _key)
 set(HOLONAV_LIBQI_PREFIX "${HOLONAV_LIBQI_CACHE}/libqi-${HOLONAV_LIBQI_VERSION}-${_key}")
 set(_stamp "${HOLONAV_LIBQI_PREFIX}/holonav-libqi.stamp")
@@ -129,7 +131,7 @@ if(NOT EXISTS "${_stamp}")
     "-DCMAKE_CXX_COMPILER=${CMAKE_CXX_COMPILER}" ${_launcher}
     "-DCMAKE_CXX_FLAGS=-include ${HOLONAV_QI_SHIM}"
     "-DBoost_DIR=${Boost_DIR}" "-DCMAKE_INSTALL_PREFIX=${HOLONAV_LIBQI_PREFIX}"
-    -DCMAKE_INSTALL_LIBDIR=lib "-DCMAKE_INSTALL_RPATH=${HOLONAV_LIBQI_PREFIX}/lib")
+    -DCMAKE_INSTALL_LIBDIR=lib)
   _holonav_run(build "${_build}/build.log"
     "${CMAKE_COMMAND}" --build "${_build}" -j "${HOLONAV_LIBQI_JOBS}")
   _holonav_run(install "${_build}/install.log" "${CMAKE_COMMAND}" --install "${_build}")
