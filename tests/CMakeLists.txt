@@ -147,6 +147,13 @@ else()
            "echo 'no Python 2.7 on this machine (pyenv versions): the boxes are not checked with it'; exit 77")
 endif()
 set_tests_properties(package_boxes_python27 PROPERTIES SKIP_RETURN_CODE 77)
+# The package with its libraries bundled runs with every system library but glibc's hidden
+# (a private mount namespace: root only; elsewhere it reports itself skipped).
+add_test(NAME package_bundle_runs_without_system_libraries COMMAND bash
+         ${CMAKE_CURRENT_SOURCE_DIR}/package/bundle_test.sh ${CMAKE_SOURCE_DIR} $<TARGET_FILE:holonav>
+         ${HOLONAV_SHARED_DATA}/maps/willow-2010-02-18-0.10.yaml ${CMAKE_BINARY_DIR}/test-tmp/bundle)
+set_tests_properties(package_bundle_runs_without_system_libraries PROPERTIES SKIP_RETURN_CODE 77
+                     RUN_SERIAL TRUE)
 
 # The headless demo (the paper's Fig. 7 as a script through the web API); fails unless every
 # target is met. Its report goes to build/artifacts/demo-report.json. Timing-sensitive: alone.

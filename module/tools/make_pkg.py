@@ -2,17 +2,25 @@
 """Builds HoloNav's Pepper package (.pkg) as qipkg lays it out: a zip with manifest.xml at its
 root and every path the manifest names relative to that root.
 
-    make_pkg.py --source DIR --binary build/module/holonav --map M.yaml --out DIR
+    make_pkg.py --source DIR --binary build/module/holonav --map M.yaml --out DIR [--bundle-libs]
 
 Contents: manifest.xml and holonav.pml (the Choregraphe project, next to it), behaviors/ (the Choregraphe project), web/ (the page), bin/holonav,
 holonav.json (the robot's config, module/service/holonav.robot.json), maps/floor.yaml + .pgm.
+With --bundle-libs, every shared library the binary loads except glibc's own (ldd's list) goes
+into lib/, and bin/holonav and those libraries get the run path $ORIGIN/../lib and $ORIGIN
+(patchelf), so the package runs where none of them is installed (tests/package/bundle_test.sh
+checks that with the system's copies hidden). glibc stays the system's: a robot with an older
+glibc needs its loader bundled too (docs/naoqi.md).
 Exit status: 0 written, 1 a file is missing, 2 bad usage. The package is written to a
 temporary name and renamed, so a half-written .pkg never exists."""
 
 import argparse
 import os
 import re
+import shutil
 import stat
+import subprocess
+import tempfile
 import sys
 import xml.etree.ElementTree as ET
 import zipfile
@@ -23,13 +31,51 @@ def fail(message):
     sys.exit(1)
 
 
+# glibc's own libraries (and the loader): the system's, never bundled.
+GLIBC = {"libc.so.6", "libm.so.6", "libpthread.so.0", "libdl.so.2", "librt.so.1",
+         "libresolv.so.2", "libutil.so.1", "libanl.so.1", "libnsl.so.1", "libmvec.so.1",
+         "ld-linux-x86-64.so.2", "ld-linux.so.2", "linux-vdso.so.1", "linux-gate.so.1"}
+
+
+def shared_libraries(binary):
+    """(soname, path) of every library the binary loads, but glibc's (ldd: transitive)."""
+    try:
+        out = subprocess.run(["ldd", binary], capture_output=True, text=True, check=True).stdout
+    except (OSError, subprocess.CalledProcessError) as error:
+        fail("ldd %s: %s" % (binary, error))
+    libs = []
+    for line in out.splitlines():
+        m = re.match(r"\s*(\S+)\s+=>\s+(\S+)\s+\(", line)
+        if m and m.group(1) not in GLIBC:
+            libs.append((m.group(1), m.group(2)))
+        elif "not found" in line:
+            fail("%s: a library is not found: %s" % (binary, line.strip()))
+    return libs
+
+
+def with_run_path(path, run_path, workdir):
+    """A copy of `path` whose RUNPATH is `run_path` (patchelf)."""
+    copy = os.path.join(workdir, os.path.basename(path))
+    shutil.copyfile(path, copy)
+    os.chmod(copy, 0o755)
+    try:
+        subprocess.run(["patchelf", "--set-rpath", run_path, copy], check=True,
+                       capture_output=True, text=True)
+    except (OSError, subprocess.CalledProcessError) as error:
+        fail("patchelf %s: %s" % (path, getattr(error, "stderr", error)))
+    return copy
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--source", required=True, help="the repository root")
     parser.add_argument("--binary", required=True, help="the holonav executable")
     parser.add_argument("--map", required=True, help="the floor map (map_server YAML)")
     parser.add_argument("--out", required=True, help="folder for holonav-<version>.pkg")
+    parser.add_argument("--bundle-libs", action="store_true",
+                        help="carry the binary's shared libraries (but glibc) in lib/")
     args = parser.parse_args()
+    workdir = tempfile.mkdtemp(prefix="holonav-pkg-")
 
     manifest_path = os.path.join(args.source, "manifest.xml")
     try:
@@ -64,6 +110,10 @@ def main():
     for arc, path in files.items():
         if path is not None and not os.path.isfile(path):
             fail("%s (for %s) is missing" % (path, arc))
+    if args.bundle_libs:
+        for soname, path in shared_libraries(args.binary):
+            files["lib/" + soname] = with_run_path(path, "$ORIGIN", workdir)
+        files["bin/holonav"] = with_run_path(args.binary, "$ORIGIN/../lib", workdir)
     os.makedirs(args.out, exist_ok=True)
     target = os.path.join(args.out, "holonav-%s.pkg" % version)
     temporary = target + ".tmp-%d" % os.getpid()
@@ -82,6 +132,7 @@ def main():
             with open(path, "rb") as f:
                 pkg.writestr(info, f.read())
     os.replace(temporary, target)
+    shutil.rmtree(workdir, ignore_errors=True)
     print(target)
 
 
