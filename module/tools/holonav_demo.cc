@@ -133,10 +133,16 @@ int Main(int argc, char** argv) {
   });
   std::atomic<bool> driving{false};
   double max_error = 0.0, sum_sq = 0.0;
-  std::size_t count = 0;
+  std::size_t count = 0;                    // ok poses matched to the truth (scored)
+  std::size_t emitted = 0, not_ok = 0;      // every pose while driving, and those not ok
   system.Service().AddFootPoseListener([&](const localization::FootPose& foot) {
-    if (!driving || foot.state != localization::LocalizationState::kOk) return;
+    if (!driving) return;
     std::lock_guard<std::mutex> lock(truth_mutex);
+    ++emitted;
+    if (foot.state != localization::LocalizationState::kOk) {
+      ++not_ok;
+      return;
+    }
     // The stamp crossed the websocket as secs/nsecs: match the nearest within 1 ms.
     auto it = truth_at.lower_bound(foot.device_stamp - 1e-3);
     if (it == truth_at.end() || std::abs(it->first - foot.device_stamp) > 1e-3) return;
@@ -282,6 +288,8 @@ int Main(int argc, char** argv) {
       {"localization_error_max_m", max_error},
       {"localization_error_rms_m", count ? std::sqrt(sum_sq / count) : NAN},
       {"localization_samples", count},
+      {"localization_poses", emitted},
+      {"localization_not_ok_share", emitted ? static_cast<double>(not_ok) / emitted : NAN},
       {"calibration_error_mm", calibration_mm},
       {"calibration_error_mrad", calibration_mrad},
       {"alignment_error_m", alignment_m},
@@ -298,13 +306,14 @@ int Main(int argc, char** argv) {
   }
   const bool met = reached && report["goal_error_m"].get<double>() <= 0.10 &&
                    report["goal_error_deg"].get<double>() <= 5.0 && report["collisions"] == 0 &&
-                   max_error <= 0.10;
+                   count > 0 && max_error <= 0.10;  // no scored pose: nothing was shown
   std::printf(
       "\nHoloNav demo report (willow, seed %lld, %.0fx real time)\n"
       "  reached the room            %s%s\n"
       "  goal error                  %.3f m, %.2f deg   (target <= 0.10 m, 5 deg)\n"
       "  collisions                  %d                (target 0)\n"
-      "  localization error          max %.3f m, RMS %.3f m over %zu poses (target <= 0.10 m)\n"
+      "  localization error          max %.3f m, RMS %.3f m over %zu scored poses (target <= 0.10 m,\n"
+      "                              at least one); %zu poses while driving, %.1f %% not ok\n"
       "  calibration error           %.2f mm, %.2f mrad\n"
       "  alignment error             %.4f m, %.3f deg (at the device)\n"
       "  re-anchorings               %d\n"
@@ -313,7 +322,8 @@ int Main(int argc, char** argv) {
       static_cast<long long>(*seed), *speed, reached ? "yes" : "no",
       failure.empty() ? "" : (" (" + failure + ")").c_str(), report["goal_error_m"].get<double>(),
       report["goal_error_deg"].get<double>(), world.pepper.CollisionCount(), max_error,
-      count ? std::sqrt(sum_sq / count) : NAN, count, calibration_mm, calibration_mrad, alignment_m,
+      count ? std::sqrt(sum_sq / count) : NAN, count, emitted,
+      emitted ? 100.0 * static_cast<double>(not_ok) / emitted : 0.0, calibration_mm, calibration_mrad, alignment_m,
       alignment_deg, report["reanchors"].get<int>(), report["duration_s"].get<double>(),
       report["wall_s"].get<double>(), met ? "met" : "NOT met");
   if (args->Has("report")) {

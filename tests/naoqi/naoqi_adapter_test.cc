@@ -151,7 +151,7 @@ TEST(NaoqiMotion, ABlockingCallDoesNotHoldUpOthersAndErrorsArriveAsExceptions) {
   f.motion->wakeUp();
   std::atomic<bool> done{false};
   std::thread nod([&] {
-    f.motion->angleInterpolationWithSpeed({"HeadPitch"}, {0.4}, 0.05);  // a slow nod
+    f.motion->angleInterpolationWithSpeed({"HeadPitch"}, {0.4}, 0.02);  // a slow nod (~2 s)
     done = true;
   });
   // While it moves: readings, and a stop of the head's tasks that ends it early.
