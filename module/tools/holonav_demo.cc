@@ -133,8 +133,8 @@ int Main(int argc, char** argv) {
   });
   std::atomic<bool> driving{false};
   double max_error = 0.0, sum_sq = 0.0;
-  std::size_t count = 0;                    // ok poses matched to the truth (scored)
-  std::size_t emitted = 0, not_ok = 0;      // every pose while driving, and those not ok
+  std::size_t count = 0;                // ok poses matched to the truth (scored)
+  std::size_t emitted = 0, not_ok = 0;  // every pose while driving, and those not ok
   system.Service().AddFootPoseListener([&](const localization::FootPose& foot) {
     if (!driving) return;
     std::lock_guard<std::mutex> lock(truth_mutex);
@@ -312,7 +312,8 @@ int Main(int argc, char** argv) {
       "  reached the room            %s%s\n"
       "  goal error                  %.3f m, %.2f deg   (target <= 0.10 m, 5 deg)\n"
       "  collisions                  %d                (target 0)\n"
-      "  localization error          max %.3f m, RMS %.3f m over %zu scored poses (target <= 0.10 m,\n"
+      "  localization error          max %.3f m, RMS %.3f m over %zu scored poses (target <= 0.10 "
+      "m,\n"
       "                              at least one); %zu poses while driving, %.1f %% not ok\n"
       "  calibration error           %.2f mm, %.2f mrad\n"
       "  alignment error             %.4f m, %.3f deg (at the device)\n"
@@ -323,9 +324,9 @@ int Main(int argc, char** argv) {
       failure.empty() ? "" : (" (" + failure + ")").c_str(), report["goal_error_m"].get<double>(),
       report["goal_error_deg"].get<double>(), world.pepper.CollisionCount(), max_error,
       count ? std::sqrt(sum_sq / count) : NAN, count, emitted,
-      emitted ? 100.0 * static_cast<double>(not_ok) / emitted : 0.0, calibration_mm, calibration_mrad, alignment_m,
-      alignment_deg, report["reanchors"].get<int>(), report["duration_s"].get<double>(),
-      report["wall_s"].get<double>(), met ? "met" : "NOT met");
+      emitted ? 100.0 * static_cast<double>(not_ok) / emitted : 0.0, calibration_mm,
+      calibration_mrad, alignment_m, alignment_deg, report["reanchors"].get<int>(),
+      report["duration_s"].get<double>(), report["wall_s"].get<double>(), met ? "met" : "NOT met");
   if (args->Has("report")) {
     if (Status s = common::WriteFileAtomically(args->Get("report", ""), report.dump(2) + "\n");
         !s.ok)

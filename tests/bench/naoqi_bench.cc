@@ -10,6 +10,7 @@
 #include <chrono>
 #include <cstdio>
 #include <functional>
+#include <qi/log.hpp>
 #include <string>
 
 #include "sdk/naoqi/fake_naoqi.h"
@@ -37,6 +38,7 @@ std::vector<double> Time(int calls, const std::function<void()>& call) {
 
 int main(int argc, char** argv) {
   using namespace holonav;
+  qi::log::setLogLevel(qi::LogLevel_Error);  // qi's service-directory chatter off the table
   int calls = 2000;
   for (int i = 1; i + 1 < argc; ++i) {
     if (std::string(argv[i]) == "--calls") calls = std::max(10, std::atoi(argv[i + 1]));

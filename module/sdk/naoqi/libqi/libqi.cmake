@@ -75,7 +75,9 @@ else()
 endif()
 file(SHA256 "${HOLONAV_QI_SHIM}" _shim_key)
 # How it is built (the options below): a change here is a new cache entry.
-set(_recipe "Release;BUILD_TESTING=OFF;WITH_SYSTEMD=OFF")
+# -O1: libqi's build is ~15 min of a fresh machine's CI at -O3; a call's cost over qi is
+# syscalls and thread hand-offs (docs/benchmarks.md), not libqi's own code.
+set(_recipe "Release;-O1;BUILD_TESTING=OFF;WITH_SYSTEMD=OFF")
 string(SHA256 _key "${_source_key}|${_shim_key}|${_recipe}|${CMAKE_CXX_COMPILER_ID}-${CMAKE_CXX_COMPILER_VERSION}|boost-${Boost_VERSION}")
 string(SUBSTRING "${_key}" 0 16 _key)
 set(HOLONAV_LIBQI_PREFIX "${HOLONAV_LIBQI_CACHE}/libqi-${HOLONAV_LIBQI_VERSION}-${_key}")
@@ -127,7 +129,8 @@ if(NOT EXISTS "${_stamp}")
   endif()
   _holonav_run(configure "${_build}/configure.log"
     "${CMAKE_COMMAND}" -S "${holonav_libqi_SOURCE_DIR}" -B "${_build}"
-    -DCMAKE_BUILD_TYPE=Release -DBUILD_TESTING=OFF -DWITH_SYSTEMD=OFF
+    -DCMAKE_BUILD_TYPE=Release "-DCMAKE_CXX_FLAGS_RELEASE=-O1 -DNDEBUG"
+    -DBUILD_TESTING=OFF -DWITH_SYSTEMD=OFF
     "-DCMAKE_CXX_COMPILER=${CMAKE_CXX_COMPILER}" ${_launcher}
     "-DCMAKE_CXX_FLAGS=-include ${HOLONAV_QI_SHIM}"
     "-DBoost_DIR=${Boost_DIR}" "-DCMAKE_INSTALL_PREFIX=${HOLONAV_LIBQI_PREFIX}"
