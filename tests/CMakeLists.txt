@@ -166,6 +166,11 @@ target_link_libraries(http_test PRIVATE holonav_http holonav_sim_service)
 
 # The libqi adapter against fake NAOqi services in real qi sessions (-DHOLONAV_WITH_NAOQI=ON;
 # ./run's default). ctest names start with "naoqi.".
+if(NOT HOLONAV_WITH_NAOQI)
+  add_test(NAME naoqi_not_built COMMAND sh -c
+           "echo 'built without the NAOqi adapter (-DHOLONAV_WITH_NAOQI=OFF): its tests did not run'; exit 77")
+  set_tests_properties(naoqi_not_built PROPERTIES SKIP_RETURN_CODE 77)
+endif()
 if(HOLONAV_WITH_NAOQI)
   add_executable(naoqi_adapter_test naoqi/naoqi_adapter_test.cc)
   target_link_libraries(naoqi_adapter_test PRIVATE GTest::gtest_main holonav_fake_naoqi
