@@ -540,8 +540,10 @@ void HoloNavService::OnRobotUnavailable(const std::string& reason) {
 }
 
 void HoloNavService::RobotUnavailable(const std::string& reason, bool reported) {
+  bool newly = false;
   {
     std::lock_guard<std::mutex> lock(mutex_);
+    newly = robot_unavailable_.empty();
     auto& nav = status_.navigation;
     if (nav.state != NavigationState::kIdle) {
       nav.state = NavigationState::kIdle;
@@ -555,7 +557,8 @@ void HoloNavService::RobotUnavailable(const std::string& reason, bool reported) 
       UpdateOverallLocked(robot_.clock.Now(), reason);
     }
   }
-  if (robot_.interrupt) robot_.interrupt();
+  // Once per outage: while it lasts every robot period fails again, and stopping is moot.
+  if (newly && robot_.interrupt) robot_.interrupt();
   Publish(false);
 }
 
