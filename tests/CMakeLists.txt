@@ -154,6 +154,14 @@ add_test(NAME package_bundle_runs_without_system_libraries COMMAND bash
          ${HOLONAV_SHARED_DATA}/maps/willow-2010-02-18-0.10.yaml ${CMAKE_BINARY_DIR}/test-tmp/bundle)
 set_tests_properties(package_bundle_runs_without_system_libraries PROPERTIES SKIP_RETURN_CODE 77
                      RUN_SERIAL TRUE)
+# ... and with glibc bundled too (what the robot's i686 package does, module/tools/robot_build.sh):
+# the package's own loader resolves every library, libc's included, from its lib/.
+add_test(NAME package_bundle_with_glibc_runs_on_its_own_loader COMMAND bash
+         ${CMAKE_CURRENT_SOURCE_DIR}/package/bundle_test.sh ${CMAKE_SOURCE_DIR} $<TARGET_FILE:holonav>
+         ${HOLONAV_SHARED_DATA}/maps/willow-2010-02-18-0.10.yaml ${CMAKE_BINARY_DIR}/test-tmp/bundle-glibc
+         --bundle-glibc)
+set_tests_properties(package_bundle_with_glibc_runs_on_its_own_loader PROPERTIES SKIP_RETURN_CODE 77
+                     RUN_SERIAL TRUE)
 
 # The headless demo (the paper's Fig. 7 as a script through the web API); fails unless every
 # target is met. Its report goes to build/artifacts/demo-report.json. Timing-sensitive: alone.

@@ -1,5 +1,6 @@
 // holonav: the HoloNav service.
-//   holonav --sim [--config F] [--map M.yaml] [--port 9090] [--http-port 8080] [--state-dir D]
+//   holonav --sim [--config F] [--map M.yaml] [--web-root DIR] [--port 9090] [--http-port 8080]
+//   [--state-dir D]
 //                 [--token-file F] [--seconds S] [--seed N] [--fast] [--no-companion]
 //                 [--frames ros-sharp|roslibjs] [--allow-origin O1,O2]
 //   holonav --robot tcp://HOST:9559 [--config F] [--tablet-host H] [the ports and files above]
@@ -11,7 +12,8 @@
 // --port; any ROS# / roslibjs client may connect with the token), the service and its web page.
 // With --no-companion no app is simulated: an outside client is the device. The config file
 // (docs/config.md) sets the map, ports, files and limits; flags override it. State files (the
-// calibration, the app's token) live in --state-dir (default: the current folder).
+// calibration, the app's token) live in --state-dir (default: the current folder). --web-root
+// serves the page from DIR (default: the config's http.web_root, else this build's web/).
 // --allow-origin adds browser origins the bridge accepts (a web viewer such as Foxglove's, or a
 // roslibjs page served elsewhere; the config's bridge.allowed_origins). --fast runs the
 // simulation at ten times the wall clock. Prints one status line a second. Stops
@@ -38,10 +40,12 @@ namespace {
 
 constexpr const char* kTool = "holonav";
 constexpr const char* kUsage =
-    "usage: holonav --sim [--config F] [--map M.yaml] [--port 9090] [--http-port 8080]\n"
+    "usage: holonav --sim [--config F] [--map M.yaml] [--web-root DIR] [--port 9090] [--http-port "
+    "8080]\n"
     "                     [--state-dir D] [--token-file F] [--seconds S] [--seed N] [--fast]\n"
     "                     [--no-companion] [--frames ros-sharp|roslibjs] [--allow-origin O1,O2]\n"
-    "       holonav --robot tcp://HOST:9559 [--config F] [--map M.yaml] [--port 9090]\n"
+    "       holonav --robot tcp://HOST:9559 [--config F] [--map M.yaml] [--web-root DIR] [--port "
+    "9090]\n"
     "                     [--http-port 8080] [--state-dir D] [--token-file F] [--tablet-host H]\n"
     "                     [--allow-origin O1,O2]   (a build with -DHOLONAV_WITH_NAOQI=ON)\n";
 
@@ -49,11 +53,11 @@ volatile std::sig_atomic_t g_stop = 0;
 void OnSignal(int) { g_stop = 1; }
 
 int Main(int argc, char** argv) {
-  auto args =
-      tools::Args::Parse(argc, argv, 1,
-                         {"config", "map", "port", "http-port", "state-dir", "token-file",
-                          "seconds", "seed", "frames", "allow-origin", "robot", "tablet-host"},
-                         {"sim", "fast", "no-companion", "help"});
+  auto args = tools::Args::Parse(
+      argc, argv, 1,
+      {"config", "map", "web-root", "port", "http-port", "state-dir", "token-file", "seconds",
+       "seed", "frames", "allow-origin", "robot", "tablet-host"},
+      {"sim", "fast", "no-companion", "help"});
   if (!args) return tools::Usage(kTool, args.error(), kUsage);
   if (args->Has("help")) {
     std::printf("%s", kUsage);
@@ -83,6 +87,7 @@ int Main(int argc, char** argv) {
     config = *defaults;
   }
   if (args->Has("map")) config.service.map_yaml = args->Get("map", "");
+  if (args->Has("web-root")) config.http.web_root = args->Get("web-root", "");
   const std::string state_dir = args->Get("state-dir", ".");
   if (!args->Has("config")) {
     config.service.calibration_path = state_dir + "/holonav-calibration.json";

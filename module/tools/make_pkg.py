@@ -2,15 +2,20 @@
 """Builds HoloNav's Pepper package (.pkg) as qipkg lays it out: a zip with manifest.xml at its
 root and every path the manifest names relative to that root.
 
-    make_pkg.py --source DIR --binary build/module/holonav --map M.yaml --out DIR [--bundle-libs]
+    make_pkg.py --source DIR --binary build/module/holonav --map M.yaml --out DIR
+                [--bundle-libs [--bundle-glibc]]
 
 Contents: manifest.xml and holonav.pml (the Choregraphe project, next to it), behaviors/ (the Choregraphe project), web/ (the page), bin/holonav,
 holonav.json (the robot's config, module/service/holonav.robot.json), maps/floor.yaml + .pgm.
 With --bundle-libs, every shared library the binary loads except glibc's own (ldd's list) goes
 into lib/, and bin/holonav and those libraries get the run path $ORIGIN/../lib and $ORIGIN
 (patchelf), so the package runs where none of them is installed (tests/package/bundle_test.sh
-checks that with the system's copies hidden). glibc stays the system's: a robot with an older
-glibc needs its loader bundled too (docs/naoqi.md).
+checks that with the system's copies hidden). glibc stays the system's unless --bundle-glibc:
+then glibc's libraries, its name-service modules and its loader go into lib/ as well, the binary
+becomes bin/holonav.bin and bin/holonav is a shell script that starts it through lib/'s loader
+with lib/ as the only library path, so a system with an older glibc (Pepper's NAOqi 2.5) never
+lends it its own (module/tools/robot_build.sh; docs/naoqi.md). The manifest in the package then
+also marks the loader executable.
 Exit status: 0 written, 1 a file is missing, 2 bad usage. The package is written to a
 temporary name and renamed, so a half-written .pkg never exists."""
 
@@ -37,8 +42,9 @@ GLIBC = {"libc.so.6", "libm.so.6", "libpthread.so.0", "libdl.so.2", "librt.so.1"
          "ld-linux-x86-64.so.2", "ld-linux.so.2", "linux-vdso.so.1", "linux-gate.so.1"}
 
 
-def shared_libraries(binary):
-    """(soname, path) of every library the binary loads, but glibc's (ldd: transitive)."""
+def shared_libraries(binary, with_glibc=False):
+    """(soname, path) of every library the binary loads (ldd: transitive), but glibc's unless
+    `with_glibc`; then glibc's loader (ldd's line without "=>") too."""
     try:
         out = subprocess.run(["ldd", binary], capture_output=True, text=True, check=True).stdout
     except (OSError, subprocess.CalledProcessError) as error:
@@ -46,11 +52,40 @@ def shared_libraries(binary):
     libs = []
     for line in out.splitlines():
         m = re.match(r"\s*(\S+)\s+=>\s+(\S+)\s+\(", line)
-        if m and m.group(1) not in GLIBC:
+        loader = re.match(r"\s*(/\S*/(ld-linux[^/\s]*))\s+\(", line)
+        if m and (with_glibc or m.group(1) not in GLIBC):
             libs.append((m.group(1), m.group(2)))
+        elif loader and with_glibc:
+            libs.append((loader.group(2), loader.group(1)))
         elif "not found" in line:
             fail("%s: a library is not found: %s" % (binary, line.strip()))
     return libs
+
+
+# glibc loads these itself (getaddrinfo, getpwnam): not in ldd's list, bundled with glibc.
+NSS_MODULES = ("libnss_files.so.2", "libnss_dns.so.2")
+
+# bin/holonav with --bundle-glibc. LOADER is the loader's name (ld-linux.so.2 on i686).
+WRAPPER = """#!/bin/sh
+# Starts holonav.bin through the glibc it was built with, in ../lib, never the system's (an
+# older one on Pepper's NAOqi 2.5): its loader, with ../lib as the only library path.
+here=$(cd "$(dirname "$0")" && pwd)
+exec "$here/../lib/LOADER" --library-path "$here/../lib" "$here/holonav.bin" "$@"
+"""
+
+
+def with_executables(manifest_path, executables):
+    """manifest.xml's text with <executableFiles> listing `executables` (PackageManager sets the
+    executable bit on those files only)."""
+    with open(manifest_path) as f:
+        text = f.read()
+    entries = "".join('\n        <file path="%s" />' % path for path in executables)
+    text, count = re.subn(r"<executableFiles>.*?\n(\s*)</executableFiles>",
+                          lambda m: "<executableFiles>" + entries + "\n" + m.group(1) +
+                          "</executableFiles>", text, flags=re.S)
+    if count != 1:
+        fail("%s has no single <executableFiles> element" % manifest_path)
+    return text
 
 
 def with_run_path(path, run_path, workdir):
@@ -74,7 +109,11 @@ def main():
     parser.add_argument("--out", required=True, help="folder for holonav-<version>.pkg")
     parser.add_argument("--bundle-libs", action="store_true",
                         help="carry the binary's shared libraries (but glibc) in lib/")
+    parser.add_argument("--bundle-glibc", action="store_true",
+                        help="with --bundle-libs: glibc and its loader too, started by bin/holonav")
     args = parser.parse_args()
+    if args.bundle_glibc and not args.bundle_libs:
+        parser.error("--bundle-glibc needs --bundle-libs")
     workdir = tempfile.mkdtemp(prefix="holonav-pkg-")
 
     manifest_path = os.path.join(args.source, "manifest.xml")
@@ -110,10 +149,30 @@ def main():
     for arc, path in files.items():
         if path is not None and not os.path.isfile(path):
             fail("%s (for %s) is missing" % (path, arc))
+    executables = ["bin/holonav"]
+    manifest_text = None  # the manifest as it is, unless the executables change
     if args.bundle_libs:
-        for soname, path in shared_libraries(args.binary):
-            files["lib/" + soname] = with_run_path(path, "$ORIGIN", workdir)
+        loader = None
+        for soname, path in shared_libraries(args.binary, args.bundle_glibc):
+            if soname in GLIBC:  # glibc's own files as they are: no run path in the loader
+                files["lib/" + soname] = path
+                loader = soname if soname.startswith("ld-linux") else loader
+            else:
+                files["lib/" + soname] = with_run_path(path, "$ORIGIN", workdir)
         files["bin/holonav"] = with_run_path(args.binary, "$ORIGIN/../lib", workdir)
+        if args.bundle_glibc:
+            if loader is None:
+                fail("%s: ldd names no loader to bundle" % args.binary)
+            libc_dir = os.path.dirname(files["lib/libc.so.6"])
+            for name in NSS_MODULES:
+                if os.path.isfile(os.path.join(libc_dir, name)):
+                    files["lib/" + name] = os.path.join(libc_dir, name)
+            files["bin/holonav.bin"] = files["bin/holonav"]
+            files["bin/holonav"] = os.path.join(workdir, "holonav-wrapper")
+            with open(files["bin/holonav"], "w") as f:
+                f.write(WRAPPER.replace("LOADER", loader))
+            executables.append("lib/" + loader)
+            manifest_text = with_executables(manifest_path, executables)
     os.makedirs(args.out, exist_ok=True)
     target = os.path.join(args.out, "holonav-%s.pkg" % version)
     temporary = target + ".tmp-%d" % os.getpid()
@@ -123,9 +182,12 @@ def main():
                 pkg.writestr(arc, re.sub(r"^image:\s*\S+", "image: " + image_name, yaml_text,
                                          flags=re.M))
                 continue
+            if arc == "manifest.xml" and manifest_text is not None:
+                pkg.writestr(arc, manifest_text)
+                continue
             info = zipfile.ZipInfo.from_file(path, arc)
             info.compress_type = zipfile.ZIP_DEFLATED
-            if arc.startswith("bin/"):
+            if arc.startswith("bin/") or arc in executables:
                 # A regular file, rwxr-xr-x, made on Unix: what unzip and PackageManager read.
                 info.external_attr = (stat.S_IFREG | 0o755) << 16
                 info.create_system = 3

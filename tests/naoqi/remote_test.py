@@ -10,7 +10,11 @@ the simulated companion app pairing through the page's key as a person would:
   2. NAOqi killed (SIGKILL): the service stops and reports "robot_unavailable"; NAOqi started
      again on the same port: the service reconnects, the app pairs again, goals are taken.
 
-    remote_test.py BUILD_DIR WORK_DIR [--report F]
+    remote_test.py BUILD_DIR WORK_DIR [--report F] [--package DIR]
+
+With --package, the holonav under test is an unpacked package's bin/holonav (its map and web
+page), for instance the robot's i686 build (module/tools/robot_build.sh), against this build's
+fake NAOqi (x86-64): the same qi protocol between a 32-bit and a 64-bit libqi.
 Exit status 0 when every check holds. Every wait is on a condition with a deadline.
 """
 
@@ -29,7 +33,10 @@ import urllib.request
 
 BUILD, WORK = sys.argv[1], sys.argv[2]
 REPORT = sys.argv[sys.argv.index("--report") + 1] if "--report" in sys.argv else None
-HOLONAV = os.path.join(BUILD, "module", "holonav")
+PACKAGE = sys.argv[sys.argv.index("--package") + 1] if "--package" in sys.argv else None
+HOLONAV = os.path.join(PACKAGE, "bin", "holonav") if PACKAGE else os.path.join(BUILD, "module", "holonav")
+PACKAGE_ARGS = (["--map", os.path.join(PACKAGE, "maps", "floor.yaml"),
+                 "--web-root", os.path.join(PACKAGE, "web")] if PACKAGE else [])
 FAKE = os.path.join(BUILD, "module", "holonav-fake-naoqi")
 START_POSE = (40.0, 45.0, -2.0)  # willow's long corridor (the demo's start)
 GOAL = (36.5, 37.3, -2.0)  # ~9 m down the corridor
@@ -153,7 +160,8 @@ def main():
     fake, url = start_fake("tcp://127.0.0.1:0", truth_file)
     started = time.time()
     holonav = Process([HOLONAV, "--robot", url, "--state-dir", state_dir, "--port", "0",
-                       "--http-port", "0", "--tablet-host", "127.0.0.1"], "holonav --robot")
+                       "--http-port", "0", "--tablet-host", "127.0.0.1"] + PACKAGE_ARGS,
+                      "holonav --robot")
     children.append(holonav)
     http_port = int(holonav.wait_line(r"web page on port (\d+)", 120).group(1))
     with open(os.path.join(state_dir, "holonav-operator-key")) as f:

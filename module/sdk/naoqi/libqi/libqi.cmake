@@ -78,7 +78,9 @@ file(SHA256 "${HOLONAV_QI_SHIM}" _shim_key)
 # -O1: libqi's build is ~15 min of a fresh machine's CI at -O3; a call's cost over qi is
 # syscalls and thread hand-offs (docs/benchmarks.md), not libqi's own code.
 set(_recipe "Release;-O1;BUILD_TESTING=OFF;WITH_SYSTEMD=OFF")
-string(SHA256 _key "${_source_key}|${_shim_key}|${_recipe}|${CMAKE_CXX_COMPILER_ID}-${CMAKE_CXX_COMPILER_VERSION}|boost-${Boost_VERSION}")
+# The target architecture too (x86_64-linux-gnu here, i386-linux-gnu in the robot's root,
+# module/tools/robot_build.sh): one cache folder may serve both.
+string(SHA256 _key "${_source_key}|${_shim_key}|${_recipe}|${CMAKE_CXX_COMPILER_ID}-${CMAKE_CXX_COMPILER_VERSION}|boost-${Boost_VERSION}|${CMAKE_CXX_LIBRARY_ARCHITECTURE}")
 string(SUBSTRING "${_key}" 0 16 _key)
 set(HOLONAV_LIBQI_PREFIX "${HOLONAV_LIBQI_CACHE}/libqi-${HOLONAV_LIBQI_VERSION}-${_key}")
 set(_stamp "${HOLONAV_LIBQI_PREFIX}/holonav-libqi.stamp")
