@@ -55,7 +55,7 @@ holonav_test(calibration_test unit/calibration_test.cc)
 target_link_libraries(calibration_test PRIVATE holonav_calibration holonav_sim holonav_behavior)
 
 holonav_test(localization_test unit/localization_test.cc)
-target_link_libraries(localization_test PRIVATE holonav_localization holonav_sim)
+target_link_libraries(localization_test PRIVATE holonav_localization holonav_sim holonav_test_support)
 
 holonav_test(nav_test unit/nav_test.cc)
 target_link_libraries(nav_test PRIVATE holonav_planning holonav_dwa holonav_sim)
@@ -64,7 +64,7 @@ holonav_test(alignment_test unit/alignment_test.cc)
 target_link_libraries(alignment_test PRIVATE holonav_alignment holonav_sim)
 
 # The willow drive with drift and re-anchoring (a test and a benchmark share it).
-add_library(holonav_test_support support/willow_drive.cc)
+add_library(holonav_test_support support/willow_drive.cc support/shake_stream.cc)
 target_include_directories(holonav_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(holonav_test_support PUBLIC holonav_alignment holonav_planning holonav_dwa holonav_localization
   holonav_sim PRIVATE holonav_warnings)

@@ -52,6 +52,20 @@ Result<Eigen::Isometry3d> HeadTDeviceFromCalibrationJson(const json& j) {
   return PoseFromJson(j["head_T_device"], "head_T_device");
 }
 
+Result<std::optional<EncoderLagRecord>> EncoderLagFromCalibrationJson(const json& j) {
+  if (!j.is_object() || !j.contains("encoder_lag")) return std::optional<EncoderLagRecord>();
+  const json& e = j["encoder_lag"];
+  if (!e.is_object() || !e.contains("lag_s") || !e.contains("sigma_s") || !e["lag_s"].is_number() ||
+      !e["sigma_s"].is_number()) {
+    return Error{"encoder_lag: expected {\"lag_s\": number, \"sigma_s\": number}"};
+  }
+  EncoderLagRecord r{e["lag_s"].get<double>(), e["sigma_s"].get<double>()};
+  if (!(r.lag_s >= 0.0 && r.lag_s <= 1.0)) return Error{"encoder_lag.lag_s: must be in [0, 1] s"};
+  if (!(r.sigma_s > 0.0 && r.sigma_s <= 1.0))
+    return Error{"encoder_lag.sigma_s: must be in (0, 1] s"};
+  return std::optional<EncoderLagRecord>(r);
+}
+
 std::string NowIso8601() {
   const std::time_t now = std::time(nullptr);
   std::tm utc{};

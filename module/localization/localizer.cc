@@ -67,8 +67,8 @@ void Localizer::AddRobotSample(const RobotSample& sample) {
     robot_.insert(it, sample);
   } else {
     robot_.push_back(sample);
-    const Isometry3d odom_T_head = sample.odom_T_foot * sample.head_T_foot.inverse(Eigen::Isometry);
-    lag_.AddEncoders(sample.stamp, geometry::RotationOf(odom_T_head));
+    lag_.AddEncoders(sample.stamp,
+                     geometry::RotationOf(sample.head_T_foot.inverse(Eigen::Isometry)));
   }
   while (robot_.size() > 2 &&
          robot_.front().stamp < robot_.back().stamp - options_.robot_buffer_s) {
@@ -91,11 +91,22 @@ void Localizer::AddDeviceSample(const DeviceSample& sample) {
   last_tracking_ok_ = sample.tracking_ok;
   clock_.Add(sample.stamp, sample.received);
   if (sample.tracking_ok) {
-    lag_.AddDevice(clock_.ToRobotTime(sample.stamp), geometry::RotationOf(sample.world_T_device));
+    lag_.AddDevice(sample.stamp, clock_.Offset().value_or(0.0),
+                   geometry::RotationOf(sample.world_T_device),
+                   BaseYawRate(clock_.ToRobotTime(sample.stamp)));
   }
   const Vector3d offset = sample.world_T_device.translation() - anchor_in_world_;
   distance_from_anchor_ = offset.head<2>().norm();
   pending_.push_back(sample);
+}
+
+double Localizer::BaseYawRate(double t) const {
+  constexpr double kSpan = 0.05;
+  const auto before = RobotAt(t - kSpan),
+             after = RobotAt(std::min(t, robot_.empty() ? t : robot_.back().stamp));
+  if (!before || !after || after->stamp - before->stamp < 0.5 * kSpan) return 0.0;
+  const Isometry3d motion = before->odom_T_foot.inverse(Eigen::Isometry) * after->odom_T_foot;
+  return geometry::YawOnFloor(motion).value_or(0.0) / (after->stamp - before->stamp);
 }
 
 std::optional<RobotSample> Localizer::RobotAt(double t) const {
@@ -122,7 +133,8 @@ std::vector<FootPose> Localizer::TakeReady() {
     const double t = clock_.ToRobotTime(sample.stamp);
     const double lag = options_.lag_compensation ? lag_.Lag().value_or(0.0) : 0.0;
     const double t_joints = t + lag;
-    if (robot_.empty() || robot_.back().stamp < t_joints) {
+    // The encoders must reach kSpeedSpan past the instant (the start-up check's speed).
+    if (robot_.empty() || robot_.back().stamp < t_joints + kSpeedSpan) {
       // Wait for the encoders to reach the instant, unless they never will.
       const double newest = robot_.empty() ? -1e300 : robot_.back().stamp;
       if (newest - sample.received > options_.max_wait_s) {
@@ -185,6 +197,9 @@ std::vector<FootPose> Localizer::TakeReady() {
       if (t < suspect_until_) {
         pose.state = LocalizationState::kSuspect;
         pose.reason = suspect_reason_;
+      } else if (std::string why = InitializingReason(t, t_joints); !why.empty()) {
+        pose.state = LocalizationState::kInitializing;
+        pose.reason = std::move(why);
       } else {
         pose.state = LocalizationState::kOk;
       }
@@ -196,6 +211,36 @@ std::vector<FootPose> Localizer::TakeReady() {
     pending_.pop_front();
   }
   return ready;
+}
+
+std::string Localizer::InitializingReason(double t, double t_joints) const {
+  if (!clock_.Backed()) return "clock offset: too few HoloLens stamps yet";
+  if (!options_.lag_compensation) return "";
+  // How fast head_T_foot changes at the joints' instant, from the encoders over ±kSpeedSpan
+  // (the pose waits for them: TakeReady): its rotation (rad/s) and the foot's speed in the head
+  // frame (m/s). A span, not neighbouring samples, so that the encoders' noise does not pass for
+  // motion; centred, so that an accelerating head is not seen late. A lag error δ moves
+  // head_T_foot by δ times these, to first order.
+  const auto before = RobotAt(t_joints - kSpeedSpan), after = RobotAt(t_joints + kSpeedSpan);
+  if (!before || !after) return "head speed unknown: no encoder data around this pose";
+  const double angular_speed = geometry::AngleBetween(geometry::RotationOf(before->head_T_foot),
+                                                      geometry::RotationOf(after->head_T_foot)) /
+                               (2 * kSpeedSpan);
+  const double foot_speed =
+      (after->head_T_foot.translation() - before->head_T_foot.translation()).norm() /
+      (2 * kSpeedSpan);
+  // The 3σ lag error; with no estimate at all the lag is within the search range.
+  const double lag_error_s = std::min(3.0 * lag_.LagSigma(t), options_.lag.max_lag_s);
+  const double error_rad = lag_error_s * angular_speed;
+  const double error_m = lag_error_s * foot_speed;
+  if (error_rad > options_.max_lag_error_rad || error_m > options_.max_lag_error_m) {
+    std::ostringstream reason;
+    reason.precision(1);
+    reason << std::fixed << "encoder lag not yet measured well enough: ±" << 1000.0 * lag_error_s
+           << " ms while the head turns at " << angular_speed << " rad/s";
+    return reason.str();
+  }
+  return "";
 }
 
 Localizer::Health Localizer::HealthAt(double now) const {
@@ -210,6 +255,8 @@ Localizer::Health Localizer::HealthAt(double now) const {
   }
   if (!last_tracking_ok_) return {LocalizationState::kLost, "HoloLens tracking lost"};
   if (!previous_) return {LocalizationState::kInitializing, "waiting for robot data"};
+  if (previous_->state == LocalizationState::kInitializing)
+    return {LocalizationState::kInitializing, previous_->reason};
   if (previous_->robot_time < suspect_until_) return {LocalizationState::kSuspect, suspect_reason_};
   return {LocalizationState::kOk, ""};
 }

@@ -7,6 +7,14 @@
 //     are read `lag` later (EncoderLagEstimator), odometry at the instant itself. A device pose
 //     waits until the robot samples cover the instant it needs (so the output lags the input
 //     by about the encoder lag), and is dropped when they never will.
+//   - Start-up: a pose is `initializing` until the clock offset is backed by enough stamps and
+//     the encoder lag is known well enough for the head's current motion: a lag error δ moves
+//     head_T_foot by δ times its rate of change, so the pose waits while 3·σ_lag times the
+//     head's angular speed relative to the foot (encoders, ±kSpeedSpan about the joints'
+//     instant: a pose waits that much longer for them) exceeds max_lag_error_rad, or 3·σ_lag
+//     times the foot's speed in the head frame exceeds max_lag_error_m. A still head needs no lag;
+//     a shaking one needs it measured (σ_lag from EncoderLagEstimator, which starts from the prior;
+//     with no estimate at all, 3σ is the whole search range, lag.max_lag_s).
 //   - Health: lost when the newest device pose is older than stale_after_s, when tracking is
 //     lost, or before the first pose; suspect for suspect_hold_s after a jump (the foot moved
 //     differently from what odometry says by more than jump_position_m / jump_yaw_rad). Jumps
@@ -47,6 +55,11 @@ struct LocalizerOptions {
   double robot_buffer_s = 3.0;       ///< robot samples kept
   double max_wait_s = 0.5;           ///< a device pose waiting longer for robot data is dropped
   double reanchor_distance_m = 4.0;  ///< NeedsReanchor() beyond this from the anchor
+  /// Start-up (header): the most a 3σ lag error may move the foot, and turn it: half the
+  /// localization target (2 cm), and 1.15° of its 2° (the device's own heading noise and the
+  /// floor correction's residual take the rest).
+  double max_lag_error_m = 0.01;
+  double max_lag_error_rad = 0.02;
   ClockOffsetOptions clock;
   LagOptions lag;
   Status Validate() const;
@@ -70,6 +83,9 @@ struct LocalizerCounters {
   std::size_t out_of_order = 0, duplicates = 0, no_robot_data = 0, jumps = 0;
 };
 
+/// Half the span over which the start-up check takes the head's speed (s).
+inline constexpr double kSpeedSpan = 0.05;
+
 class Localizer {
  public:
   /// `head_T_device` from the off-line calibration. Options must be valid.
@@ -84,6 +100,13 @@ class Localizer {
     previous_.reset();
     previous_odom_T_foot_.reset();
     suspect_until_ = -1e300;
+  }
+
+  /// A new mount (a calibration just solved): the next pose starts a new track; the clock
+  /// offset and the encoder lag, which do not depend on the mount, are kept.
+  void SetHeadTDevice(const Eigen::Isometry3d& head_T_device) {
+    device_T_head_ = head_T_device.inverse(Eigen::Isometry);
+    ResetTrack();
   }
 
   void AddRobotSample(const RobotSample& sample);
@@ -103,11 +126,21 @@ class Localizer {
   bool NeedsReanchor() const { return distance_from_anchor_ > options_.reanchor_distance_m; }
   std::optional<double> ClockOffset() const { return clock_.Offset(); }
   std::optional<double> EncoderLag() const { return lag_.Lag(); }
+  /// The lag's standard deviation (s) at robot time `now` (infinite with no estimate).
+  double EncoderLagSigma(double now) const { return lag_.LagSigma(now); }
+  /// Lag windows measured (0: the lag in use is the prior).
+  std::size_t LagMeasurements() const { return lag_.Measurements(); }
   const LocalizerCounters& Counters() const { return counters_; }
   const LocalizerOptions& Options() const { return options_; }
 
  private:
   std::optional<RobotSample> RobotAt(double t) const;
+  /// The base's yaw rate (rad/s, wheel odometry) over the 50 ms up to robot time t (0 without
+  /// odometry there).
+  double BaseYawRate(double t) const;
+  /// Why a pose at robot time t (joints read at t_joints) is still initializing; empty: it is
+  /// not (header: Start-up).
+  std::string InitializingReason(double t, double t_joints) const;
 
   LocalizerOptions options_;
   Eigen::Isometry3d device_T_head_;

@@ -38,26 +38,46 @@ double ValueAt(const std::deque<std::pair<double, double>>& track, double t, std
 
 }  // namespace
 
+EncoderLagEstimator::EncoderLagEstimator(const LagOptions& options) : options_(options) {
+  if (options_.prior_s) {
+    lag_ = *options_.prior_s;
+    variance_ = options_.prior_sigma_s * options_.prior_sigma_s;
+  }
+}
+
+double EncoderLagEstimator::LagSigma(double now) const {
+  if (!lag_ || !std::isfinite(variance_)) return INFINITY;
+  // Before the first sample the prior's variance holds; after, the drift adds up.
+  const double elapsed = std::isfinite(variance_time_) ? std::max(0.0, now - variance_time_) : 0.0;
+  return std::sqrt(variance_ + options_.drift_s_per_sqrt_s * options_.drift_s_per_sqrt_s * elapsed);
+}
+
 void EncoderLagEstimator::AddSpeed(SpeedTrack& track,
                                    std::optional<std::pair<double, Quaterniond>>& last, double t,
-                                   const Quaterniond& q, double keep_s) {
+                                   const Quaterniond& q, double base_yaw_rate, double keep_s) {
   if (last && t <= last->first) return;  // out of order or repeated: ignored
   if (last && t - last->first < 0.2) {
     const double dt = t - last->first;
-    track.emplace_back(0.5 * (t + last->first), geometry::AngleBetween(last->second, q) / dt);
+    // q = last · exp([ω_body]× dt): ω_body in the moving frame, last·ω_body in the fixed one.
+    const Eigen::Vector3d w_fixed =
+        last->second * (geometry::ToRotationVector(last->second.conjugate() * q) / dt);
+    track.emplace_back(0.5 * (t + last->first),
+                       (w_fixed - base_yaw_rate * Eigen::Vector3d::UnitZ()).norm());
     while (!track.empty() && track.front().first < t - keep_s) track.pop_front();
   }
   last = std::make_pair(t, q);
 }
 
-void EncoderLagEstimator::AddDevice(double robot_time, const Quaterniond& world_q_device) {
-  AddSpeed(device_, last_device_, robot_time, world_q_device,
+void EncoderLagEstimator::AddDevice(double device_stamp, double clock_offset,
+                                    const Quaterniond& world_q_device, double base_yaw_rate_rad_s) {
+  AddSpeed(device_, last_device_, device_stamp, world_q_device, base_yaw_rate_rad_s,
            options_.window_s + options_.max_lag_s + 1.0);
-  MaybeUpdate(robot_time);
+  clock_offset_ = clock_offset;
+  MaybeUpdate(device_stamp - clock_offset);
 }
 
-void EncoderLagEstimator::AddEncoders(double robot_time, const Quaterniond& odom_q_head) {
-  AddSpeed(encoders_, last_encoders_, robot_time, odom_q_head,
+void EncoderLagEstimator::AddEncoders(double robot_time, const Quaterniond& foot_q_head) {
+  AddSpeed(encoders_, last_encoders_, robot_time, foot_q_head, 0.0,
            options_.window_s + options_.max_lag_s + 1.0);
 }
 
@@ -67,9 +87,12 @@ void EncoderLagEstimator::MaybeUpdate(double now) {
   const double dt = 1.0 / options_.rate_hz;
   // The device window ends max_lag before the newest encoder speed, so that every candidate
   // lag finds encoder data.
-  const double t_end = std::min(device_.back().first, encoders_.back().first - options_.max_lag_s);
+  // The device's speeds are on its clock; the window is on the robot's (today's offset).
+  const double offset = clock_offset_;
+  const double t_end =
+      std::min(device_.back().first - offset, encoders_.back().first - options_.max_lag_s);
   const double t_begin = t_end - options_.window_s;
-  if (t_begin < std::max(device_.front().first, encoders_.front().first)) return;
+  if (t_begin < std::max(device_.front().first - offset, encoders_.front().first)) return;
   last_update_ = now;  // an attempt on a full window (a too-early one retries at once)
   const int lags = static_cast<int>(std::round(options_.max_lag_s * options_.rate_hz));
   const std::size_t n = static_cast<std::size_t>(options_.window_s * options_.rate_hz);
@@ -77,7 +100,7 @@ void EncoderLagEstimator::MaybeUpdate(double now) {
   std::size_t hint = 0;
   double mean_square = 0.0;
   for (std::size_t i = 0; i < n; ++i) {
-    x[i] = ValueAt(device_, t_begin + i * dt, hint);
+    x[i] = ValueAt(device_, t_begin + offset + i * dt, hint);
     mean_square += std::isnan(x[i]) ? 0.0 : x[i] * x[i];
   }
   if (std::sqrt(mean_square / n) < options_.min_speed_rad_s) return;  // the head is too still
@@ -99,7 +122,71 @@ void EncoderLagEstimator::MaybeUpdate(double now) {
   }
   const double lag = (best + sub) * dt;
   correlation_ = correlation[best];
-  lag_ = lag_ ? (1.0 - options_.smoothing) * *lag_ + options_.smoothing * lag : lag;
+
+  // The window's standard error (header): fit e = a·d + b at the lag, then the residual's
+  // variance over the slope energy of the scaled encoder signal.
+  const double shift = (best + sub);  // in grid steps
+  auto encoder_at = [&](double i) {   // y at fractional grid index i (linear)
+    const double f = std::floor(i);
+    const std::size_t k = static_cast<std::size_t>(f);
+    if (k + 1 >= y.size()) return static_cast<double>(NAN);
+    return y[k] + (y[k + 1] - y[k]) * (i - f);
+  };
+  double sx = 0, sy = 0, sxx = 0, sxy = 0;
+  std::size_t m = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double e = encoder_at(i + shift);
+    if (std::isnan(x[i]) || std::isnan(e)) continue;
+    sx += x[i], sy += e, sxx += x[i] * x[i], sxy += x[i] * e, ++m;
+  }
+  const double var_x = sxx - sx * sx / m;
+  if (m < 20 || var_x <= 1e-12) return;
+  const double a = (sxy - sx * sy / m) / var_x, b = (sy - a * sx) / m;
+  // The slope over ±kSlope grid steps (50 ms): the signals are noisy speeds, and differences
+  // of neighbouring samples would count their noise as slope (and shrink σ).
+  constexpr std::size_t kSlope = 5;
+  double residual2 = 0, slope2 = 0;
+  std::size_t used = 0;
+  for (std::size_t i = kSlope; i + kSlope < n; ++i) {
+    const double e = encoder_at(i + shift);
+    if (std::isnan(x[i]) || std::isnan(x[i - kSlope]) || std::isnan(x[i + kSlope]) || std::isnan(e))
+      continue;
+    const double r = e - a * x[i] - b;
+    const double slope = a * (x[i + kSlope] - x[i - kSlope]) / (2.0 * kSlope * dt);
+    residual2 += r * r, slope2 += slope * slope, ++used;
+  }
+  if (used < 20 || slope2 <= 0.0) return;
+  // Raw samples in the window: the sparser of the two streams.
+  auto count_in = [&](const SpeedTrack& track, double begin, double end) {
+    std::size_t c = 0;
+    for (const auto& [t, v] : track) c += (t >= begin && t <= end) ? 1 : 0;
+    return c;
+  };
+  const std::size_t raw = std::min(count_in(device_, t_begin + offset, t_end + offset),
+                                   count_in(encoders_, t_begin + lag, t_end + lag));
+  const double oversampling =
+      std::max(1.0, static_cast<double>(used) / std::max<std::size_t>(raw, 1));
+  const double sigma =
+      std::max(options_.min_sigma_s, std::sqrt(residual2 / (used - 2) / slope2 * oversampling));
+
+  // The Kalman filter (header): predict to now, gate, update.
+  const double overlap = std::max(1.0, options_.window_s / options_.update_every_s);
+  const double measured_variance = sigma * sigma * overlap;
+  const double predicted = LagSigma(now) * LagSigma(now);
+  if (lag_ && std::isfinite(predicted) && measurements_ > 0 &&
+      std::abs(lag - *lag_) > 4.0 * std::sqrt(predicted + measured_variance)) {
+    return;  // an outlier against what earlier windows measured
+  }
+  if (!lag_ || !std::isfinite(predicted)) {
+    lag_ = lag;
+    variance_ = measured_variance;
+  } else {
+    const double gain = predicted / (predicted + measured_variance);
+    lag_ = *lag_ + gain * (lag - *lag_);
+    variance_ = (1.0 - gain) * predicted;
+  }
+  variance_time_ = now;
+  ++measurements_;
 }
 
 }  // namespace holonav::localization

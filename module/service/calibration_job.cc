@@ -90,7 +90,7 @@ Result<CalibrationInForce> CalibrationJob::Run(Method method,
   if (Status s = common::WriteFileAtomically(calibration_path_, doc.dump(2) + "\n"); !s.ok)
     return Error{"could not save the calibration: " + s.message};
   return CalibrationInForce{outcome.result->head_T_device,
-                            SummaryFromJson(doc, outcome.result->head_T_device)};
+                            SummaryFromJson(doc, outcome.result->head_T_device), std::nullopt};
 }
 
 Result<std::optional<CalibrationInForce>> CalibrationJob::Load(const std::string& path) {
@@ -103,8 +103,13 @@ Result<std::optional<CalibrationInForce>> CalibrationJob::Load(const std::string
     return Error{"the calibration file " + path + " is unusable (" + mount.error() +
                  "): calibrate again"};
   }
+  auto lag = io::EncoderLagFromCalibrationJson(*doc);
+  if (!lag) {
+    return Error{"the calibration file " + path + " is unusable (" + lag.error() +
+                 "): calibrate again"};
+  }
   return std::optional<CalibrationInForce>(
-      CalibrationInForce{*mount, SummaryFromJson(*doc, *mount)});
+      CalibrationInForce{*mount, SummaryFromJson(*doc, *mount), *lag});
 }
 
 }  // namespace holonav::service

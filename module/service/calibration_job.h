@@ -14,6 +14,7 @@
 #include "behavior/device_feed.h"
 #include "calibration/calibrate.h"
 #include "common/result.h"
+#include "io/calibration_json.h"
 #include "sdk/motion.h"
 #include "service/service_status.h"
 
@@ -23,6 +24,8 @@ namespace holonav::service {
 struct CalibrationInForce {
   Eigen::Isometry3d head_T_device = Eigen::Isometry3d::Identity();
   CalibrationSummary summary;
+  /// The encoders' lag, when the file recorded one (the localizer's prior then).
+  std::optional<io::EncoderLagRecord> encoder_lag;
 };
 
 class CalibrationJob {

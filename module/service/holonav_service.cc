@@ -56,6 +56,7 @@ Result<std::unique_ptr<HoloNavService>> HoloNavService::Create(Robot robot,
     service->status_.calibration.last_error = load_error;
   } else if (*loaded) {
     service->head_T_device_ = (*loaded)->head_T_device;
+    service->calibrated_lag_ = (*loaded)->encoder_lag;
     service->status_.calibration.state = CalibrationState::kDone;
     service->status_.calibration.result = (*loaded)->summary;
     service->status_.calibration.method = (*loaded)->summary.method;
@@ -426,6 +427,9 @@ void HoloNavService::UpdateOverallLocked(double now, const std::string& reason) 
   last_health_ = health.state;
   status_.localization.state = localization::StateName(health.state);
   status_.localization.reason = health.reason;
+  status_.localization.encoder_lag_s = localizer_->EncoderLag();
+  status_.localization.encoder_lag_sigma_s = localizer_->EncoderLagSigma(now);
+  status_.localization.lag_measurements = localizer_->LagMeasurements();
   std::string state;
   if (!robot_unavailable_.empty()) {
     state = "robot_unavailable";
@@ -470,7 +474,12 @@ void HoloNavService::UpdateOverallLocked(double now, const std::string& reason) 
 }
 
 void HoloNavService::RebuildLocalizerLocked() {
-  localizer_ = std::make_unique<localization::Localizer>(head_T_device_, options_.localizer);
+  localization::LocalizerOptions options = options_.localizer;
+  if (calibrated_lag_) {  // measured by a calibration: the prior instead of the config's
+    options.lag.prior_s = calibrated_lag_->lag_s;
+    options.lag.prior_sigma_s = calibrated_lag_->sigma_s;
+  }
+  localizer_ = std::make_unique<localization::Localizer>(head_T_device_, options);
   const Vector2d anchor = anchors_->AnchorInWorld();
   localizer_->SetMapTWorld(map_T_world_, Vector3d(anchor.x(), anchor.y(), 0.0));
   latest_foot_.reset();
@@ -788,7 +797,10 @@ void HoloNavService::RunCalibration(CalibrationJob::Method method) {
     if (done) {
       head_T_device_ = done->head_T_device;
       status_.calibration.result = done->summary;
-      RebuildLocalizerLocked();
+      calibrated_lag_ = done->encoder_lag;
+      // The new mount; the clock offset and the lag measured meanwhile are kept.
+      localizer_->SetHeadTDevice(head_T_device_);
+      latest_foot_.reset();
     }
     status_.calibration.state =
         status_.calibration.result ? CalibrationState::kDone : CalibrationState::kNone;

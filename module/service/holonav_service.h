@@ -160,6 +160,8 @@ class HoloNavService {
   /// was reported).
   void RobotUnavailable(const std::string& reason, bool reported);
   void RebuildLocalizerLocked();
+  /// The encoders' lag the calibration file recorded (the localizer's prior), if any.
+  std::optional<io::EncoderLagRecord> calibrated_lag_;
   void TakeFootPosesLocked(std::vector<localization::FootPose>* out);
   void NotifyFootPoses(const std::vector<localization::FootPose>& poses);
 

@@ -101,7 +101,7 @@ Result<HoloNavConfig> ConfigFromJson(const json& j, const std::string& base_dir)
   const Section top(j, "");
   HOLONAV_TRY(top.CheckKnown({"map", "calibration_file", "token_file", "bridge", "http", "robot",
                               "calibration", "navigation", "nominal_head_T_device", "web_url",
-                              "operator_key_file"}));
+                              "operator_key_file", "localization"}));
   HOLONAV_TRY(top.String("map", &c.service.map_yaml));
   if (c.service.map_yaml.empty()) return Error{"map: missing (the floor map's map_server YAML)"};
   c.service.map_yaml = Resolve(base_dir, c.service.map_yaml);
@@ -163,6 +163,17 @@ Result<HoloNavConfig> ConfigFromJson(const json& j, const std::string& base_dir)
     HOLONAV_TRY(k.Number("drive_distance_m", 0.1, 3.0, &m.drive_distance_m));
     HOLONAV_TRY(k.Number("record_s", 0.1, 10.0, &m.record_s));
     HOLONAV_TRY(k.Number("clearance_m", 0.0, 2.0, &c.service.calibration_clearance_m));
+  }
+  if (top.Has("localization")) {
+    // The encoder lag's prior (the localizer's start-up: localization/time_alignment.h); a
+    // calibration file that measured the lag overrides it.
+    const Section l(j["localization"], "localization");
+    HOLONAV_TRY(l.CheckKnown({"encoder_lag_s", "encoder_lag_sigma_s"}));
+    auto& lag = c.service.localizer.lag;
+    double prior = lag.prior_s.value_or(0.06);
+    HOLONAV_TRY(l.Number("encoder_lag_s", 0.0, lag.max_lag_s, &prior));
+    lag.prior_s = prior;
+    HOLONAV_TRY(l.Number("encoder_lag_sigma_s", 0.0005, 0.2, &lag.prior_sigma_s));
   }
   if (top.Has("navigation")) {
     const Section n(j["navigation"], "navigation");

@@ -13,6 +13,7 @@
 // Every change of the overall state carries a reason ("goal reached", "HoloLens tracking lost").
 
 #include <Eigen/Geometry>
+#include <cmath>
 #include <map>
 #include <optional>
 #include <string>
@@ -64,6 +65,11 @@ struct LocalizationStatus {
   std::optional<Eigen::Vector3d> map_T_foot;    ///< x, y, yaw on the map, now
   std::optional<Eigen::Vector3d> world_T_foot;  ///< x, y, yaw in the HoloLens world
   std::optional<Eigen::Vector3d> map_T_device;  ///< the HoloLens on the map (aligned), now
+  /// The encoders' lag in use (s, against the clock mapping) and its standard deviation; the
+  /// prior's until measured (lag_measurements 0).
+  std::optional<double> encoder_lag_s;
+  double encoder_lag_sigma_s = INFINITY;
+  std::size_t lag_measurements = 0;
 };
 
 struct NavigationStatus {

@@ -2,7 +2,10 @@
 // localizer and writes the foot's 2D pose per device pose.
 //   holonav-localize --calibration calibration.json --input stream.jsonl --output poses.csv
 //                    [--map-T-world x,y,z,yaw] [--no-floor-correction] [--no-lag-compensation]
-//                    [--pivot pepper-hip|head] [--transport-latency s]
+//                    [--pivot pepper-hip|head] [--transport-latency s] [--lag-prior s,sigma]
+// The encoder lag's prior (the localizer's start-up): --lag-prior, else the calibration file's
+// "encoder_lag" when it has one, else 60 ± 40 ms; poses are `initializing` until it is known
+// well enough for the head's motion (localization/localizer.h).
 // Output: `stamp,x,y,yaw,state` (robot clock, map frame, metres and radians). Bad lines are
 // counted and reported, never fatal. Exit status: 0 done, 1 a file could not be read or
 // written, 2 bad arguments.
@@ -29,12 +32,12 @@ constexpr const char* kUsage =
     "usage: holonav-localize --calibration calibration.json --input stream.jsonl --output "
     "poses.csv\n"
     "         [--map-T-world x,y,z,yaw] [--no-floor-correction] [--no-lag-compensation]\n"
-    "         [--pivot pepper-hip|head] [--transport-latency s]\n";
+    "         [--pivot pepper-hip|head] [--transport-latency s] [--lag-prior s,sigma]\n";
 
 int Main(int argc, char** argv) {
   auto args = tools::Args::Parse(
       argc, argv, 1,
-      {"calibration", "input", "output", "map-T-world", "pivot", "transport-latency"},
+      {"calibration", "input", "output", "map-T-world", "pivot", "transport-latency", "lag-prior"},
       {"no-floor-correction", "no-lag-compensation", "help"});
   if (!args) return tools::Usage(kTool, args.error(), kUsage);
   if (args->Has("help")) {
@@ -75,6 +78,22 @@ int Main(int argc, char** argv) {
   auto head_T_device = io::HeadTDeviceFromCalibrationJson(*calibration_json);
   if (!head_T_device) return tools::Fail(kTool, *calibration_path + ": " + head_T_device.error());
 
+  auto recorded_lag = io::EncoderLagFromCalibrationJson(*calibration_json);
+  if (!recorded_lag) return tools::Fail(kTool, *calibration_path + ": " + recorded_lag.error());
+  if (*recorded_lag) {
+    options.lag.prior_s = (*recorded_lag)->lag_s;
+    options.lag.prior_sigma_s = (*recorded_lag)->sigma_s;
+  }
+  if (args->Has("lag-prior")) {
+    auto v = args->Numbers("lag-prior", 2);
+    if (!v) return tools::Usage(kTool, v.error(), kUsage);
+    if (!((*v)[0] >= 0.0 && (*v)[0] <= options.lag.max_lag_s && (*v)[1] > 0.0 && (*v)[1] <= 1.0))
+      return tools::Usage(kTool, "--lag-prior: a lag in [0, 0.25] s and a sigma in (0, 1] s",
+                          kUsage);
+    options.lag.prior_s = (*v)[0];
+    options.lag.prior_sigma_s = (*v)[1];
+  }
+
   std::ifstream in(*input_path);
   if (!in) return tools::Fail(kTool, "cannot open " + *input_path);
   localization::Localizer localizer(*head_T_device, options);
@@ -85,8 +104,10 @@ int Main(int argc, char** argv) {
   std::size_t lines = 0, bad = 0, device = 0, robot = 0;
   std::string first_bad;
   std::string line;
+  double last_robot_time = 0.0;
   auto flush = [&] {
     for (const auto& pose : localizer.TakeReady()) {
+      last_robot_time = pose.robot_time;
       out << pose.robot_time << "," << pose.x << "," << pose.y << "," << pose.yaw << ","
           << localization::StateName(pose.state) << "\n";
     }
@@ -120,7 +141,9 @@ int Main(int argc, char** argv) {
   if (localizer.ClockOffset())
     std::printf("clock offset %.4f s (device - robot)\n", *localizer.ClockOffset());
   if (localizer.EncoderLag()) {
-    std::printf("encoder lag %.1f ms%s\n", 1000.0 * *localizer.EncoderLag(),
+    std::printf("encoder lag %.1f ms ± %.1f ms (%zu windows measured)%s\n",
+                1000.0 * *localizer.EncoderLag(),
+                1000.0 * localizer.EncoderLagSigma(last_robot_time), localizer.LagMeasurements(),
                 options.lag_compensation ? "" : " (estimated, not applied)");
   }
   return 0;

@@ -5,7 +5,7 @@ target_link_libraries(holonav-bench-calibration PRIVATE holonav_calibration holo
 target_compile_definitions(holonav-bench-calibration PRIVATE HOLONAV_BINARY_DIR="${CMAKE_BINARY_DIR}")
 
 add_executable(holonav-bench-localization localization_bench.cc)
-target_link_libraries(holonav-bench-localization PRIVATE holonav_localization holonav_calibration holonav_sim
+target_link_libraries(holonav-bench-localization PRIVATE holonav_localization holonav_calibration holonav_sim holonav_test_support
   holonav_behavior opencv_imgproc opencv_imgcodecs opencv_core holonav_warnings)
 
 add_executable(holonav-bench-cycle cycle_bench.cc)

@@ -22,6 +22,7 @@
 #include "geometry/rigid_transform.h"
 #include "localization/localizer.h"
 #include "sdk/sim/sim_world.h"
+#include "support/shake_stream.h"
 
 namespace holonav {
 namespace {
@@ -119,6 +120,52 @@ double Rms(const std::vector<double>& v) {
   return v.empty() ? NAN : std::sqrt(s / v.size());
 }
 
+/// The Fig. 6 shake on the simulator with the given encoder lag, localized with the service's
+/// defaults (prior 60 ± 40 ms, not told the lag) and the true mount, scored like LocalizeShake.
+testing::ShakeScore SimulatorShake(int seed, double lag) {
+  sim::SimWorldOptions options;
+  options.SetSeed(static_cast<std::uint64_t>(seed));
+  options.pepper.encoder_lag_s = lag;
+  sim::SimWorld world(options);
+  world.pepper.wakeUp();
+  localization::LocalizerOptions o;
+  o.tilt_pivot_in_foot = localization::kPepperHipPivotInFoot;
+  localization::Localizer localizer(options.hololens.head_T_device, o);
+  localizer.SetMapTWorld(world.hololens.Options().MapTWorld());
+  std::map<double, Isometry3d> truth;
+  world.hololens.SetListener([&](const sim::DeviceMeasurement& m) {
+    truth[m.sample.stamp] = m.true_map_T_foot;
+    localizer.AddDeviceSample(m.sample);
+  });
+  double next_robot = 0.0;
+  world.pepper.AddStepListener([&](double now) {
+    if (now + 1e-9 < next_robot) return;
+    next_robot = now + 0.01;
+    localizer.AddRobotSample({now, world.pepper.MeasuredHeadTFoot(), world.pepper.OdomTFoot()});
+  });
+  const double t0 = world.pepper.Now();
+  world.pepper.AddStepListener([&](double now) {
+    const double t = now - t0;
+    world.pepper.setAngles({"HeadYaw", "HeadPitch"},
+                           {std::sin(2 * M_PI * 1.2 * t), 0.5 * std::sin(2 * M_PI * 1.5 * t)}, 1.0);
+  });
+  testing::ShakeScore score;
+  while (world.pepper.Now() - t0 < 15.0) {
+    world.pepper.Step();
+    for (const auto& pose : localizer.TakeReady()) {
+      const Isometry3d& true_map_T_foot = truth.at(pose.device_stamp);
+      score.robot_time.push_back(pose.robot_time - t0);
+      score.position_m.push_back(
+          (pose.map_T_foot.translation() - true_map_T_foot.translation()).head<2>().norm());
+      score.heading_rad.push_back(
+          std::abs(geometry::WrapAngle(pose.yaw - *geometry::YawOnFloor(true_map_T_foot))));
+      score.state.push_back(pose.state);
+    }
+  }
+  score.lag_s = localizer.EncoderLag();
+  return score;
+}
+
 /// Fig. 6 style: position error over time for each mode, one seed.
 void Plot(const std::vector<Trace>& traces, const std::string& path, double seconds) {
   const int width = 1000, height = 520, left = 70, right = 20, top = 40, bottom = 60;
@@ -156,6 +203,61 @@ void Plot(const std::vector<Trace>& traces, const std::string& path, double seco
                 cv::FONT_HERSHEY_SIMPLEX, 0.55, colours[k], 2);
   }
   cv::imwrite(path, image, {cv::IMWRITE_PNG_COMPRESSION, 9});
+}
+
+/// Issue 16, start-up: lags the localizer is not told (its prior: 60 ± 40 ms), on shakes made
+/// without the simulator (support/shake_stream.h) and on the simulator's Fig. 6 shake. Per lag,
+/// over seeds: the worst ok pose, the share of poses ok after 5 s (median and lowest seed), when
+/// the first ok pose came while the head shook, and what labelling every pose ok (before the
+/// start-up criterion) let through in the first 5 s.
+void StartUpTable(int seeds) {
+  std::printf(
+      "\n### Start-up with a lag the localizer is not told (prior 60 ± 40 ms), %d seeds per row\n\n"
+      "| stream | lag (ms) | ok poses: max position (cm) | max heading (deg) | ok after 5 s: "
+      "median | "
+      "lowest | all poses in the first 5 s: max position (cm) / heading (deg) |\n"
+      "|---|---|---|---|---|---|---|\n",
+      seeds);
+  for (const bool simulator : {false, true}) {
+    for (const double lag : {0.04, 0.06, 0.08, 0.10}) {
+      double ok_position = 0, ok_heading = 0, early_position = 0, early_heading = 0;
+      std::vector<double> shares;
+      for (int seed = 1; seed <= seeds; ++seed) {
+        testing::ShakeScore score;
+        if (simulator) {
+          score = SimulatorShake(seed, lag);
+        } else {
+          testing::ShakeStreamOptions o;
+          o.encoder_lag_s = lag;
+          o.seed = static_cast<std::uint64_t>(seed);
+          o.seconds = 15.0;
+          o.drive = seed % 2 == 0;
+          score = testing::LocalizeShake(testing::MakeShakeStream(o), {});
+        }
+        std::size_t late = 0, late_ok = 0;
+        for (std::size_t i = 0; i < score.state.size(); ++i) {
+          const bool ok = score.state[i] == localization::LocalizationState::kOk;
+          if (ok) {
+            ok_position = std::max(ok_position, score.position_m[i]);
+            ok_heading = std::max(ok_heading, score.heading_rad[i]);
+          }
+          if (score.robot_time[i] <= 5.0) {
+            early_position = std::max(early_position, score.position_m[i]);
+            early_heading = std::max(early_heading, score.heading_rad[i]);
+          } else {
+            ++late;
+            late_ok += ok ? 1 : 0;
+          }
+        }
+        shares.push_back(late ? 100.0 * late_ok / late : 0.0);
+      }
+      std::sort(shares.begin(), shares.end());
+      std::printf("| %s | %.0f | %.2f | %.2f | %.1f %% | %.1f %% | %.1f / %.1f |\n",
+                  simulator ? "simulator, Fig. 6 shake" : "shake_stream (not the simulator)",
+                  1000 * lag, 100 * ok_position, ok_heading * 180 / M_PI, shares[shares.size() / 2],
+                  shares.front(), 100 * early_position, early_heading * 180 / M_PI);
+    }
+  }
 }
 
 }  // namespace
@@ -205,5 +307,6 @@ int main(int argc, char** argv) {
         1000 * lags[lags.size() / 2], 1000 * lags.front(), 1000 * lags.back());
   }
   if (!plot.empty()) std::printf("\nPlot of seed 1: %s\n", plot.c_str());
+  holonav::StartUpTable(seeds);
   return 0;
 }

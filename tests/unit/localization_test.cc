@@ -9,6 +9,7 @@
 #include "localization/floor_correction.h"
 #include "localization/localizer.h"
 #include "sdk/sim/sim_world.h"
+#include "support/shake_stream.h"
 
 namespace holonav::localization {
 namespace {
@@ -27,6 +28,15 @@ sim::SimWorldOptions Noiseless() {
   o.hololens.position_noise_m = o.hololens.rotation_noise_rad = 0.0;
   o.hololens.drift_fraction = o.hololens.yaw_drift_rad_per_m = 0.0;
   o.hololens.map_T_world_planar = Vector3d(1.5, -0.5, 0.7);
+  return o;
+}
+
+/// Localizer options for a world whose encoder lag is known (Noiseless(): none): the prior is
+/// that lag, with a 1 ms σ.
+LocalizerOptions KnownLag(double lag_s) {
+  LocalizerOptions o;
+  o.lag.prior_s = lag_s;
+  o.lag.prior_sigma_s = 0.001;
   return o;
 }
 
@@ -74,7 +84,7 @@ void SlowHeadTurn(sim::SimWorld& world, double now) {
 TEST(Localizer, PerfectCalibrationAndNoNoiseGiveTheExactFoot) {
   const sim::SimWorldOptions options = Noiseless();
   for (bool floor : {false, true}) {
-    LocalizerOptions o;
+    LocalizerOptions o = KnownLag(0.0);
     o.floor_correction = floor;
     Localizer localizer(options.hololens.head_T_device, o);
     localizer.SetMapTWorld(options.hololens.MapTWorld());
@@ -88,7 +98,12 @@ TEST(Localizer, PerfectCalibrationAndNoNoiseGiveTheExactFoot) {
           << i;
       EXPECT_NEAR(geometry::WrapAngle(run.poses[i].yaw - *geometry::YawOnFloor(run.truth[i])), 0.0,
                   1e-5);
-      EXPECT_EQ(run.poses[i].state, LocalizationState::kOk);
+      // ok once the clock offset rests on 30 stamps (half a second at 60 Hz), then always.
+      if (run.poses[i].robot_time > 0.6) {
+        EXPECT_EQ(run.poses[i].state, LocalizationState::kOk) << i << " " << run.poses[i].reason;
+      } else if (run.poses[i].state != LocalizationState::kOk) {
+        EXPECT_EQ(run.poses[i].reason, "clock offset: too few HoloLens stamps yet");
+      }
       if (floor) {
         EXPECT_LT(run.poses[i].tilt_corrected_rad, 1e-5);
       }
@@ -119,7 +134,7 @@ TEST(FloorCorrection, RemovesTiltErrorDownToTheHorizontalOffsetTimesTheYawError)
                               geometry::FromRotationVector(Vector3d(0.03, -0.02, 0.01))) *
       options.hololens.head_T_device;
   for (bool floor : {false, true}) {
-    LocalizerOptions o;
+    LocalizerOptions o = KnownLag(0.0);
     o.floor_correction = floor;
     Localizer localizer(wrong_mount, o);
     localizer.SetMapTWorld(options.hololens.MapTWorld());
@@ -205,7 +220,9 @@ TEST(Health, StaleLostAndJumpChangeTheState) {
   options.SetSeed(5);
   options.hololens.losses = {{2.0, 2.5}};
   options.hololens.jumps = {{3.5, 0.4, 0.0, 0.0}};
-  Localizer localizer(options.hololens.head_T_device);
+  // A robot whose calibration measured its lag (the head settles into its posture after
+  // wakeUp, slowly enough for a known lag, too fast for the nominal prior's ±120 ms).
+  Localizer localizer(options.hololens.head_T_device, KnownLag(options.pepper.encoder_lag_s));
   EXPECT_EQ(localizer.HealthAt(0.0).state, LocalizationState::kInitializing);
   const Replay run = Simulate(options, localizer, 5.0, [](sim::SimWorld&, double) {});
   bool lost = false, suspect = false;
@@ -226,7 +243,7 @@ TEST(Health, StaleLostAndJumpChangeTheState) {
       suspect = true;
     }
     if (p.robot_time > 1.0 && p.robot_time < 1.9) {
-      EXPECT_EQ(p.state, LocalizationState::kOk) << p.robot_time;
+      EXPECT_EQ(p.state, LocalizationState::kOk) << p.robot_time << " " << p.reason;
     }
     if (p.robot_time > 4.6) {
       EXPECT_EQ(p.state, LocalizationState::kOk) << p.robot_time;
@@ -236,7 +253,9 @@ TEST(Health, StaleLostAndJumpChangeTheState) {
   EXPECT_TRUE(suspect);
   EXPECT_EQ(localizer.Counters().jumps, 1u);
   // The device goes silent: stale within 200 ms.
-  const double last = run.poses.back().robot_time + 0.03;
+  // The simulation ran to 5 s with the device streaming to the end (poses come out later than
+  // their device samples arrived: by the encoder lag and kSpeedSpan).
+  const double last = 5.0;
   EXPECT_EQ(localizer.HealthAt(last + 0.1).state, LocalizationState::kOk);
   const auto stale = localizer.HealthAt(last + 0.25);
   EXPECT_EQ(stale.state, LocalizationState::kLost);
@@ -271,7 +290,7 @@ TEST(Localizer, OutOfOrderAndDuplicateStampsAreHandled) {
 }
 
 TEST(Localizer, WaitsForRobotDataInsteadOfUsingTheLatest) {
-  Localizer localizer(Isometry3d::Identity());
+  Localizer localizer(Isometry3d::Identity(), KnownLag(0.0));
   localizer.AddRobotSample({0.0, geometry::Translation(0, 0, -1.0), Isometry3d::Identity()});
   DeviceSample d;
   d.stamp = 10.05;  // maps to robot time 0.05 (received 0.08, nominal latency 0.03)
@@ -280,10 +299,13 @@ TEST(Localizer, WaitsForRobotDataInsteadOfUsingTheLatest) {
   localizer.AddDeviceSample(d);
   EXPECT_TRUE(localizer.TakeReady().empty());  // robot data reaches only t = 0
   localizer.AddRobotSample({0.1, geometry::Translation(0.2, 0, -1.0), Isometry3d::Identity()});
+  // ... and until they reach kSpeedSpan past it (the start-up check's head speed).
+  EXPECT_TRUE(localizer.TakeReady().empty());
+  localizer.AddRobotSample({0.2, geometry::Translation(0.4, 0, -1.0), Isometry3d::Identity()});
   const auto poses = localizer.TakeReady();
   ASSERT_EQ(poses.size(), 1u);
   EXPECT_NEAR(poses[0].robot_time, 0.05, 1e-9);
-  EXPECT_NEAR(poses[0].x, 0.1, 1e-9);  // interpolated halfway, not the latest (0.2)
+  EXPECT_NEAR(poses[0].x, 0.1, 1e-9);  // interpolated halfway, not the latest (0.4)
 }
 
 TEST(Localizer, ReportsTheDistanceFromTheAnchor) {
@@ -299,6 +321,72 @@ TEST(Localizer, ReportsTheDistanceFromTheAnchor) {
   EXPECT_TRUE(localizer.NeedsReanchor());
   o.reanchor_distance_m = -1.0;
   EXPECT_FALSE(o.Validate().ok);
+}
+
+// Issue 16, start-up: on shakes made without the simulator with a lag the localizer is not told
+// (its nominal prior is 60 ± 40 ms), a pose labelled ok is right from the first, and most are ok
+// after 5 s.
+TEST(StartUp, OkPosesAreRightWhateverTheLagOnStreamsMadeWithoutTheSimulator) {
+  for (double lag : {0.04, 0.1}) {
+    for (std::uint64_t seed : {1u, 2u}) {
+      testing::ShakeStreamOptions o;
+      o.encoder_lag_s = lag;
+      o.seed = seed;
+      o.seconds = 12.0;
+      const testing::ShakeScore score =
+          testing::LocalizeShake(testing::MakeShakeStream(o), LocalizerOptions{});
+      std::size_t late = 0, late_ok = 0, early_wrong = 0;
+      for (std::size_t i = 0; i < score.state.size(); ++i) {
+        const bool ok = score.state[i] == LocalizationState::kOk;
+        if (ok) {
+          EXPECT_LT(score.position_m[i], 0.02) << "lag " << lag << " t " << score.robot_time[i];
+          EXPECT_LT(score.heading_rad[i], 2.0 * M_PI / 180) << "lag " << lag;
+        } else if (score.position_m[i] > 0.02 || score.heading_rad[i] > 2.0 * M_PI / 180) {
+          ++early_wrong;
+        }
+        if (score.robot_time[i] > 5.0) {
+          ++late;
+          late_ok += ok ? 1 : 0;
+        }
+      }
+      EXPECT_GE(late_ok, 0.85 * late) << "lag " << lag << " seed " << seed;
+      // The lag is measured against the clock mapping, which assumes 30 ms of transport where
+      // the stream has 45: 15 ms less than the encoders' own.
+      ASSERT_TRUE(score.lag_s.has_value());
+      EXPECT_NEAR(*score.lag_s, lag - (o.latency_s - 0.030), 0.005);
+      // The test can fail: before the lag is measured the shake does make wrong poses.
+      EXPECT_GT(early_wrong, 0u) << "lag " << lag;
+    }
+  }
+}
+
+// A still head needs no lag: ok as soon as the clock is backed, on the nominal prior alone
+// (60 ± 40 ms); a head turning too slowly for the lag to be measured waits on the same prior.
+TEST(StartUp, AStillHeadIsOkOnThePriorAndATurningOneWaits) {
+  testing::ShakeStreamOptions still;
+  still.shake_scale = 0.0;
+  // 1 mrad per reading (Pepper's 12-bit encoders quantise at 1.5 mrad): at the generator's
+  // pessimistic 2 mrad, the noise passes for a head turning at 0.1 rad/s and 2 % of the poses
+  // wait on the wide prior.
+  still.encoder_noise_rad = 0.001;
+  still.seconds = 3.0;
+  const auto at_rest = testing::LocalizeShake(testing::MakeShakeStream(still), LocalizerOptions{});
+  ASSERT_GT(at_rest.state.size(), 100u);
+  for (std::size_t i = 0; i < at_rest.state.size(); ++i) {
+    if (at_rest.robot_time[i] > 0.8) {
+      EXPECT_EQ(at_rest.state[i], LocalizationState::kOk) << i;
+    }
+  }
+  EXPECT_EQ(at_rest.lag_measurements, 0u);
+  testing::ShakeStreamOptions turning;
+  turning.shake_scale = 0.3;  // RMS speed below what the lag estimator needs
+  turning.seconds = 3.0;
+  const auto moving = testing::LocalizeShake(testing::MakeShakeStream(turning), LocalizerOptions{});
+  ASSERT_GT(moving.state.size(), 100u);
+  std::size_t ok = 0;
+  for (auto state : moving.state) ok += state == LocalizationState::kOk ? 1 : 0;
+  EXPECT_EQ(moving.lag_measurements, 0u);
+  EXPECT_LT(ok, moving.state.size() / 10);
 }
 
 }  // namespace

@@ -333,7 +333,7 @@ TEST(Service, ADisconnectedDeviceStopsTheRobotWithin200msAndReconnectingResumes)
   EXPECT_LE(f.s->World().pepper.Now() - dropped, 0.2);
   const ServiceStatus paused = f.service().GetStatus();
   EXPECT_EQ(paused.state, "lost");
-  EXPECT_EQ(paused.localization.state, "lost");
+  EXPECT_EQ(paused.localization.state, "lost") << paused.localization.reason;
   EXPECT_NE(paused.reason.find("paused"), std::string::npos) << paused.reason;
   f.s->RunFor(3.0);  // the base decelerates and stays still while lost
   const Vector3d held = f.TruePose();
@@ -405,6 +405,41 @@ TEST(ServiceConfig, DefaultsUnknownKeysAndBadValues) {
             std::string::npos);
   EXPECT_NE(LoadConfig("/nonexistent/holonav.json").error().find("/nonexistent/holonav.json"),
             std::string::npos);
+}
+
+// The encoder lag's prior: the config's, and a calibration file's measured one over it.
+TEST(ServiceConfig, TheLagPriorFromTheConfigAndFromACalibrationFile) {
+  auto config =
+      ConfigFromJson({{"map", "m.yaml"},
+                      {"localization", {{"encoder_lag_s", 0.08}, {"encoder_lag_sigma_s", 0.01}}}},
+                     "");
+  ASSERT_TRUE(config.ok()) << config.error();
+  EXPECT_EQ(config->service.localizer.lag.prior_s, 0.08);
+  EXPECT_EQ(config->service.localizer.lag.prior_sigma_s, 0.01);
+  auto error = [](const nlohmann::json& j) { return ConfigFromJson(j, "").error(); };
+  EXPECT_NE(error({{"map", "m.yaml"}, {"localization", {{"encoder_lag_s", 2.0}}}})
+                .find("localization.encoder_lag_s"),
+            std::string::npos);
+  EXPECT_NE(error({{"map", "m.yaml"}, {"localization", {{"lag", 0.1}}}}).find("unknown key"),
+            std::string::npos);
+
+  nlohmann::json doc = {
+      {"format", "holonav.calibration.v1"},
+      {"status", "ok"},
+      {"head_T_device",
+       {{"translation", {0.1, 0.0, 0.1}}, {"rotation_xyzw", {0.0, 0.0, 0.0, 1.0}}}}};
+  auto none = io::EncoderLagFromCalibrationJson(doc);
+  ASSERT_TRUE(none.ok());
+  EXPECT_FALSE(none->has_value());
+  doc["encoder_lag"] = {{"lag_s", 0.061}, {"sigma_s", 0.002}};
+  auto lag = io::EncoderLagFromCalibrationJson(doc);
+  ASSERT_TRUE(lag.ok() && lag->has_value());
+  EXPECT_EQ((*lag)->lag_s, 0.061);
+  EXPECT_EQ((*lag)->sigma_s, 0.002);
+  doc["encoder_lag"] = {{"lag_s", -1.0}, {"sigma_s", 0.002}};
+  EXPECT_NE(io::EncoderLagFromCalibrationJson(doc).error().find("lag_s"), std::string::npos);
+  doc["encoder_lag"] = "fast";
+  EXPECT_FALSE(io::EncoderLagFromCalibrationJson(doc).ok());
 }
 
 }  // namespace

@@ -254,7 +254,8 @@ TEST(HolonavLocalize, ReplaysAStreamAndCountsBadLines) {
   ASSERT_EQ(run.status, 0) << run.output;
   EXPECT_NE(run.output.find("2 bad (first: line"), std::string::npos) << run.output;
   EXPECT_NE(run.output.find("encoder lag"), std::string::npos);
-  // Every pose after the lag estimate is within 2 cm of the truth (the foot is at the origin).
+  // Every pose labelled ok is within 2 cm of the truth (the foot is at the origin); the shake
+  // is Pepper's fastest, so poses wait ("initializing") until the lag is measured well enough.
   std::istringstream poses(*common::ReadFile(Tmp("poses.csv")));
   std::string line;
   std::getline(poses, line);
@@ -266,13 +267,29 @@ TEST(HolonavLocalize, ReplaysAStreamAndCountsBadLines) {
     ASSERT_EQ(std::sscanf(line.c_str(), "%lf,%lf,%lf,%lf,%31s", &t, &x, &y, &yaw, state), 5)
         << line;
     ++rows;
-    if (t > 5.0 && std::string(state) == "ok") {
+    if (std::string(state) == "ok") {
       EXPECT_LT(std::hypot(x, y), 0.02) << line;
       ++checked;
     }
   }
   EXPECT_GT(rows, 400);
-  EXPECT_GT(checked, 150);
+  EXPECT_GT(checked, 60);
+  // Told the lag to 0.5 ms (59.6 ms against the clock mapping, what the run above measured):
+  // ok from the start but for the clock offset's first half second.
+  const CommandResult told =
+      Localize("--calibration " + Tmp("l-cal.json") + " --input " + Tmp("l.jsonl") + " --output " +
+               Tmp("poses-told.csv") + " --lag-prior 0.0596,0.0005");
+  ASSERT_EQ(told.status, 0) << told.output;
+  std::istringstream told_poses(*common::ReadFile(Tmp("poses-told.csv")));
+  int told_ok = 0;
+  while (std::getline(told_poses, line)) told_ok += line.find(",ok") != std::string::npos ? 1 : 0;
+  EXPECT_GT(told_ok, 400);
+  EXPECT_GT(told_ok, checked + 100);
+  const CommandResult bad =
+      Localize("--calibration " + Tmp("l-cal.json") + " --input " + Tmp("l.jsonl") + " --output " +
+               Tmp("poses-bad.csv") + " --lag-prior 0.5,0.01");
+  EXPECT_EQ(bad.status, 2);
+  EXPECT_NE(bad.output.find("--lag-prior"), std::string::npos) << bad.output;
 }
 
 TEST(HolonavLocalize, BadArgumentsAndFiles) {
