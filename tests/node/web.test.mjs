@@ -99,8 +99,11 @@ test('pairing shows a 6-digit code and the QR code, and the device is connected'
   await page.click('#pair');
   await page.waitForFunction(() => /^\d{6}$/.test(document.getElementById('pair-code').textContent));
   assert.equal(await page.isVisible('#pair-qr'), true);
-  assert.match(await page.textContent('#device-connected'), /^connected/);
-  assert.equal(await page.textContent('#device-tracking'), 'PositionalTrackingActive');
+  // What the page shows, waited on (a state read a moment earlier may be older than the page).
+  await page.waitForFunction(
+    () => /^connected/.test(document.getElementById('device-connected').textContent) &&
+      document.getElementById('device-tracking').textContent === 'PositionalTrackingActive',
+    null, { timeout: 10000 });
   await shot('1-pairing');
 });
 

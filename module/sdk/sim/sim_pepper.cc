@@ -459,8 +459,11 @@ void SimPepper::StepBase(double dt) {
 // ---------------------------------------------------------------- time
 
 namespace {
-/// How far (wall seconds) paced simulation may fall behind before robot time is slowed.
-constexpr double kMaxPacingLagS = 0.01;
+/// How far (robot seconds) paced simulation may fall behind the wall clock before robot time is
+/// slowed instead: at --fast's ten times the wall clock, a 16 ms stall of the host would
+/// otherwise be raced through as 160 ms of robot time, beyond the service's 150 ms stale limit
+/// for the device's poses (which travel on the wall clock).
+constexpr double kMaxPacingLagRobotS = 0.02;
 }  // namespace
 
 void SimPepper::Step() {
@@ -476,7 +479,7 @@ void SimPepper::Step() {
     const double ahead = (wall_start_ + now_ / scale) - wall;
     if (ahead > 0.0) {
       std::this_thread::sleep_for(std::chrono::duration<double>(ahead));
-    } else if (ahead < -kMaxPacingLagS) {
+    } else if (ahead < -kMaxPacingLagRobotS / scale) {
       // The host stalled (a loaded machine): robot time slows down instead of racing to catch
       // up, which would outrun everything that runs on the wall clock (the websocket, the
       // servers' thread) and make a live device look stale.
