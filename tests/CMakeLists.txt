@@ -34,7 +34,7 @@ target_link_libraries(sim_test PRIVATE holonav_sim holonav_io)
 
 holonav_test(tools_test unit/tools_test.cc)
 target_link_libraries(tools_test PRIVATE holonav_io)
-add_dependencies(tools_test holonav-sim holonav-calib holonav-localize holonav-plan holonav)
+add_dependencies(tools_test holonav-sim holonav-calib holonav-localize holonav-plan holonav-align holonav)
 
 if(HOLONAV_BUILD_BENCHMARKS)
   add_subdirectory(bench)

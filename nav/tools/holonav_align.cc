@@ -1,7 +1,12 @@
 // holonav-align: aligns the HoloLens spatial mesh to a floor map (map_T_world).
-//   holonav-align --map M.yaml --mesh mesh.json --floor plane.json --guess x,y,yaw [--json]
+//   holonav-align --map M.yaml --mesh mesh.json --floor plane.json --guess x,y,yaw
+//                 [--device x,y] [--json]
 // mesh.json: shape_msgs/Mesh, plane.json: shape_msgs/Plane, world frame, z up (docs/formats.md).
-// --guess is map_T_world in SE(2) (metres, radians). Prints the result, score and time; with
+// --guess is map_T_world in SE(2) (metres, radians). The search turns about --device, the
+// device's position in the world frame when it scanned (where a person's guess is right: they
+// place the robot on the map), default the centroid of the mesh's walls; about the world origin,
+// a guess 18° off at a device 20 m from it would be 6 m off there. Prints the result, score and
+// time; with
 // --json {"accepted", "reason", "map_T_world": Pose, "score": {...}, "time_ms"}.
 // Exit status: 0 aligned or refused (see "accepted"), 1 a file could not be read, 2 bad usage.
 
@@ -24,7 +29,7 @@ namespace {
 constexpr const char* kTool = "holonav-align";
 constexpr const char* kUsage =
     "usage: holonav-align --map M.yaml --mesh mesh.json --floor plane.json --guess x,y,yaw "
-    "[--json]\n";
+    "[--device x,y] [--json]\n";
 
 template <class T, class F>
 Result<T> ReadJsonFile(const std::string& path, F parse) {
@@ -36,8 +41,8 @@ Result<T> ReadJsonFile(const std::string& path, F parse) {
 }
 
 int Main(int argc, char** argv) {
-  auto args =
-      tools::Args::Parse(argc, argv, 1, {"map", "mesh", "floor", "guess"}, {"json", "help"});
+  auto args = tools::Args::Parse(argc, argv, 1, {"map", "mesh", "floor", "guess", "device"},
+                                 {"json", "help"});
   if (!args) return tools::Usage(kTool, args.error(), kUsage);
   if (args->Has("help")) {
     std::cout << kUsage;
@@ -57,9 +62,23 @@ int Main(int argc, char** argv) {
   if (!mesh) return tools::Fail(kTool, mesh.error());
   auto floor = ReadJsonFile<Eigen::Vector4d>(*floor_path, io::PlaneFromJson);
   if (!floor) return tools::Fail(kTool, floor.error());
+  nav::AlignmentOptions options;
+  if (args->Has("device")) {
+    auto device = args->Numbers("device", 2);
+    if (!device) return tools::Usage(kTool, device.error(), kUsage);
+    options.pivot_in_world = Eigen::Vector2d((*device)[0], (*device)[1]);
+  }
   const nav::ChamferField field(*map);
-  const nav::AlignmentResult r =
-      nav::Align(*mesh, *floor, field, Eigen::Vector3d((*guess)[0], (*guess)[1], (*guess)[2]));
+  if (!options.pivot_in_world) {  // the centroid of the walls the mesh has
+    const auto walls = nav::RenderWallPoints(*mesh, *floor, map->resolution, options);
+    if (!walls.empty()) {
+      Eigen::Vector2d sum = Eigen::Vector2d::Zero();
+      for (const auto& p : walls) sum += p;
+      options.pivot_in_world = sum / static_cast<double>(walls.size());
+    }
+  }
+  const nav::AlignmentResult r = nav::Align(
+      *mesh, *floor, field, Eigen::Vector3d((*guess)[0], (*guess)[1], (*guess)[2]), options);
   if (args->Has("json")) {
     nlohmann::json stddev = nlohmann::json::array();
     for (int i = 0; i < 3; ++i)
@@ -73,7 +92,11 @@ int Main(int argc, char** argv) {
                                   {"residual_rms_m", r.residual_rms_m},
                                   {"stddev_x_y_yaw", stddev},
                                   {"points", r.points}}},
-                                {"time_ms", r.time_ms}}
+                                {"time_ms", r.time_ms},
+                                {"pivot_in_world", options.pivot_in_world
+                                                       ? nlohmann::json{options.pivot_in_world->x(),
+                                                                        options.pivot_in_world->y()}
+                                                       : nlohmann::json()}}
                      .dump()
               << "\n";
   } else {

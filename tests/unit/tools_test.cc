@@ -39,6 +39,9 @@ CommandResult Tool(const std::string& tool, const std::string& args) {
 CommandResult Sim(const std::string& args) { return Tool("holonav-sim", args); }
 CommandResult Calib(const std::string& args) { return Tool("holonav-calib", args); }
 CommandResult Localize(const std::string& args) { return Tool("holonav-localize", args); }
+CommandResult AlignTool(const std::string& args) {
+  return Tool("../nav/holonav-align", args);  // nav/ tools live beside module/
+}
 CommandResult PlanTool(const std::string& args) {
   const std::string command =
       std::string(HOLONAV_BINARY_DIR) + "/nav/holonav-plan " + args + " 2>&1";
@@ -104,6 +107,43 @@ TEST(HolonavSim, MeshWritesShapeMsgs) {
   ASSERT_TRUE(mesh.ok()) << mesh.error();
   EXPECT_GT(mesh->triangles.size(), 100u);
   EXPECT_TRUE(io::PlaneFromJson(*io::ParseJson(*common::ReadFile(Tmp("f.json")), "f")).ok());
+}
+
+// Issue 16: a person's guess is right where they put the robot, and off in heading. The search
+// turns about --device: a guess exact at the device (40, 45) but 18° off aligns; turned about
+// the walls' centroid (the default, ~16 m away) or the world origin, the same guess is metres off
+// there and is refused, not accepted wrong.
+TEST(HolonavAlign, TheSearchTurnsAboutTheDevice) {
+  const std::string map = std::string(HOLONAV_SHARED_DATA) + "/maps/willow-2010-02-18-0.10.yaml";
+  ASSERT_EQ(Sim("mesh --map " + map + " --seed 3 --out " + Tmp("a-mesh.json") + " --floor " +
+                Tmp("a-floor.json") + " --truth " + Tmp("a-truth.json"))
+                .status,
+            0);
+  // map_T_world is the identity in the simulated mesh: the guess rotates it 18° about (40, 45).
+  const double yaw = 18.0 * M_PI / 180.0, dx = 40.0, dy = 45.0;
+  char guess[128];
+  std::snprintf(guess, sizeof guess, "--guess=%.6f,%.6f,%.6f",
+                dx - (std::cos(yaw) * dx - std::sin(yaw) * dy),
+                dy - (std::sin(yaw) * dx + std::cos(yaw) * dy), yaw);
+  const std::string common = "--map " + map + " --mesh " + Tmp("a-mesh.json") + " --floor " +
+                             Tmp("a-floor.json") + " " + guess + " --json";
+  auto result = [](const CommandResult& run) {
+    EXPECT_EQ(run.status, 0) << run.output;
+    return nlohmann::json::parse(run.output.substr(run.output.find('{')));
+  };
+  const auto at_device = result(AlignTool(common + " --device 40,45"));
+  ASSERT_TRUE(at_device["accepted"].get<bool>()) << at_device.dump();
+  EXPECT_LT(std::hypot(at_device["map_T_world"]["position"]["x"].get<double>(),
+                       at_device["map_T_world"]["position"]["y"].get<double>()),
+            0.05);
+  EXPECT_EQ(at_device["pivot_in_world"], nlohmann::json({40.0, 45.0}));
+  const auto at_centroid = result(AlignTool(common));
+  EXPECT_FALSE(at_centroid["accepted"].get<bool>()) << at_centroid.dump();
+  EXPECT_GT(std::hypot(at_centroid["pivot_in_world"][0].get<double>() - dx,
+                       at_centroid["pivot_in_world"][1].get<double>() - dy),
+            5.0);
+  EXPECT_FALSE(result(AlignTool(common + " --device 0,0"))["accepted"].get<bool>());
+  EXPECT_EQ(AlignTool(common + " --device 40").status, 2);
 }
 
 TEST(HolonavSim, BadArgumentsExitTwoWithAMessage) {
