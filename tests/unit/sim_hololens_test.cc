@@ -99,6 +99,40 @@ TEST(SimHoloLens, RateLatencyAndJitterAsDocumented) {
   EXPECT_NEAR(Stddev(angle), 0.002, 0.0003);
 }
 
+// The floor plane the app sends: exact by default; with its noise, an error that holds for
+// floor_plane_period_s, tilts about the floor below the device, and has the σs asked for.
+TEST(SimHoloLens, TheSentFloorPlaneIsExactOrHasAPiecewiseConstantError) {
+  Rig exact;
+  exact.pepper.Advance(1.0);
+  ASSERT_FALSE(exact.received.empty());
+  EXPECT_EQ(exact.received.back().floor_plane_world,
+            Eigen::Vector4d(0.0, 0.0, 1.0, exact.hololens.Options().world_origin_height_m));
+  SimHoloLensOptions o;
+  o.floor_plane_normal_noise_rad = 0.003;
+  o.floor_plane_height_noise_m = 0.003;
+  o.floor_plane_period_s = 0.5;
+  Rig noisy(o);
+  noisy.pepper.Advance(200.0);
+  std::vector<double> tilts, heights;
+  Eigen::Vector4d previous = Eigen::Vector4d::Zero();
+  std::size_t changes = 0;
+  for (const DeviceMeasurement& m : noisy.received) {
+    if (m.floor_plane_world == previous) continue;
+    ++changes;
+    previous = m.floor_plane_world;
+    tilts.push_back(m.floor_plane_world.x());  // ≈ the tilt about y, radians
+    // The floor below the device (z = -origin height) is within dz of the plane: the robot
+    // stands still, so the device is where it was at the refit.
+    Vector3d below = m.true_world_T_device.translation();
+    below.z() = -o.world_origin_height_m;
+    heights.push_back(m.floor_plane_world.head<3>().dot(below) + m.floor_plane_world[3]);
+  }
+  // Redrawn at the first pose 0.5 s after the last redraw: every 0.5 s plus up to 1/60 s.
+  EXPECT_NEAR(static_cast<double>(changes), 200.0 / (0.5 + 1.0 / 120), 6.0);
+  EXPECT_NEAR(Stddev(tilts), 0.003, 0.0005);
+  EXPECT_NEAR(Stddev(heights), 0.003, 0.0005);
+}
+
 TEST(SimHoloLens, DriftGrowsWithTravelNotWithHeadShaking) {
   Rig shaking;
   shaking.pepper.AddStepListener([&](double t) {

@@ -121,6 +121,9 @@ Status ApplyScenario(const json& scenario, SimWorldOptions& options) {
       {"drift_direction_correlation_m", Number(&h.drift_direction_correlation_m)},
       {"floor_normal_noise_rad", Number(&h.floor_normal_noise_rad)},
       {"floor_height_noise_m", Number(&h.floor_height_noise_m)},
+      {"floor_plane_normal_noise_rad", Number(&h.floor_plane_normal_noise_rad)},
+      {"floor_plane_height_noise_m", Number(&h.floor_plane_height_noise_m)},
+      {"floor_plane_period_s", Number(&h.floor_plane_period_s)},
       {"world_origin_height_m", Number(&h.world_origin_height_m)},
       {"head_T_device",
        [&h](const json& v, const std::string& path) {

@@ -35,6 +35,12 @@ Status SimHoloLensOptions::Validate() const {
   }
   if (!in(floor_normal_noise_rad, 0.0, 1.0)) return bad("floor_normal_noise_rad", "in [0, 1]");
   if (!in(floor_height_noise_m, 0.0, 1.0)) return bad("floor_height_noise_m", "in [0, 1] m");
+  if (!in(floor_plane_normal_noise_rad, 0.0, 1.0))
+    return bad("floor_plane_normal_noise_rad", "in [0, 1]");
+  if (!in(floor_plane_height_noise_m, 0.0, 1.0))
+    return bad("floor_plane_height_noise_m", "in [0, 1] m");
+  if (!in(floor_plane_period_s, 0.01, 3600.0))
+    return bad("floor_plane_period_s", "in [0.01, 3600] s");
   if (!head_T_device.matrix().allFinite()) return bad("head_T_device", "finite");
   if (!map_T_world_planar.allFinite()) return bad("map_T_world", "finite");
   if (!std::isfinite(world_origin_height_m)) return bad("world_origin_height_m", "finite");
@@ -162,8 +168,28 @@ DeviceMeasurement SimHoloLens::Measure(double now) {
   const double true_height =
       m.true_world_T_device.translation().z() + options_.world_origin_height_m;
   m.height_above_floor_m = true_height + options_.floor_height_noise_m * unit_normal_(rng_);
-  // The floor plane in the world frame: z = -world_origin_height (n = up, d = height).
-  m.floor_plane_world = Eigen::Vector4d(0.0, 0.0, 1.0, options_.world_origin_height_m);
+  // The floor plane the app sends, world frame: z = -world_origin_height (n = up, d = height),
+  // with its estimate's error (redrawn every floor_plane_period_s).
+  // The plane is fitted to the floor around the device: it tilts about the floor point below
+  // the device at the refit (p0), not about the world origin.
+  const bool plane_noise =
+      options_.floor_plane_normal_noise_rad > 0.0 || options_.floor_plane_height_noise_m > 0.0;
+  if (plane_noise && now >= next_floor_plane_s_) {  // no draws without: the seeds' streams stay
+    next_floor_plane_s_ = now + options_.floor_plane_period_s;
+    floor_plane_tilt_ = Vector3d(options_.floor_plane_normal_noise_rad * unit_normal_(rng_),
+                                 options_.floor_plane_normal_noise_rad * unit_normal_(rng_), 0.0);
+    floor_plane_dz_m_ = options_.floor_plane_height_noise_m * unit_normal_(rng_);
+    floor_plane_pivot_ = m.true_world_T_device.translation();
+    floor_plane_pivot_.z() = -options_.world_origin_height_m;
+  }
+  if (!plane_noise) {
+    m.floor_plane_world = Eigen::Vector4d(0.0, 0.0, 1.0, options_.world_origin_height_m);
+    return m;
+  }
+  const Vector3d plane_normal = geometry::FromRotationVector(floor_plane_tilt_) * Vector3d::UnitZ();
+  // n·p + d = 0 at p0 lifted by dz.
+  m.floor_plane_world << plane_normal,
+      -plane_normal.dot(floor_plane_pivot_ + floor_plane_dz_m_ * Vector3d::UnitZ());
   return m;
 }
 

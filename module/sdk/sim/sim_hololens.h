@@ -17,7 +17,10 @@
 //     device sees around it now are E * (true walls);
 //   - tracking losses (the pose freezes, tracking "lost") and relocalisation jumps;
 //   - floor: normal in the device frame from the gravity-aligned world (floor_normal_noise_rad)
-//     and the device height above the floor (floor_height_noise_m).
+//     and the device height above the floor (floor_height_noise_m); and the floor plane the app
+//     sends (world frame), with floor_plane_*_noise as a piecewise-constant error redrawn every
+//     floor_plane_period_s (the app's plane estimate is refitted now and then, not per pose),
+//     tilting about the floor below the device at the refit.
 
 #include <Eigen/Geometry>
 #include <deque>
@@ -58,6 +61,13 @@ struct SimHoloLensOptions {
   double drift_direction_correlation_m = 30.0;
   double floor_normal_noise_rad = 0.003;
   double floor_height_noise_m = 0.003;
+  /// The floor plane the app sends: its error's σs (the app's documented 3 mrad / 3 mm are what
+  /// a real one has) and how often it is redrawn. Default 0, an exact plane: with the documented
+  /// noise the service's two-rotation calibration, which weighs the plane's correlated error as
+  /// white, misses its 1 mm target (1.7 mm, 2.3 mrad on the service test's seed; issue 16).
+  double floor_plane_normal_noise_rad = 0.0;
+  double floor_plane_height_noise_m = 0.0;
+  double floor_plane_period_s = 2.0;
   Eigen::Isometry3d head_T_device = PaperHeadTDevice();  ///< the true mount
   /// The HoloLens world frame on the map: planar x, y, yaw, and the height of its origin
   /// above the floor (the app starts where the device is). Gravity-aligned: no roll/pitch.
@@ -114,6 +124,11 @@ class SimHoloLens {
   Eigen::Isometry3d world_T_map_;
   double next_sample_s_ = 0.0;
   double last_received_s_ = -1e9;
+  /// The sent floor plane's current error: a tilt (rotation vector, world frame) and a height.
+  Eigen::Vector3d floor_plane_tilt_ = Eigen::Vector3d::Zero();
+  double floor_plane_dz_m_ = 0.0;
+  Eigen::Vector3d floor_plane_pivot_ = Eigen::Vector3d::Zero();  ///< floor point it tilts about
+  double next_floor_plane_s_ = 0.0;
   std::deque<DeviceMeasurement> in_flight_;
   std::size_t next_jump_ = 0;
   // Drift state.
