@@ -46,6 +46,39 @@ struct Trace {
   std::optional<double> lag_s;
 };
 
+/// The Fig. 6 shake on `world` for `seconds`: each device pose, and a robot sample every 10 ms,
+/// go to every localizer; on_pose(k, pose, true map_T_foot at its instant, seconds since the
+/// shake began) gets each pose localizer k emits.
+template <class OnPose>
+void Shake(sim::SimWorld& world, std::vector<localization::Localizer>& localizers, double seconds,
+           OnPose on_pose) {
+  std::map<double, Isometry3d> truth;  // device stamp -> true map_T_foot at that instant
+  world.hololens.SetListener([&](const sim::DeviceMeasurement& m) {
+    truth[m.sample.stamp] = m.true_map_T_foot;
+    for (auto& l : localizers) l.AddDeviceSample(m.sample);
+  });
+  double next_robot = 0.0;
+  world.pepper.AddStepListener([&](double now) {
+    if (now + 1e-9 < next_robot) return;
+    next_robot = now + 0.01;
+    localization::RobotSample r{now, world.pepper.MeasuredHeadTFoot(), world.pepper.OdomTFoot()};
+    for (auto& l : localizers) l.AddRobotSample(r);
+  });
+  const double t0 = world.pepper.Now();
+  world.pepper.AddStepListener([&](double now) {
+    const double t = now - t0;
+    world.pepper.setAngles({"HeadYaw", "HeadPitch"},
+                           {std::sin(2 * M_PI * 1.2 * t), 0.5 * std::sin(2 * M_PI * 1.5 * t)}, 1.0);
+  });
+  while (world.pepper.Now() - t0 < seconds) {
+    world.pepper.Step();
+    for (std::size_t k = 0; k < localizers.size(); ++k) {
+      for (const auto& pose : localizers[k].TakeReady())
+        on_pose(k, pose, truth.at(pose.device_stamp), pose.robot_time - t0);
+    }
+  }
+}
+
 /// One seed: calibrate, then shake and localize in the three modes at once (same data).
 std::vector<Trace> RunShake(std::uint64_t seed, double seconds, double warmup) {
   sim::SimWorldOptions options;
@@ -70,42 +103,19 @@ std::vector<Trace> RunShake(std::uint64_t seed, double seconds, double warmup) {
     localizers.emplace_back(calibration.result->head_T_device, o);
     localizers.back().SetMapTWorld(world.hololens.Options().MapTWorld());
   }
-  std::map<double, Isometry3d> truth;  // device stamp -> true map_T_foot at that instant
-  const double t0 = world.pepper.Now();
-  world.hololens.SetListener([&](const sim::DeviceMeasurement& m) {
-    truth[m.sample.stamp] = m.true_map_T_foot;
-    for (auto& l : localizers) l.AddDeviceSample(m.sample);
-  });
-  double next_robot = 0.0;
-  world.pepper.AddStepListener([&](double now) {
-    if (now + 1e-9 < next_robot) return;
-    next_robot = now + 0.01;
-    localization::RobotSample r{now, world.pepper.MeasuredHeadTFoot(), world.pepper.OdomTFoot()};
-    for (auto& l : localizers) l.AddRobotSample(r);
-  });
-  world.pepper.AddStepListener([&](double now) {
-    const double t = now - t0;
-    world.pepper.setAngles({"HeadYaw", "HeadPitch"},
-                           {std::sin(2 * M_PI * 1.2 * t), 0.5 * std::sin(2 * M_PI * 1.5 * t)}, 1.0);
-  });
   std::vector<Trace> traces(std::size(kModes));
-  for (int step = 0; world.pepper.Now() - t0 < seconds; ++step) {
-    world.pepper.Step();
-    for (std::size_t k = 0; k < localizers.size(); ++k) {
-      for (const auto& pose : localizers[k].TakeReady()) {
-        const double t = pose.robot_time - t0;
-        if (t < warmup) continue;
-        const Isometry3d& true_map_T_foot = truth.at(pose.device_stamp);
-        traces[k].t.push_back(t);
-        traces[k].position_cm.push_back(
-            (pose.map_T_foot.translation() - true_map_T_foot.translation()).head<2>().norm() *
-            100.0);
-        traces[k].heading_deg.push_back(
-            std::abs(geometry::WrapAngle(pose.yaw - *geometry::YawOnFloor(true_map_T_foot))) *
-            180.0 / M_PI);
-      }
-    }
-  }
+  Shake(world, localizers, seconds,
+        [&](std::size_t k, const localization::FootPose& pose, const Isometry3d& true_map_T_foot,
+            double t) {
+          if (t < warmup) return;
+          traces[k].t.push_back(t);
+          traces[k].position_cm.push_back(
+              (pose.map_T_foot.translation() - true_map_T_foot.translation()).head<2>().norm() *
+              100.0);
+          traces[k].heading_deg.push_back(
+              std::abs(geometry::WrapAngle(pose.yaw - *geometry::YawOnFloor(true_map_T_foot))) *
+              180.0 / M_PI);
+        });
   for (std::size_t k = 0; k < localizers.size(); ++k) traces[k].lag_s = localizers[k].EncoderLag();
 
   return traces;
@@ -130,39 +140,21 @@ testing::ShakeScore SimulatorShake(int seed, double lag) {
   world.pepper.wakeUp();
   localization::LocalizerOptions o;
   o.tilt_pivot_in_foot = localization::kPepperHipPivotInFoot;
-  localization::Localizer localizer(options.hololens.head_T_device, o);
-  localizer.SetMapTWorld(world.hololens.Options().MapTWorld());
-  std::map<double, Isometry3d> truth;
-  world.hololens.SetListener([&](const sim::DeviceMeasurement& m) {
-    truth[m.sample.stamp] = m.true_map_T_foot;
-    localizer.AddDeviceSample(m.sample);
-  });
-  double next_robot = 0.0;
-  world.pepper.AddStepListener([&](double now) {
-    if (now + 1e-9 < next_robot) return;
-    next_robot = now + 0.01;
-    localizer.AddRobotSample({now, world.pepper.MeasuredHeadTFoot(), world.pepper.OdomTFoot()});
-  });
-  const double t0 = world.pepper.Now();
-  world.pepper.AddStepListener([&](double now) {
-    const double t = now - t0;
-    world.pepper.setAngles({"HeadYaw", "HeadPitch"},
-                           {std::sin(2 * M_PI * 1.2 * t), 0.5 * std::sin(2 * M_PI * 1.5 * t)}, 1.0);
-  });
+  std::vector<localization::Localizer> localizers{
+      localization::Localizer(options.hololens.head_T_device, o)};
+  localizers[0].SetMapTWorld(world.hololens.Options().MapTWorld());
   testing::ShakeScore score;
-  while (world.pepper.Now() - t0 < 15.0) {
-    world.pepper.Step();
-    for (const auto& pose : localizer.TakeReady()) {
-      const Isometry3d& true_map_T_foot = truth.at(pose.device_stamp);
-      score.robot_time.push_back(pose.robot_time - t0);
-      score.position_m.push_back(
-          (pose.map_T_foot.translation() - true_map_T_foot.translation()).head<2>().norm());
-      score.heading_rad.push_back(
-          std::abs(geometry::WrapAngle(pose.yaw - *geometry::YawOnFloor(true_map_T_foot))));
-      score.state.push_back(pose.state);
-    }
-  }
-  score.lag_s = localizer.EncoderLag();
+  Shake(world, localizers, 15.0,
+        [&](std::size_t, const localization::FootPose& pose, const Isometry3d& true_map_T_foot,
+            double t) {
+          score.robot_time.push_back(t);
+          score.position_m.push_back(
+              (pose.map_T_foot.translation() - true_map_T_foot.translation()).head<2>().norm());
+          score.heading_rad.push_back(
+              std::abs(geometry::WrapAngle(pose.yaw - *geometry::YawOnFloor(true_map_T_foot))));
+          score.state.push_back(pose.state);
+        });
+  score.lag_s = localizers[0].EncoderLag();
   return score;
 }
 
