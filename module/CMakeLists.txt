@@ -15,6 +15,7 @@ add_library(holonav_calibration
   calibration/calibrate.cc
   calibration/hand_eye_streams.cc
   calibration/motion_pair.cc
+  calibration/noise_estimate.cc
   calibration/observability.cc)
 target_include_directories(holonav_calibration PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(holonav_calibration PUBLIC holonav_geometry holonav_common Ceres::ceres

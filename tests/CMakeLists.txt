@@ -52,7 +52,8 @@ foreach(_zip ${_handeye_zips})
 endforeach()
 
 holonav_test(calibration_test unit/calibration_test.cc)
-target_link_libraries(calibration_test PRIVATE holonav_calibration holonav_sim holonav_behavior)
+target_link_libraries(calibration_test PRIVATE holonav_calibration holonav_sim holonav_behavior
+  holonav_test_support)
 
 holonav_test(localization_test unit/localization_test.cc)
 target_link_libraries(localization_test PRIVATE holonav_localization holonav_sim holonav_test_support)
@@ -64,7 +65,8 @@ holonav_test(alignment_test unit/alignment_test.cc)
 target_link_libraries(alignment_test PRIVATE holonav_alignment holonav_sim)
 
 # The willow drive with drift and re-anchoring (a test and a benchmark share it).
-add_library(holonav_test_support support/willow_drive.cc support/shake_stream.cc)
+add_library(holonav_test_support support/willow_drive.cc support/shake_stream.cc
+  support/hand_eye_log.cc)
 target_include_directories(holonav_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(holonav_test_support PUBLIC holonav_alignment holonav_planning holonav_dwa holonav_localization
   holonav_sim PRIVATE holonav_warnings)

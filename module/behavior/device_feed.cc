@@ -2,6 +2,13 @@
 
 namespace holonav::behavior {
 
+calibration::FloorSample FloorSampleFromPlane(const Eigen::Vector4d& plane_in_world,
+                                              const Eigen::Isometry3d& world_T_device) {
+  const Eigen::Vector3d n_world = plane_in_world.head<3>();
+  return calibration::FloorSample{n_world.dot(world_T_device.translation()) + plane_in_world[3],
+                                  world_T_device.rotation().transpose() * n_world};
+}
+
 void DeviceFeed::Push(const DeviceReading& reading) {
   std::lock_guard<std::mutex> lock(mutex_);
   readings_.push_back(reading);

@@ -21,6 +21,13 @@ struct DeviceReading {
   std::optional<calibration::FloorSample> floor;
 };
 
+/// The floor sample of a device pose from the floor plane the app sends (world frame,
+/// a x + b y + c z + d = 0 with (a, b, c) the unit normal, up): the device's height above the
+/// plane and the plane's normal in the device frame, through the pose as received (so the
+/// pose's error turns the normal too, as on the robot).
+calibration::FloorSample FloorSampleFromPlane(const Eigen::Vector4d& plane_in_world,
+                                              const Eigen::Isometry3d& world_T_device);
+
 class DeviceFeed {
  public:
   explicit DeviceFeed(std::size_t capacity = 4096) : capacity_(capacity) {}

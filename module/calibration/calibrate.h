@@ -37,17 +37,34 @@ struct CalibrationOptions {
   /// a drive's device side carries the HoloLens drift (1 % over a 0.5 m drive: ~5 mrad).
   double sigma_angle_rad = 5e-3;           ///< translation (and mixed) transitions
   double sigma_angle_rotation_rad = 8e-3;  ///< rotation transitions
-  /// Two-rotation with the base still, per station: device 2 mrad / sqrt(60) = 0.26 mrad and
-  /// the head chain's encoders ~0.45 mrad -> 0.5 mrad; device 1.5 mm / sqrt(60) = 0.19 mm and
-  /// encoder tilt over the ~1 m foot-to-head lever ~0.35 mm -> 0.4 mm.
-  double sigma_station_rotation_rad = 0.5e-3;
-  double sigma_station_translation_m = 0.4e-3;
+  /// Two-rotation with the base still (the station formulation): each station's noise is a sum
+  /// of sources whose sigmas are estimated from the log (estimate_noise); these are the priors,
+  /// per station average (about a second of samples):
+  double sigma_device_rotation_rad = 0.3e-3;   ///< HoloLens orientation, 2 mrad / sqrt(60) ~ 0.26
+  double sigma_device_translation_m = 0.3e-3;  ///< HoloLens position, 1.5 mm / sqrt(60) ~ 0.2
+  /// Per joint (HeadYaw, HeadPitch, KneePitch, HipPitch, HipRoll: the same encoders), a station
+  /// average; Pepper's 12-bit magnetic encoders resolve 1.5 mrad, averaged over ~100 readings.
+  double sigma_encoder_rad = 0.5e-3;
+  /// Where the leg joints' axes cross the body, above the foot (Pepper's URDF): their errors
+  /// turn the head about these points. The head joints turn it about its own origin.
+  double knee_pitch_height_m = 0.334;
+  double hip_pitch_height_m = 0.602;
+  double hip_roll_height_m = 0.681;
   bool use_floor_in_two_rotation = true;  ///< add the floor samples' f2 (eq. 19) and normal terms
-  /// Floor normal vs the encoders' vertical, per station: device normal 3 mrad / sqrt(60)
-  /// = 0.39 mrad and five joint encoders' 0.2 mrad each (~0.35 mrad) -> 0.5 mrad.
-  double sigma_floor_normal_rad = 0.5e-3;
-  double base_still_m = 0.002;    ///< stations whose odom_T_foot agree within this and
-  double base_still_rad = 0.002;  ///< this share one odometry frame (see below)
+  /// The app's floor plane (documented: 3 mm, 3 mrad), which a station does not average down:
+  /// the plane is refitted every ~2 s, a station records for ~1 s.
+  double sigma_floor_normal_rad = 3e-3;  ///< floor normal vs the encoders' vertical
+  double sigma_floor_height_m = 3e-3;    ///< f2 (eq. 19) in the station formulation
+  double base_still_m = 0.002;           ///< stations whose odom_T_foot agree within this and
+  double base_still_rad = 0.002;         ///< this share one odometry frame (see below)
+  /// Noise from the data (noise_estimate.h): the two-rotation solvers estimate each group's
+  /// sigma (station rotation, station position, floor height, floor normal; or transition
+  /// rotation, translation) from the residuals, starting from the sigmas above, which act as
+  /// the prior. The horizontal method keeps the sigmas above.
+  bool estimate_noise = true;
+  double noise_prior_dof = 2.0;   ///< the prior sigma counts as this many residuals
+  int max_noise_rounds = 20;      ///< solve / re-weight rounds at most
+  double noise_tolerance = 0.01;  ///< stop when no sigma moves by more than this fraction
   double huber_scale = 3.0;       ///< robust loss beyond this many sigmas
   double outlier_sigmas = 4.0;    ///< a transition whose residual exceeds this is flagged
   int max_iterations = 200;
@@ -66,11 +83,14 @@ struct CalibrationResult {
   Eigen::Vector3d stddev_translation_m = Eigen::Vector3d::Constant(NAN);
   Eigen::Vector3d stddev_rotation_rad = Eigen::Vector3d::Constant(NAN);
   std::map<std::string, double> residual_rms;  ///< per term, in the term's own unit
-  std::vector<std::size_t> outliers;           ///< indices of flagged transitions
-  std::vector<std::size_t> outlier_stations;   ///< flagged stations (station formulation)
-  bool station_formulation = false;            ///< solved per station (B_i = Y A_i X)
+  /// The sigma each noise group was weighted with at the end (estimated or the option's).
+  std::map<std::string, double> noise_sigma;
+  int noise_rounds = 0;                       ///< solves made (1 without noise estimation)
+  std::vector<std::size_t> outliers;          ///< indices of flagged transitions
+  std::vector<std::size_t> outlier_stations;  ///< flagged stations (station formulation)
+  bool station_formulation = false;           ///< solved per station (B_i = Y A_i X)
   std::vector<std::string> warnings;
-  double initial_cost = 0.0;  ///< Ceres cost at the linear initial value
+  double initial_cost = 0.0;  ///< Ceres cost at the linear initial value, with the final weights
   double final_cost = 0.0;
   int iterations = 0;
   std::size_t transitions = 0;

@@ -178,19 +178,42 @@ namespace holonav::calibration {
 /// Y = world_T_odom (constant, unknown) each station satisfies
 ///     world_T_device_i = Y · odom_T_head_i · X          (B_i = Y A_i X)
 /// and every transition (i, j) is AX = XB with A = A_i^-1 A_j, B = B_i^-1 B_j. Each station
-/// enters once, so its noise is counted once (this is the maximum-likelihood form of AX = XB
-/// for independent station noise). residual = [Log(E) / sigma_rad, t_E / sigma_m] (6) with
-/// E = (Y A_i X)^-1 B_i in the device frame.
-class StationConsistencyCost {
+/// enters once, so its noise is counted once (the maximum-likelihood form of AX = XB for
+/// independent stations). A station with a floor sample also says that the floor normal seen
+/// by the device is the head's vertical from the joint encoders (method.md §3, steps 1-2, used
+/// off-line: the foot stands on a level floor):
+///     R_X n_device = R_head_foot e_z
+/// raw residual (8) = [Log(E) (rad), t_E (m), u1 . e, u2 . e (rad)] with E = (Y A_i X)^-1 B_i
+/// in the device frame, e = (R_head_foot e_z) x (R_X n_device) and u1, u2 a basis of the plane
+/// perpendicular to the head's vertical (e lies in it; 0, 0 without a floor sample).
+/// residual = W raw, W the station's square-root information (8 x 8, StationNoise in
+/// calibrate.cc): the eight are correlated (an encoder error turns the head, which moves the
+/// device's rotation, its position through the lever and the head's vertical together), so they
+/// are whitened together. W is read at every evaluation; the solver updates it between rounds.
+class StationCost {
  public:
-  StationConsistencyCost(const Eigen::Isometry3d& odom_T_head,
-                         const Eigen::Isometry3d& world_T_device, double sigma_rad, double sigma_m)
+  using Matrix8 = Eigen::Matrix<double, 8, 8>;
+  StationCost(const Eigen::Isometry3d& odom_T_head, const Eigen::Isometry3d& world_T_device,
+              const Eigen::Vector3d* normal_in_device, const Eigen::Vector3d& up_in_head,
+              const Matrix8* sqrt_information)
       : q_A_(odom_T_head.rotation()),
         t_A_(odom_T_head.translation()),
         q_B_(world_T_device.rotation()),
         t_B_(world_T_device.translation()),
-        inv_sigma_rad_(1.0 / sigma_rad),
-        inv_sigma_m_(1.0 / sigma_m) {}
+        has_floor_(normal_in_device != nullptr),
+        n_device_(has_floor_ ? *normal_in_device : Eigen::Vector3d::UnitZ()),
+        up_head_(up_in_head.normalized()),
+        u_(FloorBasis(up_head_)),
+        W_(sqrt_information) {}
+
+  /// u1, u2 (columns): the basis of the floor rows for the head's vertical `up_in_head`.
+  static Eigen::Matrix<double, 3, 2> FloorBasis(const Eigen::Vector3d& up_in_head) {
+    const Eigen::Vector3d up = up_in_head.normalized();
+    Eigen::Matrix<double, 3, 2> U;
+    U.col(0) = up.unitOrthogonal();
+    U.col(1) = up.cross(U.col(0));
+    return U;
+  }
 
   template <typename T>
   bool operator()(const T* q_Y_ptr, const T* t_Y_ptr, const T* q_X_ptr, const T* t_X_ptr,
@@ -204,18 +227,28 @@ class StationConsistencyCost {
     Eigen::Quaternion<T> q_E = q_pred.conjugate() * q_B_.cast<T>();
     const Eigen::Matrix<T, 3, 1> t_E = q_pred.conjugate() * (t_B_.cast<T>() - t_pred);
     if (q_E.w() < T(0)) q_E.coeffs() = -q_E.coeffs();
-    for (int i = 0; i < 3; ++i) {
-      residual[i] = T(2.0 * inv_sigma_rad_) * q_E.vec()[i];
-      residual[3 + i] = T(inv_sigma_m_) * t_E[i];
+    Eigen::Matrix<T, 8, 1> raw;
+    raw.template head<3>() = T(2.0) * q_E.vec();
+    raw.template segment<3>(3) = t_E;
+    if (has_floor_) {
+      const Eigen::Matrix<T, 3, 1> e = up_head_.cast<T>().cross(q_X * n_device_.cast<T>());
+      raw[6] = u_.col(0).cast<T>().dot(e);
+      raw[7] = u_.col(1).cast<T>().dot(e);
+    } else {
+      raw[6] = raw[7] = T(0);
     }
+    const Eigen::Matrix<T, 8, 1> r = W_->cast<T>() * raw;
+    for (int i = 0; i < 8; ++i) residual[i] = r[i];
     return true;
   }
 
   static ceres::CostFunction* Create(const Eigen::Isometry3d& odom_T_head,
-                                     const Eigen::Isometry3d& world_T_device, double sigma_rad,
-                                     double sigma_m) {
-    return new ceres::AutoDiffCostFunction<StationConsistencyCost, 6, 4, 3, 4, 3>(
-        new StationConsistencyCost(odom_T_head, world_T_device, sigma_rad, sigma_m));
+                                     const Eigen::Isometry3d& world_T_device,
+                                     const Eigen::Vector3d* normal_in_device,
+                                     const Eigen::Vector3d& up_in_head,
+                                     const Matrix8* sqrt_information) {
+    return new ceres::AutoDiffCostFunction<StationCost, 8, 4, 3, 4, 3>(new StationCost(
+        odom_T_head, world_T_device, normal_in_device, up_in_head, sqrt_information));
   }
 
  private:
@@ -223,41 +256,10 @@ class StationConsistencyCost {
   Eigen::Vector3d t_A_;
   Eigen::Quaterniond q_B_;
   Eigen::Vector3d t_B_;
-  double inv_sigma_rad_, inv_sigma_m_;
-};
-
-}  // namespace holonav::calibration
-
-namespace holonav::calibration {
-
-/// The floor normal seen by the device must be the head's vertical from the joint encoders
-/// (method.md §3, step 1-2, used off-line): the foot stands on a level floor, so
-///     R_X n_device = R_head_foot e_z
-/// residual = ((R_head_foot e_z) x (R_X n_device)) / sigma (3; its norm is the sine of the tilt
-/// between the two). It fixes the two rotations of X about horizontal axes.
-class FloorNormalCost {
- public:
-  FloorNormalCost(const Eigen::Vector3d& normal_in_device, const Eigen::Vector3d& up_in_head,
-                  double sigma_rad)
-      : n_device_(normal_in_device), up_head_(up_in_head), inv_sigma_(1.0 / sigma_rad) {}
-
-  template <typename T>
-  bool operator()(const T* q_X_ptr, T* residual) const {
-    const Eigen::Map<const Eigen::Quaternion<T>> q_X(q_X_ptr);
-    const Eigen::Matrix<T, 3, 1> e = up_head_.cast<T>().cross(q_X * n_device_.cast<T>());
-    for (int i = 0; i < 3; ++i) residual[i] = T(inv_sigma_) * e[i];
-    return true;
-  }
-
-  static ceres::CostFunction* Create(const Eigen::Vector3d& normal_in_device,
-                                     const Eigen::Vector3d& up_in_head, double sigma_rad) {
-    return new ceres::AutoDiffCostFunction<FloorNormalCost, 3, 4>(
-        new FloorNormalCost(normal_in_device, up_in_head, sigma_rad));
-  }
-
- private:
+  bool has_floor_;
   Eigen::Vector3d n_device_, up_head_;
-  double inv_sigma_;
+  Eigen::Matrix<double, 3, 2> u_;
+  const Matrix8* W_;
 };
 
 }  // namespace holonav::calibration

@@ -78,6 +78,12 @@ Vector3d ToRotationVector(const Quaterniond& q_in) {
   return q.vec() * (angle / sin_half);
 }
 
+Eigen::Matrix3d Skew(const Vector3d& v) {
+  Eigen::Matrix3d m;
+  m << 0.0, -v.z(), v.y(), v.z(), 0.0, -v.x(), -v.y(), v.x(), 0.0;
+  return m;
+}
+
 double AngleBetween(const Quaterniond& a, const Quaterniond& b) {
   return ToRotationVector(a.conjugate() * b).norm();
 }

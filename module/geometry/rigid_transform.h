@@ -46,6 +46,9 @@ Vector3d ToRotationVector(const Quaterniond& q);
 /// The angle (rad, [0, pi]) of the rotation taking a to b, i.e. of a^-1 b.
 double AngleBetween(const Quaterniond& a, const Quaterniond& b);
 
+/// [v]x: Skew(v) w = v x w.
+Eigen::Matrix3d Skew(const Vector3d& v);
+
 /// Interpolates between two poses: lerp on the translation, slerp (shortest arc) on the
 /// rotation. s = 0 gives a, s = 1 gives b; s outside [0, 1] extrapolates.
 Isometry3d Interpolate(const Isometry3d& a, const Isometry3d& b, double s);

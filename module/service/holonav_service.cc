@@ -306,11 +306,7 @@ void HoloNavService::OnDevicePose(double stamp_s, double received_s,
     reading.world_T_device = world_T_device;
     reading.tracking_ok = tracking_ok_;
     if (floor_plane_) {
-      // Height of the device above the plane, and the plane's normal in the device frame.
-      const Vector3d n_world = floor_plane_->head<3>();
-      reading.floor =
-          calibration::FloorSample{n_world.dot(world_T_device.translation()) + (*floor_plane_)[3],
-                                   world_T_device.rotation().transpose() * n_world};
+      reading.floor = behavior::FloorSampleFromPlane(*floor_plane_, world_T_device);
     }
     feed_.Push(reading);
     localization::DeviceSample sample;

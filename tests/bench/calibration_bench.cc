@@ -15,6 +15,7 @@
 #include <cstring>
 #include <map>
 #include <opencv2/calib3d.hpp>
+#include <random>
 #include <string>
 #include <vector>
 
@@ -24,6 +25,7 @@
 #include "geometry/rigid_transform.h"
 #include "sdk/sim/sim_world.h"
 #include "stats.h"
+#include "support/hand_eye_log.h"
 
 namespace holonav {
 namespace {
@@ -51,14 +53,18 @@ struct Log {
 
 /// A what-if change to the standard motions or noise, to show what limits a figure.
 struct Variant {
-  double nod_rad = -0.35;        ///< two-rotation: HeadPitch of the nod
-  double drift_fraction = 0.01;  ///< HoloLens drift per metre
+  double nod_rad = -0.35;         ///< two-rotation: HeadPitch of the nod
+  double drift_fraction = 0.01;   ///< HoloLens drift per metre
+  bool floor_plane_noise = true;  ///< the app's plane with its documented 3 mm / 3 mrad error
 };
 
 Log Simulate(const std::string& method, std::uint64_t seed, const Variant& variant = {}) {
   sim::SimWorldOptions options;
   options.SetSeed(seed);
   options.hololens.drift_fraction = variant.drift_fraction;
+  if (!variant.floor_plane_noise) {
+    options.hololens.floor_plane_normal_noise_rad = options.hololens.floor_plane_height_noise_m = 0;
+  }
   sim::SimWorld world(options);
   behavior::CalibrationMotionOptions motion_options;
   motion_options.head_pitch_rad = variant.nod_rad;
@@ -200,6 +206,117 @@ void RunAccuracy(const std::string& method, int seeds, const Variant& variant = 
              rows, seeds);
 }
 
+/// Issue 16: two-rotation logs from an independent generator (tests/support/hand_eye_log.h:
+/// its own kinematic chain, noise levels unlike the simulator's, a floor plane error that a
+/// station does not average down), over station layouts x device noise x encoder noise x floor
+/// samples. Per cell, median errors of: HoloNav (noise estimated from each log); HoloNav told the
+/// generator's sigmas (fixed weights: what the estimate could reach); the bound, the median of
+/// |N(0, C)| with C the solver's covariance at the generator's sigmas (the Cramér-Rao bound of
+/// the solver's noise model, which is close to but not the generator's); the best OpenCV method
+/// (translation and rotation separately); and HoloNav / best OpenCV.
+void RunIndependentTable(int seeds) {
+  std::printf(
+      "\nTwo-rotation logs from an independent generator (tests/support/hand_eye_log), %d seeds "
+      "per cell: median errors, t in mm, R in mrad\n\n",
+      seeds);
+  std::printf(
+      "| layout | device (mm, mrad) | encoders (mrad) | floor | HoloNav t / R | told the noise "
+      "t / R | bound t / R | best OpenCV t | best OpenCV R | HoloNav / OpenCV t | R |\n");
+  std::printf("|---|---|---|---|---|---|---|---|---|---|---|\n");
+  int cells = 0, ahead_t = 0, ahead_r = 0;
+  std::vector<double> ratios_t, ratios_r;
+  std::mt19937_64 rng(1);
+  std::normal_distribution<double> gauss(0.0, 1.0);
+  for (testing::StationLayout layout :
+       {testing::StationLayout::kMinimal, testing::StationLayout::kBehavior}) {
+    for (double device : {0.3e-3, 0.8e-3, 1.5e-3}) {
+      for (double encoder : {0.5e-3, 1.5e-3, 3e-3}) {
+        for (bool floor : {false, true}) {
+          std::map<std::string, Row> rows;
+          calibration::CalibrationOptions told;
+          told.estimate_noise = false;
+          told.sigma_device_rotation_rad = told.sigma_device_translation_m = device;
+          told.sigma_encoder_rad = encoder;
+          for (int seed = 1; seed <= seeds; ++seed) {
+            testing::HandEyeLogOptions o;
+            o.layout = layout;
+            o.device_noise_m = o.device_noise_rad = device;
+            o.encoder_noise_rad = encoder;
+            o.floor = floor;
+            o.seed = 5000 + seed;
+            told.sigma_floor_normal_rad = o.floor_normal_noise_rad;
+            told.sigma_floor_height_m = o.floor_height_noise_m;
+            const testing::HandEyeLog log = testing::MakeHandEyeLog(o);
+            const auto outcome = calibration::Calibrate(log.log, calibration::Method::kTwoRotation);
+            const auto oracle =
+                calibration::Calibrate(log.log, calibration::Method::kTwoRotation, told);
+            if (!outcome.ok() || !oracle.ok()) {
+              rows["HoloNav"].failures++;
+              continue;
+            }
+            for (const auto& [name, result] :
+                 {std::pair{"HoloNav", &*outcome.result}, std::pair{"told", &*oracle.result}}) {
+              const Error2 e = MountError(result->head_T_device, log.head_T_device);
+              rows[name].translation_mm.push_back(e.translation_mm);
+              rows[name].rotation_mrad.push_back(e.rotation_mrad);
+            }
+            // One draw of the bound's error per seed: the median over seeds is its median.
+            const calibration::CalibrationResult& r = *oracle.result;
+            Vector3d dt, dr;
+            for (int i = 0; i < 3; ++i) {
+              dt[i] = r.stddev_translation_m[i] * gauss(rng);
+              dr[i] = r.stddev_rotation_rad[i] * gauss(rng);
+            }
+            rows["bound"].translation_mm.push_back(1000.0 * dt.norm());
+            rows["bound"].rotation_mrad.push_back(1000.0 * dr.norm());
+            for (const auto& [name, cv_method] : kOpenCvMethods) {
+              const Isometry3d X = OpenCvHandEye(log.log, cv_method);
+              if (!X.matrix().allFinite()) continue;
+              const Error2 e = MountError(X, log.head_T_device);
+              rows[name].translation_mm.push_back(e.translation_mm);
+              rows[name].rotation_mrad.push_back(e.rotation_mrad);
+            }
+          }
+          double best_t = INFINITY, best_r = INFINITY;
+          std::string best_t_name, best_r_name;
+          for (const auto& [name, unused] : kOpenCvMethods) {
+            const double t = Percentile(rows[name].translation_mm, 0.5);
+            const double r = Percentile(rows[name].rotation_mrad, 0.5);
+            if (t < best_t) best_t = t, best_t_name = name.substr(7);
+            if (r < best_r) best_r = r, best_r_name = name.substr(7);
+          }
+          auto median = [&](const char* name, bool rotation) {
+            return Percentile(rotation ? rows[name].rotation_mrad : rows[name].translation_mm, 0.5);
+          };
+          const double t = median("HoloNav", false), r = median("HoloNav", true);
+          ++cells;
+          ahead_t += t < best_t;
+          ahead_r += r < best_r;
+          ratios_t.push_back(t / best_t);
+          ratios_r.push_back(r / best_r);
+          std::printf(
+              "| %s | %.1f | %.1f | %s | %.2f / %.2f | %.2f / %.2f | %.2f / %.2f | %.2f (%s) | "
+              "%.2f (%s) | %s%.2fx%s | %s%.2fx%s |%s\n",
+              testing::StationLayoutName(layout), device * 1e3, encoder * 1e3,
+              floor ? "with" : "without", t, r, median("told", false), median("told", true),
+              median("bound", false), median("bound", true), best_t, best_t_name.c_str(), best_r,
+              best_r_name.c_str(), t < best_t ? "" : "**", t / best_t, t < best_t ? "" : "**",
+              r < best_r ? "" : "**", r / best_r, r < best_r ? "" : "**",
+              rows["HoloNav"].failures
+                  ? (" " + std::to_string(rows["HoloNav"].failures) + " failed").c_str()
+                  : "");
+        }
+      }
+    }
+  }
+  std::printf(
+      "\nAhead of the best OpenCV median: translation in %d of %d cells, rotation in %d of %d; "
+      "ratio median %.2fx / %.2fx, worst %.2fx / %.2fx\n",
+      ahead_t, cells, ahead_r, cells, Percentile(ratios_t, 0.5), Percentile(ratios_r, 0.5),
+      *std::max_element(ratios_t.begin(), ratios_t.end()),
+      *std::max_element(ratios_r.begin(), ratios_r.end()));
+}
+
 /// The paper's Table 1: 5 repetitions, mean and std of x, y, z, angle and axis.
 void RunTableOne() {
   struct PaperRow {
@@ -311,18 +428,29 @@ void RunHandEyeDatasets() {
 
 int main(int argc, char** argv) {
   int seeds = 50;
-  for (int i = 1; i + 1 < argc; ++i) {
-    if (std::strcmp(argv[i], "--seeds") == 0) seeds = std::max(5, std::atoi(argv[i + 1]));
+  bool independent_only = false;
+  for (int i = 1; i < argc; ++i) {
+    if (i + 1 < argc && std::strcmp(argv[i], "--seeds") == 0)
+      seeds = std::max(5, std::atoi(argv[i + 1]));
+    if (std::strcmp(argv[i], "--independent") == 0) independent_only = true;
+  }
+  if (independent_only) {
+    holonav::RunIndependentTable(seeds);
+    return 0;
   }
   std::printf("## Off-line calibration (holonav-bench-calibration --seeds %d)\n", seeds);
   holonav::RunAccuracy("two-rotation", seeds);
   holonav::RunAccuracy("horizontal", seeds);
+  holonav::RunIndependentTable(seeds);
   holonav::RunTableOne();
   holonav::RunHandEyeDatasets();
   std::printf("\n### What limits the figures (diagnostics, not the standard motions)\n");
   holonav::Variant deeper_nod;
   deeper_nod.nod_rad = -0.6;
   holonav::RunAccuracy("two-rotation", seeds, deeper_nod, ", what if: nod to HeadPitch -0.6 rad");
+  holonav::Variant exact_floor;
+  exact_floor.floor_plane_noise = false;
+  holonav::RunAccuracy("two-rotation", seeds, exact_floor, ", what if: an exact floor plane");
   holonav::Variant no_drift;
   no_drift.drift_fraction = 0.0;
   holonav::RunAccuracy("horizontal", seeds, no_drift, ", what if: no HoloLens drift");

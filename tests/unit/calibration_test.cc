@@ -2,13 +2,16 @@
 // cases, the linear initial values, the refinement, outliers and the continuous-stream path.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <random>
 
 #include "behavior/calibration_motions.h"
 #include "calibration/calibrate.h"
 #include "calibration/hand_eye_streams.h"
+#include "calibration/noise_estimate.h"
 #include "geometry/rigid_transform.h"
 #include "sdk/sim/sim_world.h"
+#include "support/hand_eye_log.h"
 
 namespace holonav::calibration {
 namespace {
@@ -330,6 +333,132 @@ TEST(Streams, NonOverlappingStreamsAreAClearError) {
   auto offset = EstimateTimeOffset(hand, eye);
   ASSERT_FALSE(offset.ok());
   EXPECT_NE(offset.error().find("do not overlap"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace holonav::calibration
+
+namespace holonav::calibration {
+namespace {
+
+// Variance components of a linear model y = A theta + e whose rows carry sigma_a^2 I plus, in
+// pairs, sigma_b^2 v v^T (a correlated source): iterated, the estimate finds both.
+TEST(NoiseEstimate, RecoversTheVarianceComponentsOfALinearModel) {
+  std::mt19937_64 rng(5);
+  std::normal_distribution<double> n(0.0, 1.0);
+  const double sigma_a = 0.5, sigma_b = 3.0;
+  const int blocks = 400, unknowns = 4;
+  Eigen::MatrixXd A(2 * blocks, unknowns);
+  Eigen::VectorXd y(2 * blocks);
+  std::vector<Eigen::Vector2d> v(blocks);
+  for (int b = 0; b < blocks; ++b) {
+    v[b] = Eigen::Vector2d(n(rng), n(rng)).normalized();
+    for (int r = 0; r < 2; ++r) {
+      for (int c = 0; c < unknowns; ++c) A(2 * b + r, c) = n(rng);
+    }
+    const Eigen::Vector2d e = sigma_a * Eigen::Vector2d(n(rng), n(rng)) + sigma_b * n(rng) * v[b];
+    y.segment<2>(2 * b) = A.middleRows<2>(2 * b) * Eigen::Vector4d(1, -2, 3, 0.5) + e;
+  }
+  double s_a = 1.0, s_b = 1.0;  // start far from the truth
+  for (int round = 0; round < 50; ++round) {
+    Eigen::MatrixXd Jw(2 * blocks, unknowns);
+    Eigen::VectorXd yw(2 * blocks);
+    std::vector<Eigen::Matrix2d> W(blocks);
+    for (int b = 0; b < blocks; ++b) {
+      const Eigen::Matrix2d sigma =
+          s_a * s_a * Eigen::Matrix2d::Identity() + s_b * s_b * v[b] * v[b].transpose();
+      W[b] = Eigen::Matrix2d(sigma.llt().matrixL()).inverse();
+      Jw.middleRows<2>(2 * b) = W[b] * A.middleRows<2>(2 * b);
+      yw.segment<2>(2 * b) = W[b] * y.segment<2>(2 * b);
+    }
+    const Eigen::VectorXd theta = Jw.colPivHouseholderQr().solve(yw);
+    const Eigen::VectorXd residual = yw - Jw * theta;
+    std::vector<NoiseBlock> noise;
+    for (int b = 0; b < blocks; ++b) {
+      const Eigen::Matrix2d M_a = s_a * s_a * W[b] * W[b].transpose();
+      const Eigen::Matrix2d M_b = s_b * s_b * W[b] * v[b] * v[b].transpose() * W[b].transpose();
+      noise.push_back({2 * b, 2, {{0, M_a}, {1, M_b}}});
+    }
+    const auto sums = ComponentSums(Jw, residual, noise, 2);
+    EXPECT_NEAR(sums[0].redundancy + sums[1].redundancy, 2.0 * blocks - unknowns, 1e-6);
+    s_a = UpdatedSigma(sums[0], s_a, 1.0, 0.0);
+    s_b = UpdatedSigma(sums[1], s_b, 1.0, 0.0);
+  }
+  EXPECT_NEAR(s_a, sigma_a, 0.1 * sigma_a);
+  EXPECT_NEAR(s_b, sigma_b, 0.1 * sigma_b);
+}
+
+// The prior counts as prior_dof residuals: with no redundancy the sigma stays at the prior.
+TEST(NoiseEstimate, APriorHoldsAComponentWithoutRedundancy) {
+  EXPECT_DOUBLE_EQ(UpdatedSigma({0.0, 0.0}, 0.7, 0.002, 2.0), 0.002);
+  EXPECT_NEAR(UpdatedSigma({8.0, 8.0}, 1.0, 1.0, 2.0), 1.0, 1e-12);
+  EXPECT_NEAR(UpdatedSigma({32.0, 8.0}, 1.0, 1.0, 0.0), 2.0, 1e-12);
+}
+
+double Median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v[v.size() / 2];
+}
+
+/// Calibrations of independent-generator logs (tests/support/hand_eye_log): the estimated
+/// sigmas of `component` and the rotation and translation errors.
+struct GeneratedRuns {
+  std::vector<double> sigma, rotation_error, translation_error, rotation_z;
+};
+GeneratedRuns CalibrateGenerated(testing::HandEyeLogOptions o, const std::string& component,
+                                 const CalibrationOptions& options = {}, int seeds = 30) {
+  GeneratedRuns runs;
+  for (int seed = 1; seed <= seeds; ++seed) {
+    o.seed = 700 + seed;
+    const testing::HandEyeLog log = testing::MakeHandEyeLog(o);
+    const CalibrationOutcome outcome = Calibrate(log.log, Method::kTwoRotation, options);
+    EXPECT_TRUE(outcome.ok()) << outcome.message;
+    if (!outcome.ok()) continue;
+    const CalibrationResult& r = *outcome.result;
+    if (!component.empty()) runs.sigma.push_back(r.noise_sigma.at(component));
+    runs.rotation_error.push_back(RotationError(r.head_T_device, log.head_T_device));
+    runs.translation_error.push_back(TranslationError(r.head_T_device, log.head_T_device));
+    // The rotation error in units of its reported standard deviation (3 axes).
+    const Eigen::Vector3d e = geometry::ToRotationVector(
+        geometry::RotationOf(r.head_T_device).inverse() * geometry::RotationOf(log.head_T_device));
+    runs.rotation_z.push_back((e.cwiseQuotient(r.stddev_rotation_rad)).norm());
+  }
+  return runs;
+}
+
+// The sigmas come from the log: five times the device noise gives a device sigma several times
+// larger, and the floor plane's 3 mrad error, which a station does not average down, is seen.
+TEST(NoiseFromTheData, TheStationSigmasFollowTheLog) {
+  testing::HandEyeLogOptions quiet;
+  quiet.device_noise_m = quiet.device_noise_rad = 0.3e-3;
+  testing::HandEyeLogOptions loud = quiet;
+  loud.device_noise_m = loud.device_noise_rad = 1.5e-3;
+  const double quiet_sigma = Median(CalibrateGenerated(quiet, "device_translation_m").sigma);
+  const double loud_sigma = Median(CalibrateGenerated(loud, "device_translation_m").sigma);
+  EXPECT_GT(loud_sigma, 2.5 * quiet_sigma) << quiet_sigma << " " << loud_sigma;
+  EXPECT_GT(loud_sigma, 0.8e-3);
+  const double floor_sigma = Median(CalibrateGenerated(quiet, "floor_normal_rad").sigma);
+  EXPECT_GT(floor_sigma, 1.5e-3);
+  testing::HandEyeLogOptions flat = quiet;
+  flat.floor_normal_noise_rad = 0.1e-3;
+  EXPECT_LT(Median(CalibrateGenerated(flat, "floor_normal_rad").sigma), 0.6 * floor_sigma);
+}
+
+// Estimated noise beats the fixed priors where the log is unlike them (encoders 3 mrad), and
+// the reported rotation uncertainty covers the error.
+TEST(NoiseFromTheData, BeatsFixedWeightsAndReportsAnHonestUncertainty) {
+  testing::HandEyeLogOptions o;
+  o.encoder_noise_rad = 3e-3;
+  o.device_noise_m = o.device_noise_rad = 0.3e-3;
+  CalibrationOptions fixed;
+  fixed.estimate_noise = false;
+  const GeneratedRuns estimated = CalibrateGenerated(o, "");
+  const GeneratedRuns constant = CalibrateGenerated(o, "", fixed);
+  EXPECT_LT(Median(estimated.rotation_error), 0.8 * Median(constant.rotation_error));
+  EXPECT_LT(Median(estimated.translation_error), 0.8 * Median(constant.translation_error));
+  // |e / sigma| of a 3-D Gaussian has median ~1.54; allow for a model that is not the truth.
+  EXPECT_LT(Median(estimated.rotation_z), 2.5);
+  EXPECT_GT(Median(estimated.rotation_z), 0.6);
 }
 
 }  // namespace

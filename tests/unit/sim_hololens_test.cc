@@ -6,6 +6,7 @@
 #include <cmath>
 #include <numeric>
 
+#include "behavior/device_feed.h"
 #include "geometry/rigid_transform.h"
 
 namespace holonav::sim {
@@ -19,7 +20,7 @@ SimHoloLensOptions Noiseless() {
   o.latency_jitter_s = 0.0;
   o.position_noise_m = o.rotation_noise_rad = 0.0;
   o.drift_fraction = o.yaw_drift_rad_per_m = 0.0;
-  o.floor_normal_noise_rad = o.floor_height_noise_m = 0.0;
+  o.floor_plane_normal_noise_rad = o.floor_plane_height_noise_m = 0.0;
   o.map_T_world_planar = Vector3d(2.0, -1.0, 0.4);
   return o;
 }
@@ -60,12 +61,15 @@ TEST(SimHoloLens, NoiselessPoseIsTheTrueChain) {
   // Device clock = robot clock + offset; arrival = + latency.
   EXPECT_NEAR(m.sample.stamp, m.true_time_s + 1000.0, 1e-9);
   EXPECT_NEAR(m.sample.received - m.true_time_s, 0.030, 1e-9);
-  // Height above the floor: the device's z in the map.
+  // The floor sample from the sent plane: the device's height in the map and the map's up
+  // axis in the device frame.
+  const calibration::FloorSample floor =
+      behavior::FloorSampleFromPlane(m.floor_plane_world, m.sample.world_T_device);
   const double height =
       (rig.hololens.Options().MapTWorld() * m.true_world_T_device).translation().z();
-  EXPECT_NEAR(m.height_above_floor_m, height, 1e-12);
+  EXPECT_NEAR(floor.height_m, height, 1e-12);
   EXPECT_LT(
-      (m.floor_normal_in_device - m.true_world_T_device.rotation().transpose() * Vector3d::UnitZ())
+      (floor.normal_in_device - m.true_world_T_device.rotation().transpose() * Vector3d::UnitZ())
           .norm(),
       1e-12);
 }
@@ -99,17 +103,18 @@ TEST(SimHoloLens, RateLatencyAndJitterAsDocumented) {
   EXPECT_NEAR(Stddev(angle), 0.002, 0.0003);
 }
 
-// The floor plane the app sends: exact by default; with its noise, an error that holds for
-// floor_plane_period_s, tilts about the floor below the device, and has the σs asked for.
+// The floor plane the app sends: exact without noise; with its noise (the default), an error
+// that holds for floor_plane_period_s, tilts about the floor below the device, and has the σs
+// asked for.
 TEST(SimHoloLens, TheSentFloorPlaneIsExactOrHasAPiecewiseConstantError) {
-  Rig exact;
+  Rig exact(Noiseless());
   exact.pepper.Advance(1.0);
   ASSERT_FALSE(exact.received.empty());
   EXPECT_EQ(exact.received.back().floor_plane_world,
             Eigen::Vector4d(0.0, 0.0, 1.0, exact.hololens.Options().world_origin_height_m));
   SimHoloLensOptions o;
-  o.floor_plane_normal_noise_rad = 0.003;
-  o.floor_plane_height_noise_m = 0.003;
+  EXPECT_EQ(o.floor_plane_normal_noise_rad, 0.003);
+  EXPECT_EQ(o.floor_plane_height_noise_m, 0.003);
   o.floor_plane_period_s = 0.5;
   Rig noisy(o);
   noisy.pepper.Advance(200.0);
@@ -182,24 +187,6 @@ TEST(SimHoloLens, TrackingLossFreezesThePoseAndJumpsMoveIt) {
   const Vector3d offset =
       last.sample.world_T_device.translation() - last.true_world_T_device.translation();
   EXPECT_LT((offset - Vector3d(0.3, -0.2, 0.0)).norm(), 1e-9);
-}
-
-TEST(SimHoloLens, FloorNoiseAsDocumented) {
-  Rig rig;
-  rig.pepper.Advance(10.0);
-  std::vector<double> height_error, tilt;
-  for (const DeviceMeasurement& m : rig.received) {
-    const double height =
-        (rig.hololens.Options().MapTWorld() * m.true_world_T_device).translation().z();
-    height_error.push_back(m.height_above_floor_m - height);
-    const Vector3d truth = m.true_world_T_device.rotation().transpose() * Vector3d::UnitZ();
-    tilt.push_back(std::acos(std::clamp(truth.dot(m.floor_normal_in_device), -1.0, 1.0)));
-  }
-  EXPECT_NEAR(Stddev(height_error), 0.003, 0.0004);
-  // The tilt is the norm of a 2D Gaussian: RMS = sqrt(2) sigma.
-  double ms = 0.0;
-  for (double t : tilt) ms += t * t;
-  EXPECT_NEAR(std::sqrt(ms / tilt.size()), std::sqrt(2.0) * 0.003, 0.0005);
 }
 
 TEST(SimHoloLens, OptionsAreValidated) {

@@ -64,10 +64,11 @@ TEST(CalibrationMotions, HorizontalLogHasSpinsDrivesAndFloorSamples) {
   const Isometry3d X = world.hololens.Options().head_T_device;
   for (const auto& s : log->stations) {
     ASSERT_TRUE(s.floor.has_value());
-    // Eq. (11): n_head . (t_X - p_foot_head) = h.
+    // Eq. (11): n_head . (t_X - p_foot_head) = h, within the app's plane error (3 mm sigma,
+    // which a station does not average down: 4 sigma).
     const Vector3d n_head = X.rotation() * s.floor->normal_in_device;
     EXPECT_NEAR(n_head.dot(X.translation() - s.head_T_foot.translation()), s.floor->height_m,
-                0.003);
+                0.012);
   }
   EXPECT_EQ(log->transitions[0].kind, TransitionKind::kRotation);
   EXPECT_EQ(log->transitions[3].kind, TransitionKind::kTranslation);

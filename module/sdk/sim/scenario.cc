@@ -119,8 +119,6 @@ Status ApplyScenario(const json& scenario, SimWorldOptions& options) {
       {"yaw_drift_rad_per_m", Number(&h.yaw_drift_rad_per_m)},
       {"drift_travel_slack_m", Number(&h.drift_travel_slack_m)},
       {"drift_direction_correlation_m", Number(&h.drift_direction_correlation_m)},
-      {"floor_normal_noise_rad", Number(&h.floor_normal_noise_rad)},
-      {"floor_height_noise_m", Number(&h.floor_height_noise_m)},
       {"floor_plane_normal_noise_rad", Number(&h.floor_plane_normal_noise_rad)},
       {"floor_plane_height_noise_m", Number(&h.floor_plane_height_noise_m)},
       {"floor_plane_period_s", Number(&h.floor_plane_period_s)},

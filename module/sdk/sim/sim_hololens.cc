@@ -33,8 +33,6 @@ Status SimHoloLensOptions::Validate() const {
   if (!in(drift_direction_correlation_m, 0.01, 1e6)) {
     return bad("drift_direction_correlation_m", "> 0");
   }
-  if (!in(floor_normal_noise_rad, 0.0, 1.0)) return bad("floor_normal_noise_rad", "in [0, 1]");
-  if (!in(floor_height_noise_m, 0.0, 1.0)) return bad("floor_height_noise_m", "in [0, 1] m");
   if (!in(floor_plane_normal_noise_rad, 0.0, 1.0))
     return bad("floor_plane_normal_noise_rad", "in [0, 1]");
   if (!in(floor_plane_height_noise_m, 0.0, 1.0))
@@ -159,15 +157,6 @@ DeviceMeasurement SimHoloLens::Measure(double now) {
   m.sample.received = std::max(last_received_s_, now + latency);
   last_received_s_ = m.sample.received;
 
-  // Floor: the gravity-aligned world's up axis seen in the device frame, perturbed.
-  const Vector3d true_normal = m.true_world_T_device.rotation().transpose() * Vector3d::UnitZ();
-  Vector3d tilt;
-  for (int i = 0; i < 3; ++i) tilt[i] = options_.floor_normal_noise_rad * unit_normal_(rng_);
-  tilt -= tilt.dot(true_normal) * true_normal;  // only tilt, no spin about the normal
-  m.floor_normal_in_device = (geometry::FromRotationVector(tilt) * true_normal).normalized();
-  const double true_height =
-      m.true_world_T_device.translation().z() + options_.world_origin_height_m;
-  m.height_above_floor_m = true_height + options_.floor_height_noise_m * unit_normal_(rng_);
   // The floor plane the app sends, world frame: z = -world_origin_height (n = up, d = height),
   // with its estimate's error (redrawn every floor_plane_period_s).
   // The plane is fitted to the floor around the device: it tilts about the floor point below

@@ -16,11 +16,11 @@
 //     motion counts, so shaking or turning the head in place is not travel. The walls the
 //     device sees around it now are E * (true walls);
 //   - tracking losses (the pose freezes, tracking "lost") and relocalisation jumps;
-//   - floor: normal in the device frame from the gravity-aligned world (floor_normal_noise_rad)
-//     and the device height above the floor (floor_height_noise_m); and the floor plane the app
-//     sends (world frame), with floor_plane_*_noise as a piecewise-constant error redrawn every
-//     floor_plane_period_s (the app's plane estimate is refitted now and then, not per pose),
-//     tilting about the floor below the device at the refit.
+//   - floor: the plane the app sends (world frame), with floor_plane_*_noise as a
+//     piecewise-constant error redrawn every floor_plane_period_s (the app's plane estimate is
+//     refitted now and then, not per pose), tilting about the floor below the device at the
+//     refit. The robot's floor sample (height, normal in the device frame) comes from it through
+//     the pose received (behavior::FloorSampleFromPlane), in the simulation as on the robot.
 
 #include <Eigen/Geometry>
 #include <deque>
@@ -59,14 +59,11 @@ struct SimHoloLensOptions {
   double yaw_drift_rad_per_m = 0.1 * M_PI / 180.0;  ///< random walk: sigma per sqrt(metre)
   double drift_travel_slack_m = 0.3;  ///< motion within this of the reference is not travel
   double drift_direction_correlation_m = 30.0;
-  double floor_normal_noise_rad = 0.003;
-  double floor_height_noise_m = 0.003;
-  /// The floor plane the app sends: its error's σs (the app's documented 3 mrad / 3 mm are what
-  /// a real one has) and how often it is redrawn. Default 0, an exact plane: with the documented
-  /// noise the service's two-rotation calibration, which weighs the plane's correlated error as
-  /// white, misses its 1 mm target (1.7 mm, 2.3 mrad on the service test's seed; issue 16).
-  double floor_plane_normal_noise_rad = 0.0;
-  double floor_plane_height_noise_m = 0.0;
+  /// The floor plane the app sends (world frame; the robot brings it into the device frame
+  /// through the pose it receives): its error's σs, the app's documented 3 mrad / 3 mm, and how
+  /// often it is redrawn (the app refits its plane now and then, not per pose).
+  double floor_plane_normal_noise_rad = 0.003;
+  double floor_plane_height_noise_m = 0.003;
   double floor_plane_period_s = 2.0;
   Eigen::Isometry3d head_T_device = PaperHeadTDevice();  ///< the true mount
   /// The HoloLens world frame on the map: planar x, y, yaw, and the height of its origin
@@ -84,8 +81,6 @@ struct SimHoloLensOptions {
 /// One measurement as the app would send it.
 struct DeviceMeasurement {
   localization::DeviceSample sample;  ///< world_T_device with noise and drift
-  Eigen::Vector3d floor_normal_in_device = Eigen::Vector3d::UnitZ();
-  double height_above_floor_m = 0.0;
   Eigen::Vector4d floor_plane_world = Eigen::Vector4d(0, 0, 1, 0);  ///< a, b, c, d
   // Truth, for tests and benchmarks only.
   double true_time_s = 0.0;  ///< robot clock at the instant measured

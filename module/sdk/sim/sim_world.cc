@@ -24,7 +24,8 @@ SimWorld::SimWorld(const SimWorldOptions& options)
     reading.received_s = m.sample.received;
     reading.world_T_device = m.sample.world_T_device;
     reading.tracking_ok = m.sample.tracking_ok;
-    reading.floor = calibration::FloorSample{m.height_above_floor_m, m.floor_normal_in_device};
+    // As the service does with the plane the app sends.
+    reading.floor = behavior::FloorSampleFromPlane(m.floor_plane_world, m.sample.world_T_device);
     feed.Push(reading);
   });
 }
