@@ -26,6 +26,11 @@ Status AlignmentOptions::Validate() const {
     return Status::Failure("alignment min_inlier_ratio in [0, 1]");
   if (coarse_points < 10 || max_points < coarse_points)
     return Status::Failure("alignment point counts too small");
+  if (!std::isfinite(wall_top_m)) return Status::Failure("alignment wall_top_m must be finite");
+  if (!(scale_prior_sigma >= 0 && scale_prior_sigma < 0.5))
+    return Status::Failure("alignment scale_prior_sigma must be in [0, 0.5)");
+  if (!(distinct_sigmas >= 0 && distinct_m > 0 && distinct_rad > 0 && correlation_length_m > 0))
+    return Status::Failure("alignment distinctness options must be > 0");
   return Status::Ok();
 }
 
@@ -97,9 +102,20 @@ std::vector<Vector2d> RenderWallPoints(const geometry::TriangleMesh& mesh,
   const Raster raster =
       RenderBand(mesh, floor_plane, options.band_low_m, options.band_high_m, resolution, *region,
                  options.local_radius_m, options.local_centre_in_world);
+  // Walls by height: where the mesh also stands above wall_top_m, within a pixel.
+  cv::Mat tall;
+  const bool by_height =
+      options.wall_top_m > options.band_low_m && options.wall_top_m < options.band_high_m;
+  if (by_height) {
+    const Raster top =
+        RenderBand(mesh, floor_plane, options.wall_top_m, options.band_high_m, resolution, *region,
+                   options.local_radius_m, options.local_centre_in_world);
+    cv::dilate(top.image, tall, cv::Mat::ones(3, 3, CV_8UC1));
+  }
   std::vector<Vector2d> points;
   for (int j = 0; j < region->height; ++j) {
     for (int i = 0; i < region->width; ++i) {
+      if (by_height && !tall.at<std::uint8_t>(j, i)) continue;
       const Cellsum& c = cells[static_cast<std::size_t>(j) * region->width + i];
       if (c.n > 0) {
         points.push_back(c.sum / c.n);
@@ -192,6 +208,7 @@ AlignmentResult AlignPoints(const std::vector<Vector2d>& world_points, const Cha
     const Vector2d t = Vector2d(r.x, r.y) - Eigen::Rotation2Dd(r.yaw) * c;
     r.x = t.x();
     r.y = t.y();
+    r.runner_up.head<2>() -= Eigen::Rotation2Dd(r.runner_up.z()) * c;
     r.map_T_world.translation().head<2>() = t;
     return r;
   }
@@ -240,6 +257,7 @@ AlignmentResult AlignPoints(const std::vector<Vector2d>& world_points, const Cha
   }
   Vector3d best = seeds.front();
   double best_score = INFINITY;
+  std::vector<std::pair<double, Vector3d>> refined;  ///< (coarse score, pose) per seed
   for (Vector3d seed : seeds) {
     double sxy = step_xy, syaw = step_yaw;
     for (int level = 0; level < 3; ++level) {
@@ -259,45 +277,63 @@ AlignmentResult AlignPoints(const std::vector<Vector2d>& world_points, const Cha
           }
         }
       }
+      if (level == 2) refined.push_back({centre_score, seed});
       if (centre_score < best_score && level == 2) {
         best_score = centre_score;
         best = seed;
       }
     }
   }
-  // Gauss-Newton on the points near a wall.
+  // Gauss-Newton on the points near a wall: q = (1 + s) R p + t, the scale s a nuisance about
+  // the origin (the pivot) with a prior of scale_prior_sigma (a map drawn at a slightly wrong
+  // scale, or SLAM's scale error: at the pivot it changes nothing; elsewhere it would pull the
+  // pose). Whitened by an assumed point sigma of inlier_distance_m / 3.
   Vector3d pose = best;
-  Eigen::Matrix3d JtJ = Eigen::Matrix3d::Zero();
+  double scale = 0.0;
+  Eigen::Matrix4d JtJ = Eigen::Matrix4d::Zero();
   double sigma2 = 0.0;
   std::size_t used = 0;
+  const double point_sigma = o.inlier_distance_m / 3.0;
+  const double scale_weight =
+      o.scale_prior_sigma > 0.0 ? std::pow(point_sigma / o.scale_prior_sigma, 2) : 0.0;
   for (int iteration = 0; iteration < 15; ++iteration) {
     const Eigen::Matrix2d R = Rot(pose.z());
     Eigen::Matrix2d dR;
     dR << -std::sin(pose.z()), -std::cos(pose.z()), std::cos(pose.z()), -std::sin(pose.z());
     JtJ.setZero();
-    Vector3d Jtr = Vector3d::Zero();
+    Eigen::Vector4d Jtr = Eigen::Vector4d::Zero();
     double sum_r2 = 0.0;
     used = 0;
     for (const Vector2d& p : points) {
-      const Vector2d q = R * p + pose.head<2>();
+      const Vector2d q = (1.0 + scale) * (R * p) + pose.head<2>();
       Vector2d g;
       const double r = field.Distance(q.x(), q.y(), &g);
       if (r > 2.0 * o.inlier_distance_m) continue;
-      Eigen::RowVector3d J;
-      J << g.x(), g.y(), g.dot(dR * p);
+      Eigen::RowVector4d J;
+      J << g.x(), g.y(), (1.0 + scale) * g.dot(dR * p), g.dot(R * p);
       JtJ += J.transpose() * J;
       Jtr += J.transpose() * r;
       sum_r2 += r * r;
       ++used;
     }
     if (used < 10) break;
-    sigma2 = sum_r2 / std::max<std::size_t>(1, used - 3);
-    const Vector3d delta = -(JtJ + 1e-9 * Eigen::Matrix3d::Identity()).ldlt().solve(Jtr);
-    pose += delta;
-    if (delta.head<2>().norm() < 1e-5 && std::abs(delta.z()) < 1e-6) break;
+    sigma2 = sum_r2 / std::max<std::size_t>(1, used - 4);
+    Eigen::Matrix4d H = JtJ + 1e-9 * Eigen::Matrix4d::Identity();
+    if (o.scale_prior_sigma > 0.0) {
+      H(3, 3) += scale_weight;
+      Jtr(3) += scale_weight * scale;
+    } else {
+      H(3, 3) += 1e12;  // no scale
+    }
+    const Eigen::Vector4d delta = -H.ldlt().solve(Jtr);
+    pose += delta.head<3>();
+    scale += delta(3);
+    if (delta.head<2>().norm() < 1e-5 && std::abs(delta.z()) < 1e-6 && std::abs(delta(3)) < 1e-7)
+      break;
   }
-  // Quality.
-  const Eigen::Matrix2d R = Rot(pose.z());
+  if (o.scale_prior_sigma > 0.0) JtJ(3, 3) += scale_weight;
+  // Quality, with the fitted scale (what was matched).
+  const Eigen::Matrix2d R = (1.0 + scale) * Rot(pose.z());
   std::size_t inliers = 0;
   double inlier_r2 = 0.0;
   for (const Vector2d& p : points) {
@@ -313,9 +349,56 @@ AlignmentResult AlignPoints(const std::vector<Vector2d>& world_points, const Cha
   result.yaw = std::remainder(pose.z(), 2.0 * M_PI);
   result.inlier_ratio = static_cast<double>(inliers) / points.size();
   result.residual_rms_m = inliers ? std::sqrt(inlier_r2 / inliers) : INFINITY;
+  result.scale_error = 1.0 / (1.0 + scale) - 1.0;  // the fit maps the mesh onto the map
   if (used >= 10) {
-    const Eigen::Matrix3d covariance = sigma2 * JtJ.inverse();
-    result.stddev = covariance.diagonal().cwiseMax(0.0).cwiseSqrt();
+    if (o.scale_prior_sigma <= 0.0) JtJ(3, 3) = 1e12;
+    const Eigen::Matrix4d covariance = sigma2 * JtJ.inverse();
+    result.stddev = covariance.diagonal().head<3>().cwiseMax(0.0).cwiseSqrt();
+  }
+  // Distinctness: the best refined candidate that is distinct from the result (else the best
+  // distinct coarse one), compared point by point on truncated distances.
+  auto distinct = [&](const Vector3d& other) {
+    return (other.head<2>() - pose.head<2>()).norm() > o.distinct_m ||
+           std::abs(std::remainder(other.z() - pose.z(), 2.0 * M_PI)) > o.distinct_rad;
+  };
+  std::optional<Vector3d> runner_up;
+  double runner_up_score = INFINITY;
+  for (const auto& [score, candidate] : refined) {
+    if (distinct(candidate) && score < runner_up_score) {
+      runner_up_score = score;
+      runner_up = candidate;
+    }
+  }
+  if (!runner_up) {
+    for (const auto& [score, candidate] : candidates) {
+      if (distinct(candidate)) {
+        runner_up = candidate;
+        break;
+      }
+    }
+  }
+  if (runner_up) {
+    const Eigen::Matrix2d R2 = (1.0 + scale) * Rot(runner_up->z());
+    double sum = 0.0;
+    for (const Vector2d& p : points) {
+      const Vector2d q1 = R * p + pose.head<2>();
+      const Vector2d q2 = R2 * p + runner_up->head<2>();
+      const double d = std::min(field.Distance(q2.x(), q2.y()), o.truncation_m) -
+                       std::min(field.Distance(q1.x(), q1.y()), o.truncation_m);
+      sum += d;
+    }
+    const double n = static_cast<double>(points.size());
+    const double mean = sum / n;
+    // Two equally good matches differ point by point only by the matched points' noise (their
+    // RMS, at least a centimetre): sqrt(2) of it per point, one independent sample per
+    // correlation length of wall (the rendered points are one per pixel of wall).
+    const double n_eff =
+        std::max(1.0, static_cast<double>(world_points.size()) * res / o.correlation_length_m);
+    const double noise =
+        std::max(std::isfinite(result.residual_rms_m) ? result.residual_rms_m : 0.0, 0.01);
+    result.distinctness = mean / (noise * std::sqrt(2.0 / n_eff));
+    result.runner_up = *runner_up;
+    result.runner_up.z() = std::remainder(result.runner_up.z(), 2.0 * M_PI);
   }
   result.map_T_world = Eigen::Isometry3d::Identity();
   result.map_T_world.linear() = Eigen::AngleAxisd(result.yaw, Vector3d::UnitZ()).toRotationMatrix();
@@ -334,6 +417,15 @@ AlignmentResult AlignPoints(const std::vector<Vector2d>& world_points, const Cha
     why.precision(1);
     why << "the walls match only loosely (" << 100.0 * result.residual_rms_m
         << " cm RMS); scan the room again";
+    return refuse(why.str());
+  }
+  if (runner_up && !(result.distinctness >= o.distinct_sigmas)) {
+    why.precision(1);
+    why << "ambiguous: another match " << (runner_up->head<2>() - pose.head<2>()).norm()
+        << " m and "
+        << std::abs(std::remainder(runner_up->z() - pose.z(), 2.0 * M_PI)) * 180.0 / M_PI
+        << " degrees away fits almost as well (" << result.distinctness << " sigma, "
+        << o.distinct_sigmas << " needed); scan a part of the room with more features";
     return refuse(why.str());
   }
   const Vector3d correction = pose - guess;

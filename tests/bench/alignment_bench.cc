@@ -1,15 +1,24 @@
-// holonav-bench-alignment: anchor alignment on the simulated HoloLens mesh (issue: alignment).
+// holonav-bench-alignment: anchor alignment on simulated HoloLens meshes (issue 16).
 //   holonav-bench-alignment [--trials N]
-// Per map (willow, depot) and trial: a random true map_T_world, the simulated spatial mesh of
-// the map's walls (noise 1 cm, 20 % holes; docs/simulation.md) in that world frame, and a guess
-// off by up to 1.0 m (uniform in a disc) and 20 degrees. Success: accepted and within 5 cm and
-// 0.5 degrees of the truth.
+// Per map (willow, depot, warehouse) and trial: the device stands at a random free spot (0.5 m
+// from walls); a random true map_T_world (+-10 m, any yaw); the simulated spatial mesh of what
+// the device scanned (within 8 m of it; 1 cm noise, 20 % of the wall quads missing;
+// docs/simulation.md) in that world frame; and a person's guess: right within 0.9 m at the
+// device (uniform in a disc) and 18 degrees (uniform), the search turning about the device.
+// Sites: clean (the map's walls), changed (furniture 4 and people 2 per 100 m^2, 3 unseen
+// stretches of 1-4 m and 2 open door leaves per 100 m of wall, a 1 % scale error about the
+// device), and another building's mesh (changed, from another map) that must be refused.
+// Errors at the device. Success: accepted within 5 cm and 0.5 degrees; wrong: accepted off by
+// more than 20 cm or 2 degrees. Two more tables run the same trials side by side with the
+// changed-site parts off (every point in the band, a 50 % inlier ratio, no distinctness test,
+// rigid), and also with the search about the world origin: the aligner before issue 16.
 
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <random>
+#include <string>
 #include <vector>
 
 #include "alignment/alignment.h"
@@ -22,63 +31,161 @@
 namespace {
 
 using holonav::bench::Percentile;
+using namespace holonav;
+
+const char* kMaps[] = {"willow-2010-02-18-0.10", "depot", "warehouse"};
+
+/// A free spot with every cell within `clearance_m` free.
+Eigen::Vector2d RandomFreeSpot(const nav::OccupancyGrid& grid, std::mt19937_64& rng,
+                               double clearance_m) {
+  std::uniform_int_distribution<int> x(0, grid.width - 1), y(0, grid.height - 1);
+  for (;;) {
+    const nav::Cell c{x(rng), y(rng)};
+    if (grid.At(c) != nav::kFree) continue;
+    const Eigen::Vector2d p = grid.CellCenter(c);
+    bool clear = true;
+    for (double dx = -clearance_m; dx <= clearance_m && clear; dx += grid.resolution) {
+      for (double dy = -clearance_m; dy <= clearance_m && clear; dy += grid.resolution) {
+        const auto n = grid.CellAt(p.x() + dx, p.y() + dy);
+        clear = n && grid.At(*n) == nav::kFree;
+      }
+    }
+    if (clear) return p;
+  }
+}
+
+sim::SiteChanges Changed(const Eigen::Vector2d& device_in_map, double scale_error) {
+  sim::SiteChanges c;
+  c.furniture_per_100m2 = 4.0;
+  c.people_per_100m2 = 2.0;
+  c.glass_per_100m = 3.0;
+  c.door_leaves_per_100m = 2.0;
+  c.scale_error = scale_error;
+  c.scale_centre_in_map = device_in_map;
+  c.radius_m = 9.0;
+  c.centre_in_map = device_in_map;
+  return c;
+}
+
+struct Tally {
+  int trials = 0, success = 0, refused = 0, wrong = 0, loose = 0;
+  std::vector<double> position_cm, yaw_deg, time_ms;
+};
+
+void Print(const char* map, const char* site, Tally& t) {
+  std::printf(
+      "| %s | %s | %d | %.0f %% | %d | %d | %d | %.2f / %.2f | %.3f / %.3f | %.0f / %.0f |\n", map,
+      site, t.trials, 100.0 * t.success / std::max(1, t.trials), t.refused, t.loose, t.wrong,
+      Percentile(t.position_cm, 0.5), Percentile(t.position_cm, 0.95), Percentile(t.yaw_deg, 0.5),
+      Percentile(t.yaw_deg, 0.95), Percentile(t.time_ms, 0.5), Percentile(t.time_ms, 0.95));
+  std::fflush(stdout);
+}
 
 }  // namespace
 
 int main(int argc, char** argv) {
-  using namespace holonav;
-  int trials = 100;
+  int trials = 30;
   for (int i = 1; i + 1 < argc; ++i) {
     if (std::strcmp(argv[i], "--trials") == 0) trials = std::max(1, std::atoi(argv[i + 1]));
   }
-  std::printf("## Anchor alignment (holonav-bench-alignment --trials %d)\n\n", trials);
-  std::printf(
-      "| map | trials | success (<= 5 cm, 0.5 deg) | refused | accepted wrongly | position error "
-      "median / p95 (cm) | yaw error median / p95 (deg) | time median / p95 (ms) |\n");
-  std::printf("|---|---|---|---|---|---|---|---|\n");
-  for (const char* name : {"willow-2010-02-18-0.10", "depot"}) {
+  std::printf("## Anchor alignment (holonav-bench-alignment --trials %d)\n", trials);
+  std::vector<nav::OccupancyGrid> grids;
+  for (const char* name : kMaps) {
     auto grid = nav::LoadMapServerMap(std::string(HOLONAV_SHARED_DATA) + "/maps/" + name + ".yaml");
     if (!grid) {
-      std::printf("| %s | cannot load: %s |\n", name, grid.error().c_str());
-      continue;
+      std::printf("cannot load %s: %s\n", name, grid.error().c_str());
+      return 1;
     }
-    const nav::ChamferField field(*grid);
-    std::mt19937_64 rng(7);
-    std::uniform_real_distribution<double> unit(0.0, 1.0);
-    std::vector<double> position_errors, yaw_errors, times;
-    int success = 0, refused = 0, wrong = 0;
-    for (int t = 0; t < trials; ++t) {
-      const Eigen::Vector3d truth(10.0 * (unit(rng) - 0.5), 10.0 * (unit(rng) - 0.5),
-                                  2.0 * M_PI * unit(rng));
-      Eigen::Isometry3d map_T_world = geometry::FromPlanar(truth.x(), truth.y(), truth.z());
-      map_T_world.translation().z() = 1.2;
-      sim::SpatialMeshOptions mesh_options;
-      mesh_options.seed = 1000 + t;
-      const auto mesh =
-          sim::MakeSpatialMesh(*grid, map_T_world.inverse(Eigen::Isometry), mesh_options);
-      const double r = 1.0 * std::sqrt(unit(rng)), a = 2.0 * M_PI * unit(rng);
-      const Eigen::Vector3d guess =
-          truth + Eigen::Vector3d(r * std::cos(a), r * std::sin(a),
-                                  (2.0 * unit(rng) - 1.0) * 20.0 * M_PI / 180.0);
-      const nav::AlignmentResult result =
-          nav::Align(mesh, Eigen::Vector4d(0, 0, 1, 1.2), field, guess);
-      times.push_back(result.time_ms);
-      const double position_error = std::hypot(result.x - truth.x(), result.y - truth.y());
-      const double yaw_error = std::abs(std::remainder(result.yaw - truth.z(), 2.0 * M_PI));
-      const bool close = position_error <= 0.05 && yaw_error <= 0.5 * M_PI / 180.0;
-      if (!result.accepted) {
-        ++refused;
-        continue;
+    grids.push_back(*grid);
+  }
+  for (int variant = 0; variant < 3; ++variant) {
+    const bool before = variant > 0;
+    std::printf("\n%s\n\n", variant == 0   ? "The aligner now:"
+                            : variant == 1 ? "The same trials, the changed-site parts off:"
+                                           : "The same trials, the aligner before issue 16 (also "
+                                             "searching about the world origin):");
+    std::printf(
+        "| map | site | trials | success (<= 5 cm, 0.5 deg at the device) | refused | accepted, "
+        "5-20 cm / 0.5-2 deg | accepted wrongly (> 20 cm or 2 deg) | position error median / p95 "
+        "(cm) | yaw error median / p95 (deg) | time median / p95 (ms) |\n");
+    std::printf("|---|---|---|---|---|---|---|---|---|---|\n");
+    const Eigen::Vector4d floor_plane(0, 0, 1, 1.2);
+    for (std::size_t m = 0; m < grids.size(); ++m) {
+      const nav::OccupancyGrid& grid = grids[m];
+      const nav::ChamferField field(grid);
+      for (const char* site : {"clean", "changed", "another building"}) {
+        const bool changed = std::string(site) != "clean";
+        const bool other = std::string(site) == "another building";
+        std::mt19937_64 rng(7 + 100 * m);
+        std::uniform_real_distribution<double> unit(0.0, 1.0);
+        Tally tally;
+        for (int t = 0; t < trials; ++t) {
+          // The scanned building and where the device stands in it.
+          const nav::OccupancyGrid& scanned = other ? grids[(m + 1 + t % 2) % grids.size()] : grid;
+          const Eigen::Vector2d device_in_map = RandomFreeSpot(scanned, rng, 0.5);
+          const Eigen::Vector3d truth(10.0 * (2 * unit(rng) - 1), 10.0 * (2 * unit(rng) - 1),
+                                      M_PI * (2 * unit(rng) - 1));
+          Eigen::Isometry3d map_T_world = geometry::FromPlanar(truth.x(), truth.y(), truth.z());
+          map_T_world.translation().z() = floor_plane[3];
+          sim::SpatialMeshOptions mesh_options;
+          mesh_options.seed = 1000 + t;
+          if (changed) {
+            mesh_options.changes = Changed(device_in_map, unit(rng) < 0.5 ? 0.01 : -0.01);
+          }
+          const auto mesh =
+              sim::MakeSpatialMesh(scanned, map_T_world.inverse(Eigen::Isometry), mesh_options);
+          const Eigen::Vector2d device_in_world =
+              (map_T_world.inverse(Eigen::Isometry) *
+               Eigen::Vector3d(device_in_map.x(), device_in_map.y(), 0.0))
+                  .head<2>();
+          // The guess: the device's spot within 0.9 m, the heading within 18 degrees. For another
+          // building the "truth" is meaningless: the guess puts the device on a free spot of this
+          // map.
+          const Eigen::Vector2d spot = other ? RandomFreeSpot(grid, rng, 0.5) : device_in_map;
+          const double r = 0.9 * std::sqrt(unit(rng)), a = 2.0 * M_PI * unit(rng);
+          const double yaw = truth.z() + (2.0 * unit(rng) - 1.0) * 18.0 * M_PI / 180.0;
+          const Eigen::Vector2d guessed_spot = spot + r * Eigen::Vector2d(std::cos(a), std::sin(a));
+          const Eigen::Vector2d t_guess = guessed_spot - Eigen::Rotation2Dd(yaw) * device_in_world;
+          nav::AlignmentOptions options;
+          options.pivot_in_world = device_in_world;
+          options.local_radius_m = 8.0;
+          options.local_centre_in_world = device_in_world;
+          if (variant == 2) options.pivot_in_world.reset();
+          if (before) {
+            options.wall_top_m = 0.0;
+            options.min_inlier_ratio = 0.5;
+            options.distinct_sigmas = 0.0;
+            options.scale_prior_sigma = 0.0;
+          }
+          const nav::AlignmentResult result = nav::Align(
+              mesh, floor_plane, field, Eigen::Vector3d(t_guess.x(), t_guess.y(), yaw), options);
+          ++tally.trials;
+          tally.time_ms.push_back(result.time_ms);
+          if (!result.accepted) {
+            ++tally.refused;
+            continue;
+          }
+          if (other) {
+            ++tally.wrong;
+            continue;
+          }
+          const Eigen::Vector2d estimate = Eigen::Vector2d(result.x, result.y) +
+                                           Eigen::Rotation2Dd(result.yaw) * device_in_world;
+          const double position_error = (estimate - device_in_map).norm();
+          const double yaw_error = std::abs(std::remainder(result.yaw - truth.z(), 2.0 * M_PI));
+          tally.position_cm.push_back(100.0 * position_error);
+          tally.yaw_deg.push_back(yaw_error * 180.0 / M_PI);
+          if (position_error <= 0.05 && yaw_error <= 0.5 * M_PI / 180.0) {
+            ++tally.success;
+          } else if (position_error <= 0.20 && yaw_error <= 2.0 * M_PI / 180.0) {
+            ++tally.loose;
+          } else {
+            ++tally.wrong;
+          }
+        }
+        Print(kMaps[m], site, tally);
       }
-      position_errors.push_back(100.0 * position_error);
-      yaw_errors.push_back(yaw_error * 180.0 / M_PI);
-      close ? ++success : ++wrong;
     }
-    std::printf("| %s | %d | %.0f %% | %d | %d | %.2f / %.2f | %.3f / %.3f | %.0f / %.0f |\n", name,
-                trials, 100.0 * success / trials, refused, wrong, Percentile(position_errors, 0.5),
-                Percentile(position_errors, 0.95), Percentile(yaw_errors, 0.5),
-                Percentile(yaw_errors, 0.95), Percentile(times, 0.5), Percentile(times, 0.95));
-    std::fflush(stdout);
   }
   // Map capture: the captured map's occupied cells against the true map's walls (the
   // free-space boundary: non-free cells next to a free cell), in the map frame.

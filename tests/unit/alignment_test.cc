@@ -141,3 +141,108 @@ TEST(MapCapture, RoundTripsThroughTheMapLoaderAndMatchesTheWalls) {
 
 }  // namespace
 }  // namespace holonav::nav
+
+namespace holonav::nav {
+namespace {
+
+/// A straight corridor, 2 m wide and `length_m` long along x at 0.05 m, with optional door
+/// recesses (1 m wide, 0.5 m deep) in its upper wall at the given x.
+OccupancyGrid Corridor(double length_m, const std::vector<double>& recesses_x = {}) {
+  OccupancyGrid g;
+  g.resolution = 0.05;
+  g.width = static_cast<int>(length_m / g.resolution);
+  g.height = 80;  // 4 m: the corridor from y = 1 to 3
+  g.data.assign(static_cast<std::size_t>(g.width) * g.height, kOccupied);
+  for (int y = 0; y < g.height; ++y) {
+    for (int x = 0; x < g.width; ++x) {
+      const double px = (x + 0.5) * g.resolution, py = (y + 0.5) * g.resolution;
+      bool free = py > 1.0 && py < 3.0 && px > 0.5 && px < length_m - 0.5;
+      for (double rx : recesses_x) free |= std::abs(px - rx) < 0.5 && py >= 3.0 && py < 3.5;
+      if (free) g.data[static_cast<std::size_t>(y) * g.width + x] = kFree;
+    }
+  }
+  return g;
+}
+
+// Along a corridor without features every shift fits as well: refused as ambiguous, not
+// accepted at the guess. One door recess in view makes it distinct, and right.
+TEST(Alignment, AFeaturelessCorridorIsAmbiguousADoorMakesItDistinct) {
+  AlignmentOptions options;
+  options.local_radius_m = 4.0;
+  options.local_centre_in_world = Eigen::Vector2d(20.0, 2.0);  // world = map here
+  options.pivot_in_world = options.local_centre_in_world;
+  const Vector3d guess(0.5, 0.1, 0.05);  // map_T_world: 0.5 m along, 0.1 m across, 3 degrees
+  const OccupancyGrid plain = Corridor(40.0);
+  const AlignmentResult ambiguous =
+      Align(MeshOf(plain, Vector3d::Zero()), kFloor, ChamferField(plain), guess, options);
+  EXPECT_FALSE(ambiguous.accepted);
+  EXPECT_NE(ambiguous.reason.find("ambiguous"), std::string::npos) << ambiguous.reason;
+  const OccupancyGrid door = Corridor(40.0, {21.0});
+  const AlignmentResult distinct =
+      Align(MeshOf(door, Vector3d::Zero()), kFloor, ChamferField(door), guess, options);
+  ASSERT_TRUE(distinct.accepted) << distinct.reason;
+  EXPECT_LT(std::hypot(distinct.x, distinct.y), 0.02);
+  EXPECT_GT(distinct.distinctness, options.distinct_sigmas);
+}
+
+// Walls by height: a box as tall as a table gives no wall points, a wall does.
+TEST(Alignment, FurnitureBelowWallTopIsNotAWall) {
+  geometry::TriangleMesh mesh;
+  auto quad = [&](const Vector3d& a, const Vector3d& b, double top) {
+    const auto base = static_cast<std::uint32_t>(mesh.vertices.size());
+    mesh.vertices.insert(mesh.vertices.end(),
+                         {a, b, b + Vector3d(0, 0, top), a + Vector3d(0, 0, top)});
+    mesh.triangles.push_back({base, base + 1, base + 2});
+    mesh.triangles.push_back({base, base + 2, base + 3});
+  };
+  const double floor_z = -1.2;
+  quad({0, 0, floor_z}, {3, 0, floor_z}, 2.5);                              // a wall along y = 0
+  for (double y : {1.0, 1.8}) quad({1, y, floor_z}, {2, y, floor_z}, 0.9);  // a table's sides
+  const AlignmentOptions options;
+  const auto points = RenderWallPoints(mesh, kFloor, 0.05, options);
+  ASSERT_FALSE(points.empty());
+  for (const Eigen::Vector2d& p : points) EXPECT_LT(std::abs(p.y()), 0.06) << p.transpose();
+  AlignmentOptions every_point = options;
+  every_point.wall_top_m = 0.0;
+  EXPECT_GT(RenderWallPoints(mesh, kFloor, 0.05, every_point).size(), points.size() + 30);
+}
+
+// A site that changed (furniture, people, glass, open doors, a 1 % scale error about the
+// device) aligns from a guess 0.9 m and 18 degrees off at the device; the scale is found.
+TEST(Alignment, AChangedSiteAlignsAtTheDevice) {
+  const OccupancyGrid map = Willow();
+  const ChamferField field(map);
+  const Eigen::Vector2d device(40.0, 45.0);  // willow's long corridor
+  const Vector3d truth(3.0, -2.0, 0.7);
+  Isometry3d map_T_world = geometry::FromPlanar(truth.x(), truth.y(), truth.z());
+  map_T_world.translation().z() = 1.2;
+  sim::SpatialMeshOptions mesh_options;
+  mesh_options.seed = 9;
+  sim::SiteChanges& c = mesh_options.changes;
+  c.furniture_per_100m2 = 4.0;
+  c.people_per_100m2 = 2.0;
+  c.glass_per_100m = 3.0;
+  c.door_leaves_per_100m = 2.0;
+  c.scale_error = 0.01;
+  c.scale_centre_in_map = c.centre_in_map = device;
+  c.radius_m = 9.0;
+  const auto mesh = sim::MakeSpatialMesh(map, map_T_world.inverse(Eigen::Isometry), mesh_options);
+  const Eigen::Vector2d device_in_world =
+      (map_T_world.inverse(Eigen::Isometry) * Vector3d(device.x(), device.y(), 0.0)).head<2>();
+  AlignmentOptions options;
+  options.pivot_in_world = options.local_centre_in_world = device_in_world;
+  options.local_radius_m = 8.0;
+  const double yaw = truth.z() + 18.0 * M_PI / 180.0;
+  const Eigen::Vector2d t =
+      device + Eigen::Vector2d(0.6, -0.67) - Eigen::Rotation2Dd(yaw) * device_in_world;
+  const AlignmentResult r = Align(mesh, kFloor, field, {t.x(), t.y(), yaw}, options);
+  ASSERT_TRUE(r.accepted) << r.reason;
+  const Eigen::Vector2d at_device =
+      Eigen::Vector2d(r.x, r.y) + Eigen::Rotation2Dd(r.yaw) * device_in_world;
+  EXPECT_LT((at_device - device).norm(), 0.05);
+  EXPECT_LT(std::abs(std::remainder(r.yaw - truth.z(), 2 * M_PI)), 0.5 * M_PI / 180.0);
+  EXPECT_NEAR(r.scale_error, 0.01, 0.004);
+}
+
+}  // namespace
+}  // namespace holonav::nav

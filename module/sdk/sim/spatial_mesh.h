@@ -6,6 +6,9 @@
 // wall_height_m, plus a coarse floor, in the
 // HoloLens world frame (z up). Realism: every vertex moves by Gaussian noise (vertex_noise_m
 // per axis) and hole_fraction of the wall quads are missing (independently, per quad).
+// A site that changed since its map was drawn (SiteChanges, all off by default): furniture and
+// people the map does not have, stretches of wall the depth camera does not see (glass, open
+// doorways), open door leaves standing out of walls, and a scale error of the mesh.
 
 #include <Eigen/Geometry>
 #include <cstdint>
@@ -16,12 +19,31 @@
 
 namespace holonav::sim {
 
+/// What the site has that its floor map does not (densities per 100 m^2 of free floor or per
+/// 100 m of wall; sizes as in an office or a warehouse).
+struct SiteChanges {
+  double furniture_per_100m2 = 0.0;   ///< boxes 0.4-1.1 m tall, sides 0.4-1.6 m, any heading
+  double people_per_100m2 = 0.0;      ///< 0.45 x 0.3 m, 1.6-1.9 m tall
+  double glass_per_100m = 0.0;        ///< unseen wall stretches (glass, open doorways), 1-4 m long
+  double door_leaves_per_100m = 0.0;  ///< open doors: 0.9 m x 2.0 m leaves square to a wall
+  double scale_error = 0.0;  ///< the mesh is (1 + this) times the map about scale_centre_in_map
+  Eigen::Vector2d scale_centre_in_map = Eigen::Vector2d::Zero();
+  /// Clutter only this close to `centre_in_map` (<= 0: anywhere): a scan's neighbourhood.
+  double radius_m = 0.0;
+  Eigen::Vector2d centre_in_map = Eigen::Vector2d::Zero();
+  bool Any() const {
+    return furniture_per_100m2 > 0 || people_per_100m2 > 0 || glass_per_100m > 0 ||
+           door_leaves_per_100m > 0 || scale_error != 0;
+  }
+};
+
 struct SpatialMeshOptions {
   std::uint64_t seed = 3;
   double wall_height_m = 2.5;
   double vertex_noise_m = 0.01;
   double hole_fraction = 0.2;
   double floor_patch_m = 1.0;  ///< floor triangles per patch of this size over free cells; 0: none
+  SiteChanges changes;
   Status Validate() const;
 };
 
