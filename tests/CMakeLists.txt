@@ -69,7 +69,7 @@ add_library(holonav_test_support support/willow_drive.cc support/shake_stream.cc
   support/hand_eye_log.cc)
 target_include_directories(holonav_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(holonav_test_support PUBLIC holonav_alignment holonav_planning holonav_dwa holonav_localization
-  holonav_sim PRIVATE holonav_warnings)
+  holonav_sim holonav_behavior holonav_calibration PRIVATE holonav_warnings)
 
 holonav_test(reanchoring_test unit/reanchoring_test.cc)
 target_link_libraries(reanchoring_test PRIVATE holonav_test_support)

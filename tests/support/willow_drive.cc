@@ -2,9 +2,12 @@
 
 #include <cmath>
 #include <map>
+#include <optional>
 
 #include "alignment/alignment.h"
 #include "alignment/reanchoring.h"
+#include "behavior/calibration_motions.h"
+#include "calibration/calibrate.h"
 #include "costmap/costmap.h"
 #include "dwa/dwa_controller.h"
 #include "geometry/rigid_transform.h"
@@ -40,6 +43,10 @@ DriveReport DriveWillowRoute(bool reanchoring, std::uint64_t seed, const std::st
     return !c || grid->At(*c) != nav::kFree;
   };
   options.hololens.map_T_world_planar = Vector3d(1.0, 2.0, 0.3);
+  options.mesh.changes.furniture_per_100m2 = 4.0;
+  options.mesh.changes.people_per_100m2 = 2.0;
+  options.mesh.changes.glass_per_100m = 3.0;
+  options.mesh.changes.door_leaves_per_100m = 2.0;
   sim::SimWorld world(options);
   world.pepper.wakeUp();
   const Isometry3d map_T_world_true = world.hololens.Options().MapTWorld();
@@ -47,19 +54,56 @@ DriveReport DriveWillowRoute(bool reanchoring, std::uint64_t seed, const std::st
       sim::MakeSpatialMesh(*grid, map_T_world_true.inverse(Eigen::Isometry), options.mesh);
   const Eigen::Vector4d floor(0.0, 0.0, 1.0, world.hololens.Options().world_origin_height_m);
 
-  // Initial alignment from a rough guess, as the user gives it on the web page.
+  // The mount, as the calibration behavior measures it on this robot.
+  behavior::CalibrationMotions motions(world.pepper, world.clock, world.feed, {});
+  const auto log = motions.RunTwoRotation(nullptr, nullptr);
+  if (!log) {
+    report.failure = "calibration motions: " + log.error();
+    return report;
+  }
+  const calibration::CalibrationOutcome calibrated =
+      calibration::Calibrate(*log, calibration::Method::kTwoRotation);
+  if (!calibrated.ok()) {
+    report.failure = "calibration: " + calibrated.message;
+    return report;
+  }
+  const Isometry3d head_T_device = calibrated.result->head_T_device;
+  const Isometry3d& true_mount = world.hololens.Options().head_T_device;
+  report.mount_error_mm = 1000.0 * (head_T_device.translation() - true_mount.translation()).norm();
+  report.mount_error_mrad = 1000.0 * geometry::AngleBetween(geometry::RotationOf(head_T_device),
+                                                            geometry::RotationOf(true_mount));
+
+  // Initial alignment from a person's guess at the device, about its reported position.
+  const auto reading = world.feed.Latest();
+  if (!reading) {
+    report.failure = "no device pose after calibration";
+    return report;
+  }
+  const Vector2d start_device = reading->world_T_device.translation().head<2>();
   const Vector3d truth = options.hololens.map_T_world_planar;
+  const Vector2d device_in_map =
+      Vector2d(truth.x(), truth.y()) + Eigen::Rotation2Dd(truth.z()) * start_device;
+  const double guess_yaw = truth.z() + 12.0 * M_PI / 180.0;
+  const Vector2d guess_t =
+      device_in_map + Vector2d(0.4, -0.45) - Eigen::Rotation2Dd(guess_yaw) * start_device;
+  nav::AlignmentOptions align_options;
+  align_options.pivot_in_world = start_device;
+  align_options.local_radius_m = 8.0;
+  align_options.local_centre_in_world = start_device;
   const nav::AlignmentResult initial =
-      nav::Align(mesh, floor, field, truth + Vector3d(0.4, -0.3, 0.14));
+      nav::Align(mesh, floor, field, Vector3d(guess_t.x(), guess_t.y(), guess_yaw), align_options);
   if (!initial.accepted) {
     report.failure = "initial alignment refused: " + initial.reason;
     return report;
   }
+  report.initial_alignment_error_m =
+      (Vector2d(initial.x, initial.y) + Eigen::Rotation2Dd(initial.yaw) * start_device -
+       device_in_map)
+          .norm();
   localization::LocalizerOptions localizer_options;
   localizer_options.tilt_pivot_in_foot = localization::kPepperHipPivotInFoot;
-  localization::Localizer localizer(options.hololens.head_T_device, localizer_options);
+  localization::Localizer localizer(head_T_device, localizer_options);
   nav::Reanchorer reanchorer(field);
-  const Vector2d start_device = world.hololens.TrueWorldTDevice().translation().head<2>();
   reanchorer.SetAnchor(initial.map_T_world, start_device, 0.0);
   localizer.SetMapTWorld(initial.map_T_world, Vector3d(start_device.x(), start_device.y(), 0.0));
 
@@ -80,11 +124,25 @@ DriveReport DriveWillowRoute(bool reanchoring, std::uint64_t seed, const std::st
   nav::GridPlanner planner(costmap);
   nav::DwaController dwa(costmap);
   auto true_pose = [&] { return geometry::ToPlanar(world.pepper.TrueMapTFoot()); };
+  // The robot steers on what it believes: the latest ok localized pose.
+  std::optional<Vector3d> localized;
+  auto believed_pose = [&] { return *localized; };
+  for (int wait = 0; wait < 500 && !localized; ++wait) {
+    world.pepper.Advance(0.02);
+    for (const auto& pose : localizer.TakeReady()) {
+      if (pose.state == localization::LocalizationState::kOk)
+        localized = geometry::ToPlanar(pose.map_T_foot);
+    }
+  }
+  if (!localized) {
+    report.failure = "no ok localized pose before the drive";
+    return report;
+  }
   double sum_sq = 0.0;
   std::size_t count = 0;
   Vector2d last_position = true_pose().head<2>();
   for (std::size_t leg = 1; leg < route.size(); ++leg) {
-    nav::Plan plan = planner.PlanPath(true_pose().head<2>(), route[leg]);
+    nav::Plan plan = planner.PlanPath(believed_pose().head<2>(), route[leg]);
     if (!plan.found()) {
       report.failure = "no plan for leg " + std::to_string(leg) + ": " + plan.reason;
       return report;
@@ -95,13 +153,13 @@ DriveReport DriveWillowRoute(bool reanchoring, std::uint64_t seed, const std::st
     bool reached = false;
     for (int cycle = 0; cycle < 3000 && !reached; ++cycle) {
       const auto v = world.pepper.getRobotVelocity();
-      const nav::DwaCommand command = dwa.Compute(true_pose(), {v[0], v[1], v[2]}, true);
+      const nav::DwaCommand command = dwa.Compute(believed_pose(), {v[0], v[1], v[2]}, true);
       if (command.status == nav::DwaCommand::Status::kGoalReached) {
         reached = true;
         break;
       }
       if (command.status == nav::DwaCommand::Status::kBlocked) {
-        plan = planner.PlanPath(true_pose().head<2>(), route[leg]);
+        plan = planner.PlanPath(believed_pose().head<2>(), route[leg]);
         if (plan.found()) dwa.SetPath(plan.path, goal_yaw);
       }
       world.pepper.move(command.vx, command.vy, command.wz);
@@ -122,6 +180,8 @@ DriveReport DriveWillowRoute(bool reanchoring, std::uint64_t seed, const std::st
         localizer.SetMapTWorld(reanchorer.MapTWorld(now), Vector3d(anchor.x(), anchor.y(), 0.0));
       }
       for (const auto& pose : localizer.TakeReady()) {
+        if (pose.state == localization::LocalizationState::kOk)
+          localized = geometry::ToPlanar(pose.map_T_foot);
         const auto it = truth_at.find(pose.device_stamp);
         if (it == truth_at.end() || pose.state != localization::LocalizationState::kOk) continue;
         const double error =

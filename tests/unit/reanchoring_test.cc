@@ -13,9 +13,12 @@ TEST(Reanchoring, KeepsTheErrorBoundOnADriftingDrive) {
   EXPECT_EQ(with.collisions, 0);
   EXPECT_GE(with.reanchors, 8);
   EXPECT_LT(with.max_error_m, 0.15);
+  EXPECT_LT(with.mount_error_mm, 3.0);  // the calibration behavior's mount, not the truth
+  // Without re-anchoring the drift is real: steering on the drifting pose, the robot does not
+  // complete the route, or its error is more than twice as large.
   const DriveReport without = DriveWillowRoute(false, 3, HOLONAV_SHARED_DATA);
-  ASSERT_TRUE(without.completed) << without.failure;
-  EXPECT_GT(without.max_error_m, 2.0 * with.max_error_m);  // the drift is real
+  EXPECT_TRUE(!without.completed || without.max_error_m > 2.0 * with.max_error_m)
+      << without.failure << " " << without.max_error_m;
 }
 
 }  // namespace
