@@ -255,6 +255,9 @@ int Main(int argc, char** argv) {
     if (!failure.empty()) break;
     step(leg.what);
     wait_for([](const json& s) { return s["state"] == "idle"; }, 5.0);
+    // A goal needs an ok pose: under load the robot's samples can lag the device's for a moment
+    // ("initializing: waiting for robot data"), as an operator would see on the page.
+    wait_for([](const json& s) { return s["localization"]["state"] == "ok"; }, 30.0);
     driving = true;
     if (auto r = Call(port, &cookie, bhttp::verb::post, "/api/goal",
                       {{"x", leg.goal.x()}, {"y", leg.goal.y()}, {"yaw", leg.goal.z()}});

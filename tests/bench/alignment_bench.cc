@@ -55,11 +55,7 @@ Eigen::Vector2d RandomFreeSpot(const nav::OccupancyGrid& grid, std::mt19937_64& 
 }
 
 sim::SiteChanges Changed(const Eigen::Vector2d& device_in_map, double scale_error) {
-  sim::SiteChanges c;
-  c.furniture_per_100m2 = 4.0;
-  c.people_per_100m2 = 2.0;
-  c.glass_per_100m = 3.0;
-  c.door_leaves_per_100m = 2.0;
+  sim::SiteChanges c = sim::ChangedSite();
   c.scale_error = scale_error;
   c.scale_centre_in_map = device_in_map;
   c.radius_m = 9.0;

@@ -43,10 +43,7 @@ DriveReport DriveWillowRoute(bool reanchoring, std::uint64_t seed, const std::st
     return !c || grid->At(*c) != nav::kFree;
   };
   options.hololens.map_T_world_planar = Vector3d(1.0, 2.0, 0.3);
-  options.mesh.changes.furniture_per_100m2 = 4.0;
-  options.mesh.changes.people_per_100m2 = 2.0;
-  options.mesh.changes.glass_per_100m = 3.0;
-  options.mesh.changes.door_leaves_per_100m = 2.0;
+  options.mesh.changes = sim::ChangedSite();  // the default, said here since it matters
   sim::SimWorld world(options);
   world.pepper.wakeUp();
   const Isometry3d map_T_world_true = world.hololens.Options().MapTWorld();

@@ -159,6 +159,11 @@ Status ApplyScenario(const json& scenario, SimWorldOptions& options) {
       {"vertex_noise_m", Number(&m.vertex_noise_m)},
       {"hole_fraction", Number(&m.hole_fraction)},
       {"floor_patch_m", Number(&m.floor_patch_m)},
+      {"furniture_per_100m2", Number(&m.changes.furniture_per_100m2)},
+      {"people_per_100m2", Number(&m.changes.people_per_100m2)},
+      {"glass_per_100m", Number(&m.changes.glass_per_100m)},
+      {"door_leaves_per_100m", Number(&m.changes.door_leaves_per_100m)},
+      {"scale_error", Number(&m.changes.scale_error)},
   };
   const std::map<std::string, const std::map<std::string, Setter>*> sections = {
       {"pepper", &pepper}, {"hololens", &hololens}, {"mesh", &mesh}};

@@ -17,7 +17,12 @@ namespace holonav::sim {
 struct SimWorldOptions {
   SimPepperOptions pepper;
   SimHoloLensOptions hololens;
-  SpatialMeshOptions mesh;
+  /// The site's mesh: changed since its map was drawn (ChangedSite(), docs/simulation.md).
+  SpatialMeshOptions mesh = [] {
+    SpatialMeshOptions m;
+    m.changes = ChangedSite();
+    return m;
+  }();
   /// Derives every component's seed from one: pepper = seed, hololens = seed + 1000003,
   /// mesh = seed + 2000003.
   void SetSeed(std::uint64_t seed);

@@ -81,6 +81,15 @@ class MeshBuilder {
 
 }  // namespace
 
+SiteChanges ChangedSite() {
+  SiteChanges c;
+  c.furniture_per_100m2 = 4.0;
+  c.people_per_100m2 = 2.0;
+  c.glass_per_100m = 3.0;
+  c.door_leaves_per_100m = 2.0;
+  return c;
+}
+
 geometry::TriangleMesh MakeSpatialMesh(const nav::OccupancyGrid& grid,
                                        const Eigen::Isometry3d& world_T_map,
                                        const SpatialMeshOptions& options) {

@@ -47,6 +47,11 @@ struct SpatialMeshOptions {
   Status Validate() const;
 };
 
+/// A site as it stands some time after its map was drawn: furniture 4 and people 2 per 100 m^2,
+/// 3 unseen stretches (glass, open doorways) and 2 open door leaves per 100 m of wall, no scale
+/// error. The simulated site's default (SimWorldOptions::mesh).
+SiteChanges ChangedSite();
+
 /// The mesh in the world frame; `world_T_map` places the map (its z = 0 is the floor).
 geometry::TriangleMesh MakeSpatialMesh(const nav::OccupancyGrid& grid,
                                        const Eigen::Isometry3d& world_T_map,
