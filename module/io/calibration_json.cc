@@ -19,6 +19,8 @@ json CalibrationResultToJson(const calibration::CalibrationResult& result, const
                              const std::string& created) {
   json residuals = json::object();
   for (const auto& [name, value] : result.residual_rms) residuals[name] = value;
+  json noise = json::object();
+  for (const auto& [name, value] : result.noise_sigma) noise[name] = value;
   return {{"format", kCalibrationFormat},
           {"method", calibration::MethodName(result.method)},
           {"head_T_device", PoseToJson(result.head_T_device)},
@@ -26,6 +28,7 @@ json CalibrationResultToJson(const calibration::CalibrationResult& result, const
            {{"translation_m", Finite3(result.stddev_translation_m)},
             {"rotation_rad", Finite3(result.stddev_rotation_rad)}}},
           {"residual_rms", residuals},
+          {"noise_sigma", noise},
           {"outlier_transitions", result.outliers},
           {"status", "ok"},
           {"warnings", result.warnings},

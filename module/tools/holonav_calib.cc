@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstdio>
 #include <iostream>
+#include <map>
 
 #include "calibration/calibrate.h"
 #include "calibration/hand_eye_streams.h"
@@ -46,10 +47,19 @@ void PrintSummary(const calibration::CalibrationResult& r, const std::string& so
               t.x() * 1000, st.x(), t.y() * 1000, st.y(), t.z() * 1000, st.z());
   std::printf("  rotation     %.3f deg about (%.4f, %.4f, %.4f)   std (%.2f, %.2f, %.2f) mrad\n",
               rv.norm() * 180.0 / M_PI, axis.x(), axis.y(), axis.z(), sr.x(), sr.y(), sr.z());
+  // Each value in mm or mrad, by its name's unit suffix.
+  auto print_terms = [](const std::map<std::string, double>& terms, const char* what) {
+    for (const auto& [name, value] : terms) {
+      const bool metres = name.size() > 2 && name.compare(name.size() - 2, 2, "_m") == 0;
+      std::printf(" %s %.3f %s%s;", name.c_str(), value * 1000.0, metres ? "mm" : "mrad", what);
+    }
+  };
   std::printf("  residuals   ");
-  for (const auto& [name, value] : r.residual_rms) {
-    const bool metres = name.size() > 2 && name.compare(name.size() - 2, 2, "_m") == 0;
-    std::printf(" %s %.3f %s RMS;", name.c_str(), value * 1000.0, metres ? "mm" : "mrad");
+  print_terms(r.residual_rms, " RMS");
+  if (!r.noise_sigma.empty()) {
+    std::printf("\n  noise       ");
+    print_terms(r.noise_sigma, "");
+    std::printf(" (%d solve%s)", r.noise_rounds, r.noise_rounds == 1 ? "" : "s");
   }
   std::printf("\n  status       ok (%d iterations, cost %.4g -> %.4g)\n", r.iterations,
               r.initial_cost, r.final_cost);

@@ -273,6 +273,9 @@ TEST(HolonavCalib, SolvesTheRealRobotArmDataset) {
   EXPECT_GT((*j)["input"]["pairs_used"].get<int>(), 100);
   // A camera on a hinge a few cm from the flange; the residual is real-data noise (~10 mrad).
   EXPECT_LT((*j)["residual_rms"]["rotation_rad"].get<double>(), 0.02);
+  // The solver's noise comes from the data: several mrad, not its 1 mrad prior.
+  EXPECT_GT((*j)["noise_sigma"]["rotation_rad"].get<double>(), 0.003);
+  EXPECT_NE(run.output.find("noise"), std::string::npos);
 }
 
 TEST(HolonavLocalize, ReplaysAStreamAndCountsBadLines) {
