@@ -66,7 +66,7 @@ target_link_libraries(holonav_sim PUBLIC holonav_geometry holonav_io holonav_map
 add_library(holonav_behavior behavior/calibration_motions.cc behavior/device_feed.cc)
 target_include_directories(holonav_behavior PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(holonav_behavior PUBLIC holonav_geometry holonav_common
-  PRIVATE holonav_warnings)
+  PRIVATE holonav_localization holonav_warnings)
 
 # tools: thin executables.
 add_library(holonav_tools_args tools/args.cc)

@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "geometry/rigid_transform.h"
+#include "localization/time_alignment.h"
 
 namespace holonav::behavior {
 
@@ -97,6 +98,7 @@ Result<Station> CalibrationMotions::RecordStation(bool with_floor, const CancelC
     head_T_foot.push_back(
         geometry::FromRowMajor(motion_.getTransform("Head", sdk::Space::kRobot, true))
             .inverse(Eigen::Isometry));
+    foot_q_head_.push_back({clock_.Now(), geometry::RotationOf(head_T_foot.back()).inverse()});
     clock_.Sleep(period);
   }
   const double t1 = clock_.Now();
@@ -129,6 +131,63 @@ Result<Station> CalibrationMotions::RecordStation(bool with_floor, const CancelC
   return station;
 }
 
+void CalibrationMotions::SampleEncoders() {
+  const Isometry3d foot_T_head =
+      geometry::FromRowMajor(motion_.getTransform("Head", sdk::Space::kRobot, true));
+  foot_q_head_.push_back({clock_.Now(), geometry::RotationOf(foot_T_head)});
+}
+
+Status CalibrationMotions::MoveHead(double yaw, double pitch, const CancelCheck& cancelled) {
+  const std::vector<std::string> names = {"HeadYaw", "HeadPitch"};
+  motion_.setAngles(names, {yaw, pitch}, options_.head_speed_fraction);
+  const double period = 1.0 / options_.robot_rate_hz;
+  const double t0 = clock_.Now();
+  std::vector<double> previous = motion_.getAngles(names, true);
+  while (clock_.Now() - t0 < options_.settle_timeout_s) {
+    if (cancelled && cancelled()) return Status::Failure(kCancelled.message);
+    clock_.Sleep(period);
+    SampleEncoders();
+    const std::vector<double> q = motion_.getAngles(names, true);
+    const bool there =
+        q.size() == 2 && std::abs(q[0] - yaw) < 0.01 && std::abs(q[1] - pitch) < 0.01;
+    const bool stopped = q.size() == 2 && previous.size() == 2 &&
+                         std::abs(q[0] - previous[0]) + std::abs(q[1] - previous[1]) < 1e-4;
+    previous = q;
+    if (there && stopped) return Status::Ok();
+  }
+  return Status::Failure("the head did not reach (" + std::to_string(yaw) + ", " +
+                         std::to_string(pitch) + ") rad within " +
+                         std::to_string(options_.settle_timeout_s) + " s");
+}
+
+std::optional<calibration::EncoderLagMeasurement> CalibrationMotions::MeasureEncoderLag(
+    double t0, double t1) const {
+  // The clock mapping from every pose of the run, then both kinds of sample in time order.
+  const std::vector<DeviceReading> device = feed_.Between(t0, t1);
+  localization::ClockOffsetEstimator clock;
+  for (const DeviceReading& r : device) {
+    if (std::isfinite(r.device_stamp)) clock.Add(r.device_stamp, r.received_s);
+  }
+  if (!clock.Backed()) return std::nullopt;
+  const double offset = *clock.Offset();
+  localization::LagOptions lag_options;
+  lag_options.prior_s.reset();  // measured, not assumed
+  localization::EncoderLagEstimator lag(lag_options);
+  std::size_t e = 0;
+  for (const DeviceReading& r : device) {
+    if (!std::isfinite(r.device_stamp) || !r.tracking_ok) continue;
+    const double t = r.device_stamp - offset;  // robot clock
+    while (e < foot_q_head_.size() && foot_q_head_[e].first <= t) {
+      if (foot_q_head_[e].first >= t0)
+        lag.AddEncoders(foot_q_head_[e].first, foot_q_head_[e].second);
+      ++e;
+    }
+    lag.AddDevice(r.device_stamp, offset, geometry::RotationOf(r.world_T_device), 0.0);
+  }
+  if (lag.Measurements() == 0 || !lag.Lag()) return std::nullopt;
+  return calibration::EncoderLagMeasurement{*lag.Lag(), lag.LagSigma(t1), lag.Measurements()};
+}
+
 Result<CalibrationLog> CalibrationMotions::RunTwoRotation(const ProgressCallback& progress,
                                                           const CancelCheck& cancelled) {
   struct HeadPose {
@@ -143,14 +202,18 @@ Result<CalibrationLog> CalibrationMotions::RunTwoRotation(const ProgressCallback
   const int n = static_cast<int>(std::size(poses));
   CalibrationLog log;
   motion_.wakeUp();
+  foot_q_head_.clear();
+  const double t_begin = clock_.Now();
   for (int i = 0; i < n; ++i) {
     if (cancelled && cancelled()) {
       motion_.stopMove();
       return kCancelled;
     }
     if (progress) progress({static_cast<double>(i) / n, std::string("moving: ") + poses[i].step});
-    motion_.angleInterpolationWithSpeed({"HeadYaw", "HeadPitch"}, {poses[i].yaw, poses[i].pitch},
-                                        options_.head_speed_fraction);
+    if (Status s = MoveHead(poses[i].yaw, poses[i].pitch, cancelled); !s.ok) {
+      motion_.stopMove();
+      return Error{s.message};
+    }
     if (progress) progress({(i + 0.5) / n, std::string("recording: ") + poses[i].step});
     auto station = RecordStation(/*with_floor=*/true, cancelled);
     if (!station) {
@@ -164,6 +227,7 @@ Result<CalibrationLog> CalibrationMotions::RunTwoRotation(const ProgressCallback
                      {1, 2, TransitionKind::kRotation},
                      {3, 4, TransitionKind::kRotation},
                      {4, 5, TransitionKind::kRotation}};
+  log.encoder_lag = MeasureEncoderLag(t_begin, clock_.Now());
   if (progress) progress({1.0, "recorded"});
   return log;
 }

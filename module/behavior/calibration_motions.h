@@ -3,7 +3,9 @@
 // the robot are still, record about a second, average into a station; the result is a
 // calibration log for the solver.
 //   two-rotation: stations at (HeadYaw, HeadPitch) = (0, 0), (+0.7, 0), (-0.7, 0) [2 yaw
-//     transitions], then (0, 0), (0, -0.35), (0, 0) [2 pitch transitions];
+//     transitions], then (0, 0), (0, -0.35), (0, 0) [2 pitch transitions]; the head moves
+//     are sampled (encoders at robot_rate_hz, the device's poses from the feed), and the
+//     encoders' lag behind the device is measured from them (CalibrationLog::encoder_lag);
 //   horizontal: spin in place twice by spin_angle_rad, drive forward twice by
 //     drive_distance_m, a floor sample at each of the 5 stations.
 // Talks to the robot only through sdk::Motion; the device through a DeviceFeed.
@@ -57,11 +59,19 @@ class CalibrationMotions {
  private:
   Result<calibration::Station> RecordStation(bool with_floor, const CancelCheck& cancelled);
   Status WaitUntilStill(const CancelCheck& cancelled);
+  /// Turns the head (non-blocking command, polled at robot_rate_hz so that the encoders are
+  /// sampled while it moves) until it is within 0.01 rad of the target and stopped.
+  Status MoveHead(double yaw, double pitch, const CancelCheck& cancelled);
+  void SampleEncoders();
+  /// The lag from the encoder samples and the device's poses between t0 and t1; empty when the
+  /// moves did not back a measurement.
+  std::optional<calibration::EncoderLagMeasurement> MeasureEncoderLag(double t0, double t1) const;
 
   sdk::Motion& motion_;
   RobotClock& clock_;
   const DeviceFeed& feed_;
   CalibrationMotionOptions options_;
+  std::vector<std::pair<double, Eigen::Quaterniond>> foot_q_head_;  ///< (robot time, encoders)
 };
 
 }  // namespace holonav::behavior

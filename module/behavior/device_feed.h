@@ -4,6 +4,7 @@
 // it is thread-safe and bounded (the oldest readings are dropped).
 
 #include <Eigen/Geometry>
+#include <cmath>
 #include <deque>
 #include <mutex>
 #include <optional>
@@ -16,6 +17,7 @@ namespace holonav::behavior {
 /// One device pose as received by the robot, on the robot's clock.
 struct DeviceReading {
   double received_s = 0.0;
+  double device_stamp = NAN;  ///< the device's own clock (s), for the clock mapping
   Eigen::Isometry3d world_T_device = Eigen::Isometry3d::Identity();
   bool tracking_ok = true;
   std::optional<calibration::FloorSample> floor;

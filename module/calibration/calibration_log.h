@@ -37,9 +37,18 @@ struct Transition {
   TransitionKind kind = TransitionKind::kAny;
 };
 
+/// The joint encoders' lag behind the device, measured during the calibration's head moves
+/// (localization::EncoderLagEstimator on the moves' samples; no prior).
+struct EncoderLagMeasurement {
+  double lag_s = 0.0;
+  double sigma_s = 0.0;
+  std::size_t windows = 0;  ///< correlation windows accepted
+};
+
 struct CalibrationLog {
   std::vector<Station> stations;
   std::vector<Transition> transitions;  ///< never empty after parsing (consecutive default)
+  std::optional<EncoderLagMeasurement> encoder_lag;
 };
 
 inline const char* TransitionKindName(TransitionKind kind) {

@@ -1,5 +1,6 @@
 #include "io/calibration_log_json.h"
 
+#include "io/calibration_json.h"
 #include "io/json_fields.h"
 #include "io/pose_json.h"
 
@@ -93,6 +94,10 @@ Result<CalibrationLog> CalibrationLogFromJson(const json& j) {
       log.transitions.push_back({i - 1, i, calibration::TransitionKind::kAny});
     }
   }
+  // Optional: the encoders' lag the head moves measured (the calibration file's form).
+  auto lag = EncoderLagFromCalibrationJson(j);
+  if (!lag) return Error{lag.error()};
+  if (*lag) log.encoder_lag = calibration::EncoderLagMeasurement{(*lag)->lag_s, (*lag)->sigma_s, 0};
   return log;
 }
 
@@ -114,7 +119,14 @@ json CalibrationLogToJson(const CalibrationLog& log) {
     transitions.push_back(
         {{"from", t.from}, {"to", t.to}, {"kind", calibration::TransitionKindName(t.kind)}});
   }
-  return {{"format", kCalibrationLogFormat}, {"stations", stations}, {"transitions", transitions}};
+  json out = {
+      {"format", kCalibrationLogFormat}, {"stations", stations}, {"transitions", transitions}};
+  if (log.encoder_lag) {
+    out["encoder_lag"] = {{"lag_s", log.encoder_lag->lag_s},
+                          {"sigma_s", log.encoder_lag->sigma_s},
+                          {"windows", log.encoder_lag->windows}};
+  }
+  return out;
 }
 
 }  // namespace holonav::io

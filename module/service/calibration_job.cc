@@ -81,16 +81,23 @@ Result<CalibrationInForce> CalibrationJob::Run(Method method,
       *log, two_rotation ? calibration::Method::kTwoRotation : calibration::Method::kHorizontal,
       solver_);
   if (!outcome.ok()) return Error{"solve failed: " + outcome.message};
-  const nlohmann::json doc = io::CalibrationResultToJson(*outcome.result,
-                                                         {{"source", "holonav service"},
-                                                          {"method", Name(method)},
-                                                          {"stations", log->stations.size()},
-                                                          {"transitions", log->transitions.size()}},
-                                                         io::NowIso8601());
+  nlohmann::json doc = io::CalibrationResultToJson(*outcome.result,
+                                                   {{"source", "holonav service"},
+                                                    {"method", Name(method)},
+                                                    {"stations", log->stations.size()},
+                                                    {"transitions", log->transitions.size()}},
+                                                   io::NowIso8601());
+  // The encoders' lag the head moves measured: the localizer's prior from now on.
+  std::optional<io::EncoderLagRecord> lag;
+  if (log->encoder_lag) {
+    lag = io::EncoderLagRecord{log->encoder_lag->lag_s, log->encoder_lag->sigma_s};
+    doc["encoder_lag"] = {
+        {"lag_s", lag->lag_s}, {"sigma_s", lag->sigma_s}, {"windows", log->encoder_lag->windows}};
+  }
   if (Status s = common::WriteFileAtomically(calibration_path_, doc.dump(2) + "\n"); !s.ok)
     return Error{"could not save the calibration: " + s.message};
   return CalibrationInForce{outcome.result->head_T_device,
-                            SummaryFromJson(doc, outcome.result->head_T_device), std::nullopt};
+                            SummaryFromJson(doc, outcome.result->head_T_device), lag};
 }
 
 Result<std::optional<CalibrationInForce>> CalibrationJob::Load(const std::string& path) {

@@ -303,6 +303,7 @@ void HoloNavService::OnDevicePose(double stamp_s, double received_s,
     world_T_device_latest_ = world_T_device;
     behavior::DeviceReading reading;
     reading.received_s = received_s;
+    reading.device_stamp = stamp_s;
     reading.world_T_device = world_T_device;
     reading.tracking_ok = tracking_ok_;
     if (floor_plane_) {

@@ -7,6 +7,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <qi/anyobject.hpp>
@@ -201,11 +202,16 @@ TEST(NaoqiMemory, EventsArriveIntactWithMapsListsBoolsIntsAndStrings) {
     return received.size() == values.size();
   }));
   {
+    // Each value exactly once and intact, its type too (a bool stays a bool: the dump tells
+    // true from 1). Not in order: qi runs a signal's callbacks asynchronously, and under load
+    // two of them can overtake each other (seen: 1 run in 5 with three CPU hogs).
     std::lock_guard<std::mutex> lock(mutex);
-    for (std::size_t i = 0; i < values.size(); ++i) {
-      EXPECT_EQ(received[i], values[i]) << "value " << i;
-      EXPECT_EQ(received[i].type(), values[i].type()) << "value " << i;  // a bool stays a bool
-    }
+    std::vector<std::string> got, sent;
+    for (const auto& v : received) got.push_back(v.dump());
+    for (const auto& v : values) sent.push_back(v.dump());
+    std::sort(got.begin(), got.end());
+    std::sort(sent.begin(), sent.end());
+    EXPECT_EQ(got, sent);
   }
   // What reached ALMemory: a bool as qi's bool, a map as a map.
   f.memory->raiseEvent("Test/Event", true);

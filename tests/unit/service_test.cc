@@ -113,10 +113,11 @@ TEST(Service, TwoRotationCalibrationOnTheRobotMeetsTheTarget) {
   const CalibrationStatus c = f.service().GetCalibration();
   ASSERT_EQ(c.state, CalibrationState::kDone) << c.last_error;
   const auto [translation, rotation] = MountError(c.result->head_T_device, f.TrueMount());
-  // One run against the benchmark's 100-seed p95 (0.74 mm, 1.76 mrad): the target is on the
-  // median (1 mm, 0.5 mrad), a single run must stay within the spread.
-  EXPECT_LT(translation, 0.001);
-  EXPECT_LT(rotation, 0.002);
+  // One run against the benchmark's 100-seed p95 (1.51 mm, 2.23 mrad, the app's floor plane
+  // with its documented error): the target is on the median (1 mm), a single run must stay
+  // within the spread.
+  EXPECT_LT(translation, 0.0015);
+  EXPECT_LT(rotation, 0.0025);
   EXPECT_TRUE(c.result->stddev_translation_m.allFinite());
   // Persisted, and loaded again by a new service.
   auto doc = io::ReadJsonFile(f.options.calibration_path);
@@ -124,6 +125,13 @@ TEST(Service, TwoRotationCalibrationOnTheRobotMeetsTheTarget) {
   auto saved = io::HeadTDeviceFromCalibrationJson(*doc);
   ASSERT_TRUE(saved.ok());
   EXPECT_LT(MountError(*saved, c.result->head_T_device).first, 1e-9);
+  // The head moves measured the encoders' lag, which the file keeps for the localizer's prior
+  // (the simulated robot's lag is 60 ms).
+  auto lag = io::EncoderLagFromCalibrationJson(*doc);
+  ASSERT_TRUE(lag.ok()) << lag.error();
+  ASSERT_TRUE(lag->has_value());
+  EXPECT_NEAR((*lag)->lag_s, 0.060, 4.0 * (*lag)->sigma_s);
+  EXPECT_LT((*lag)->sigma_s, 0.010);
   // Progress: monotonic, every step named, ending at 1.
   double last = -1.0;
   const auto progress = f.EventsNamed("HoloNav/CalibrationProgress");

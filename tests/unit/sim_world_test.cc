@@ -6,6 +6,7 @@
 
 #include "behavior/calibration_motions.h"
 #include "geometry/rigid_transform.h"
+#include "io/calibration_log_json.h"
 #include "map/map_io.h"
 #include "sdk/sim/scenario.h"
 
@@ -52,6 +53,30 @@ TEST(CalibrationMotions, TwoRotationLogSatisfiesAxxbWithTheTrueMount) {
     EXPECT_LT(rotation, 0.002) << t.from << "->" << t.to;  // station noise: ~0.3 mrad
     EXPECT_LT(translation, 0.004) << t.from << "->"
                                   << t.to;  // and drift of ~1 % of the head's travel
+  }
+}
+
+// The head moves are sampled and the encoders' lag behind the device measured from them, over
+// seeds and lags the simulation is set to: within 4 sigma of the truth, sigma under 10 ms (the
+// config's prior is 60 +- 40 ms), and the log's JSON carries it.
+TEST(CalibrationMotions, TheHeadMovesMeasureTheEncoderLag) {
+  for (const auto& [seed, lag] :
+       {std::pair{21, 0.040}, std::pair{22, 0.060}, std::pair{23, 0.090}}) {
+    SimWorldOptions options = Seeded(seed);
+    options.pepper.encoder_lag_s = lag;
+    SimWorld world(options);
+    behavior::CalibrationMotions motions(world.pepper, world.clock, world.feed, {});
+    auto log = motions.RunTwoRotation(nullptr, nullptr);
+    ASSERT_TRUE(log.ok()) << log.error();
+    ASSERT_TRUE(log->encoder_lag.has_value()) << "seed " << seed;
+    EXPECT_GT(log->encoder_lag->windows, 0u);
+    EXPECT_LT(log->encoder_lag->sigma_s, 0.010);
+    EXPECT_NEAR(log->encoder_lag->lag_s, lag, 4.0 * log->encoder_lag->sigma_s) << "seed " << seed;
+    const nlohmann::json j = io::CalibrationLogToJson(*log);
+    auto back = io::CalibrationLogFromJson(j);
+    ASSERT_TRUE(back.ok()) << back.error();
+    ASSERT_TRUE(back->encoder_lag.has_value());
+    EXPECT_DOUBLE_EQ(back->encoder_lag->lag_s, log->encoder_lag->lag_s);
   }
 }
 

@@ -22,6 +22,7 @@ SimWorld::SimWorld(const SimWorldOptions& options)
   hololens.SetListener([this](const DeviceMeasurement& m) {
     behavior::DeviceReading reading;
     reading.received_s = m.sample.received;
+    reading.device_stamp = m.sample.stamp;
     reading.world_T_device = m.sample.world_T_device;
     reading.tracking_ok = m.sample.tracking_ok;
     // As the service does with the plane the app sends.
