@@ -20,6 +20,18 @@ namespace {
 
 bool Positive(double v) { return std::isfinite(v) && v > 0.0; }
 
+/// The median of whitened residual norms, and whether one is an outlier against it: beyond
+/// `sigmas` sqrt(dims) and 3x the median (the noise estimate leaves such terms out, the
+/// statistics flag them).
+double MedianNorm(std::vector<double> norms) {
+  if (norms.empty()) return 0.0;
+  std::nth_element(norms.begin(), norms.begin() + norms.size() / 2, norms.end());
+  return norms[norms.size() / 2];
+}
+bool IsOutlier(double norm, int dims, double median, double sigmas) {
+  return norm > sigmas * std::sqrt(static_cast<double>(dims)) && norm > 3.0 * median;
+}
+
 /// The solver's state: q_X in Eigen storage order (x, y, z, w), t_X.
 struct MountParameters {
   explicit MountParameters(const Isometry3d& X) {
@@ -362,12 +374,9 @@ class MountProblem {
       norms.push_back(std::sqrt(n2));
       row += dims;
     }
-    std::vector<double> sorted = norms;
-    std::sort(sorted.begin(), sorted.end());
-    const double median = sorted.empty() ? 0.0 : sorted[sorted.size() / 2];
+    const double median = MedianNorm(norms);
     auto outlier = [&](std::size_t t) {
-      const double dims = terms_[t].cost->num_residuals();
-      return norms[t] > options_.outlier_sigmas * std::sqrt(dims) && norms[t] > 3.0 * median;
+      return IsOutlier(norms[t], terms_[t].cost->num_residuals(), median, options_.outlier_sigmas);
     };
     std::vector<NoiseBlock> blocks;
     for (std::size_t t = 0; t < terms_.size(); ++t) {
@@ -427,12 +436,10 @@ class MountProblem {
       result->residual_rms[name] = std::sqrt(sc.first / sc.second);
     std::vector<double> norms;
     for (std::size_t i = 0; i < transitions; ++i) norms.push_back(std::sqrt(pair_norm2[i]));
-    std::vector<double> sorted = norms;
-    std::sort(sorted.begin(), sorted.end());
-    const double median = sorted.empty() ? 0.0 : sorted[sorted.size() / 2];
+    const double median = MedianNorm(norms);
     for (std::size_t i = 0; i < transitions; ++i) {
       if (pair_dims[i] == 0) continue;
-      if (norms[i] > options_.outlier_sigmas * std::sqrt(pair_dims[i]) && norms[i] > 3.0 * median) {
+      if (IsOutlier(norms[i], pair_dims[i], median, options_.outlier_sigmas)) {
         (groups_are_stations_ ? result->outlier_stations : result->outliers).push_back(i);
         result->warnings.push_back(std::string(groups_are_stations_ ? "station " : "transition ") +
                                    std::to_string(i) + " is an outlier (residual " +
