@@ -47,8 +47,16 @@ target_include_directories(holonav_io PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(holonav_io PUBLIC holonav_common holonav_geometry holonav_calibration nlohmann_json::nlohmann_json
   PRIVATE holonav_warnings)
 
+# sdk: the robot's SDK boundary beyond the interfaces: Pepper's base sensors in ALMemory.
+add_library(holonav_sdk sdk/base_sensors.cc)
+target_include_directories(holonav_sdk PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(holonav_sdk PUBLIC holonav_common Eigen3::Eigen nlohmann_json::nlohmann_json
+  PRIVATE holonav_warnings)
+
 # sdk/sim: the simulated Pepper and HoloLens (the mocked SDK).
 add_library(holonav_sim
+  sdk/sim/sim_base_sensors.cc
+  sdk/sim/site_obstacles.cc
   sdk/sim/pepper_kinematics.cc
   sdk/sim/scenario.cc
   sdk/sim/sim_hololens.cc
@@ -59,7 +67,7 @@ add_library(holonav_sim
   sdk/sim/sim_world.cc
   sdk/sim/spatial_mesh.cc)
 target_include_directories(holonav_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(holonav_sim PUBLIC holonav_geometry holonav_io holonav_map holonav_behavior
+target_link_libraries(holonav_sim PUBLIC holonav_geometry holonav_io holonav_map holonav_behavior holonav_sdk
   nlohmann_json::nlohmann_json PRIVATE holonav_warnings)
 
 # behavior: robot motion sequences over the SDK interface (calibration motions).
@@ -96,7 +104,7 @@ add_library(holonav_service
   service/status_json.cc)
 target_include_directories(holonav_service PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(holonav_service PUBLIC holonav_behavior holonav_calibration holonav_localization
-  holonav_io holonav_costmap holonav_planning holonav_dwa holonav_alignment holonav_map
+  holonav_io holonav_costmap holonav_planning holonav_dwa holonav_alignment holonav_map holonav_sdk
   nlohmann_json::nlohmann_json PRIVATE holonav_warnings)
 
 # The service on the simulated Pepper (tests, `holonav --sim`, the demo).

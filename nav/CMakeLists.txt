@@ -5,8 +5,8 @@ add_library(holonav_map map/occupancy_grid.cc map/map_io.cc)
 target_include_directories(holonav_map PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(holonav_map PUBLIC Eigen3::Eigen holonav_common PRIVATE holonav_warnings)
 
-# costmap: static + run-time layers, inflation by a distance transform.
-add_library(holonav_costmap costmap/costmap.cc)
+# costmap: static, run-time and live (sensor) layers, inflation by a distance transform.
+add_library(holonav_costmap costmap/costmap.cc costmap/obstacle_layer.cc)
 target_include_directories(holonav_costmap PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(holonav_costmap PUBLIC holonav_map PRIVATE opencv_imgproc opencv_core holonav_warnings)
 

@@ -118,6 +118,10 @@ endif()
 holonav_test(service_test unit/service_test.cc)
 target_link_libraries(service_test PRIVATE holonav_sim_service)
 
+# Obstacles the map does not have: the live layer, the base sensors, waiting and blocked goals.
+holonav_test(obstacles_test unit/obstacles_test.cc)
+target_link_libraries(obstacles_test PRIVATE holonav_service holonav_sim)
+
 # The service's parts on their own: the calibration job, the anchor keeper, the navigator.
 holonav_test(service_parts_test unit/service_parts_test.cc)
 target_link_libraries(service_parts_test PRIVATE holonav_service holonav_sim)

@@ -6,6 +6,7 @@
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <vector>
 
 namespace holonav::sdk {
 
@@ -23,6 +24,14 @@ class Memory {
   virtual void insertData(const std::string& key, const MemoryValue& value) = 0;
   /// Throws std::out_of_range for an unknown key (ALMemory throws too).
   virtual MemoryValue getData(const std::string& key) = 0;
+  /// The values of several keys in one call (ALMemory.getListData: one round trip for the 90
+  /// laser values, as naoqi_driver reads them); a JSON array in the keys' order. Throws as
+  /// getData for an unknown key. The default calls getData per key.
+  virtual MemoryValue getListData(const std::vector<std::string>& keys) {
+    MemoryValue values = MemoryValue::array();
+    for (const std::string& key : keys) values.push_back(getData(key));
+    return values;
+  }
   /// Stores the value under `name` and calls every subscriber of `name`.
   virtual void raiseEvent(const std::string& name, const MemoryValue& value) = 0;
   virtual std::unique_ptr<Subscriber> subscriber(

@@ -1,6 +1,7 @@
 #include "service/holonav_service.h"
 
 #include <cmath>
+#include <cstdio>
 #include <sstream>
 
 #include "geometry/mesh_patches.h"
@@ -80,7 +81,8 @@ Result<std::unique_ptr<HoloNavService>> HoloNavService::Create(Robot robot,
 
 HoloNavService::HoloNavService(Robot robot, const ServiceOptions& options, nav::OccupancyGrid map)
     : robot_(robot), options_(options), map_(std::move(map)) {
-  navigator_ = std::make_unique<Navigator>(map_, options_.costmap, options_.dwa);
+  navigator_ =
+      std::make_unique<Navigator>(map_, options_.costmap, options_.dwa, options_.navigation);
   anchors_ = std::make_unique<AnchorKeeper>(
       map_, AnchorKeeperOptions{options_.alignment, options_.reanchoring, options_.reanchor});
   head_T_device_ = options_.nominal_head_T_device;
@@ -234,9 +236,17 @@ Status HoloNavService::NavigateTo(double x, double y, double theta) {
     status_.navigation.goal = Vector3d(x, y, theta);
     status_.navigation.path = plan.path;
     status_.navigation.last_result.clear();
+    status_.navigation.waiting.clear();
+    status_.navigation.replans = 0;
     std::ostringstream reason;
     reason.precision(2);
-    reason << std::fixed << "navigating to (" << x << ", " << y << "), " << plan.length << " m";
+    reason << std::fixed << "navigating to (" << x << ", " << y << "), ";
+    if (plan.found()) {
+      reason << plan.length << " m";
+    } else {
+      reason << "waiting: the way is closed by obstacles the map does not have (" << plan.reason
+             << ")";
+    }
     UpdateOverallLocked(now, reason.str());
   }
   Publish(false);
@@ -349,6 +359,7 @@ void HoloNavService::OnMesh(geometry::TriangleMesh mesh_in_world) {
   std::lock_guard<std::mutex> lock(mutex_);
   mesh_ = std::move(merged);
   mesh_changed_ = true;
+  ++mesh_generation_;
 }
 
 // ---------------------------------------------------------------------------- listeners
@@ -395,7 +406,8 @@ void HoloNavService::Publish(bool force) {
            << status.calibration.step << '|' << status.calibration.last_error << '|'
            << status.alignment.aligned << '|' << status.alignment.reanchors << '|'
            << status.localization.state << '|' << NavigationStateName(status.navigation.state)
-           << '|' << status.navigation.last_result << '|' << status.navigation.path.size();
+           << '|' << status.navigation.last_result << '|' << status.navigation.path.size() << '|'
+           << status.navigation.waiting << '|' << status.navigation.sensors;
     const bool changed = digest.str() != published_digest_;
     const bool due = status.time_s - last_published_s_ >= options_.status_period_s;
     if (!force && !changed && !due) return;
@@ -502,11 +514,12 @@ Status HoloNavService::CheckHorizontalSpace() const {
   const auto pose = MapTFootNow();
   if (!pose) return Status::Failure("the robot is not localized on the map");
   const Vector3d p = geometry::ToPlanar(*pose);
-  const double needed = options_.costmap.inscribed_radius_m + options_.calibration_clearance_m;
+  // The base's own radius (the costmap's inscribed radius less its padding) and the clearance.
+  const double needed = options_.costmap.inscribed_radius_m - options_.footprint_padding_m +
+                        options_.calibration_clearance_m;
   auto clear_at = [&](const Vector2d& q) {
     const auto cell = map_.CellAt(q.x(), q.y());
-    const nav::Costmap& costmap = navigator_->CostmapInUse();
-    return cell && costmap.Traversable(*cell) && costmap.ObstacleDistance(*cell) >= needed;
+    return cell && navigator_->CostmapInUse().ObstacleDistance(*cell) >= needed;
   };
   if (!clear_at(p.head<2>()))
     return Status::Failure("no room to spin here: move the robot at least " +
@@ -649,6 +662,8 @@ void HoloNavService::ControlCycle(double now) {
 
   const std::vector<double> v = robot_.motion.getRobotVelocity();
   const Vector3d velocity(v.at(0), v.at(1), v.at(2));
+  // The base sensors, outside the lock (over libqi a read is a round trip).
+  const Result<std::vector<double>> sensor_values = sdk::ReadBaseSensorValues(robot_.memory);
   enum class Action { kNone, kMove, kStop } action = Action::kNone;
   nav::DwaCommand command;
   std::optional<nav::DwaCommand::Status> finished;
@@ -663,6 +678,7 @@ void HoloNavService::ControlCycle(double now) {
     }
     const auto health = localizer_->HealthAt(now);
     const bool ok = health.state == LocalizationState::kOk;
+    const double max_speed = UpdateLiveLayerLocked(now, ok, velocity, sensor_values);
     // Taken once: a Stop() arriving after this acts on the next robot period.
     const bool stop = stop_requested_.exchange(false);
     auto& nav = status_.navigation;
@@ -703,10 +719,21 @@ void HoloNavService::ControlCycle(double now) {
           nav.state = NavigationState::kNavigating;
           reason = "localization ok again: navigation resumed";
         }
-        const Navigator::Cycle cycle =
-            navigator_->Step(geometry::ToPlanar(*MapTFootNow()), velocity);
+        Navigator::Cycle cycle;
+        if (max_speed > 0.0) {
+          cycle = navigator_->Step(geometry::ToPlanar(*MapTFootNow()), velocity, now, max_speed);
+        } else {
+          char age[32];
+          std::snprintf(age, sizeof age, "%.1f s", nav.sensor_age_s);
+          cycle.reason = "waiting: the base lasers have not updated for " + std::string(age) +
+                         " (the robot cannot see what is in its way)";
+        }
         command = cycle.command;
-        if (cycle.replanned) nav.path = navigator_->Path();
+        if (cycle.replanned) {
+          nav.path = navigator_->Path();
+          ++nav.replans;
+        }
+        nav.waiting = cycle.kind == Navigator::Cycle::Kind::kWait ? cycle.reason : "";
         switch (cycle.kind) {
           case Navigator::Cycle::Kind::kMove:
             action = Action::kMove;
@@ -728,6 +755,7 @@ void HoloNavService::ControlCycle(double now) {
     } else if (stop) {
       action = Action::kStop;
     }
+    if (nav.state != NavigationState::kNavigating) nav.waiting.clear();
     UpdateOverallLocked(now, reason);
   }
   // Motion outside the lock.
@@ -749,6 +777,60 @@ void HoloNavService::ControlCycle(double now) {
       RaiseError("navigation: " + finish_reason);
   }
   Publish(false);
+}
+
+double HoloNavService::UpdateLiveLayerLocked(double now, bool localization_ok,
+                                             const Vector3d& velocity,
+                                             const Result<std::vector<double>>& values) {
+  auto& nav = status_.navigation;
+  // Fresh when the values changed since the last read; values that stay bit-identical while
+  // some segment sees something mean the sensor stopped (a live laser's noise changes them
+  // every frame). Nothing seen at all cannot be told from stalled: counted as fresh.
+  std::optional<sdk::BaseScan> scan;
+  if (values) {
+    auto decoded = sdk::DecodeBaseScan(*values, sdk::BaseSensorSpec{});
+    if (decoded) {
+      const bool same = *values == sensor_values_;
+      if (!same || decoded->laser_returns == 0) sensor_changed_s_ = now;
+      if (!same) scan = std::move(*decoded);
+      sensor_values_ = *values;
+    }
+  }
+  nav.sensor_age_s = std::max(0.0, now - sensor_changed_s_);
+  // The live layer needs the robot's pose on the map: only calibrated, aligned and localized.
+  const auto map_T_foot = MapTFootNow();
+  if (localization_ok && map_T_foot && status_.alignment.aligned &&
+      status_.calibration.state == CalibrationState::kDone) {
+    const Vector3d pose = geometry::ToPlanar(*map_T_foot);
+    if (scan) navigator_->AddBaseScan(*scan, pose, velocity, now);
+    if (mesh_ && floor_plane_ && status_.alignment.aligned &&
+        mesh_generation_in_layer_ != mesh_generation_) {
+      mesh_generation_in_layer_ = mesh_generation_;
+      navigator_->AddMesh(*mesh_, map_T_world_, *floor_plane_, pose.head<2>(), now);
+    }
+  }
+  navigator_->UpdateLayer(now);
+  nav.obstacle_cells = navigator_->ObstacleCells().size();
+  if (nav.sensor_age_s > options_.sensor_stop_after_s) {
+    nav.sensors = "stalled";
+    return 0.0;
+  }
+  if (nav.sensor_age_s > options_.sensor_slow_after_s) {
+    nav.sensors = "slow";
+    return std::min(options_.stalled_speed_mps, options_.dwa.max_speed);
+  }
+  nav.sensors = "ok";
+  return options_.dwa.max_speed;
+}
+
+HoloNavService::LiveObstacles HoloNavService::GetLiveObstacles() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  LiveObstacles live;
+  live.time_s = status_.time_s;
+  live.resolution_m = map_.resolution;
+  live.cells = navigator_->ObstacleCells();
+  live.returns = navigator_->LastReturns();
+  return live;
 }
 
 void HoloNavService::RunCalibration(CalibrationJob::Method method) {

@@ -139,6 +139,14 @@ class HoloNavService {
   std::vector<Eigen::Vector2d> MeshRender(std::size_t max_points) const;
   /// Is a goal acceptable (inside the map, traversable)? The reason when not.
   Status CheckGoal(double x, double y) const;
+  /// What the robot's sensors see that the floor map does not have, now (any thread).
+  struct LiveObstacles {
+    double time_s = 0.0;                   ///< robot clock
+    double resolution_m = 0.05;            ///< the cells' size
+    std::vector<Eigen::Vector2d> cells;    ///< the live layer's cell centres, map frame
+    std::vector<Eigen::Vector2d> returns;  ///< the last laser returns, map frame
+  };
+  LiveObstacles GetLiveObstacles() const;
   const ServiceOptions& Options() const { return options_; }
 
  private:
@@ -146,6 +154,10 @@ class HoloNavService {
 
   void RunCalibration(CalibrationJob::Method method);
   void ControlCycle(double now);
+  /// Reads the base sensors' frame into the live layer (and a new mesh), applies it, and
+  /// returns the speed the robot may drive at (0: the sensors stalled), with mutex_ held.
+  double UpdateLiveLayerLocked(double now, bool localization_ok, const Eigen::Vector3d& velocity,
+                               const Result<std::vector<double>>& values);
   Status CheckHorizontalSpace() const;                     // with mutex_ held
   std::optional<Eigen::Isometry3d> MapTFootNow() const;    // with mutex_ held
   std::optional<Eigen::Isometry3d> WorldTFootNow() const;  // with mutex_ held
@@ -194,6 +206,11 @@ class HoloNavService {
   double paused_since_ = 0.0;
   localization::LocalizationState last_health_ = localization::LocalizationState::kInitializing;
   std::unique_ptr<Navigator> navigator_;
+  /// The base sensors' last values and when they last changed (robot clock): a sensor whose
+  /// values stay bit-identical while it sees something has stopped updating.
+  std::vector<double> sensor_values_;
+  double sensor_changed_s_ = -1e300;
+  std::uint64_t mesh_generation_ = 0, mesh_generation_in_layer_ = 0;
   bool collision_ = false;
   std::vector<std::function<void(const ServiceStatus&)>> status_listeners_;
   std::vector<std::function<void(const localization::FootPose&)>> foot_listeners_;

@@ -1,14 +1,55 @@
 #include "service/navigator.h"
 
+#include <chrono>
 #include <cmath>
+#include <cstdio>
+
+#include "planning/segment.h"
 
 namespace holonav::service {
 
+namespace {
+
+std::string Where(const Eigen::Vector2d& p) {
+  char text[64];
+  std::snprintf(text, sizeof text, "(%.2f, %.2f)", p.x(), p.y());
+  return text;
+}
+
+/// Map frame point of a foot-frame point for the robot at (x, y, yaw).
+Eigen::Vector2d InMap(const Eigen::Vector3d& pose, const Eigen::Vector2d& p_in_foot) {
+  const double c = std::cos(pose.z()), s = std::sin(pose.z());
+  return Eigen::Vector2d(pose.x() + c * p_in_foot.x() - s * p_in_foot.y(),
+                         pose.y() + s * p_in_foot.x() + c * p_in_foot.y());
+}
+
+}  // namespace
+
+Status NavigatorOptions::Validate() const {
+  if (Status s = obstacles.Validate(); !s.ok) return s;
+  auto non_negative = [](double v) { return std::isfinite(v) && v >= 0.0; };
+  if (!(non_negative(blocked_wait_s) && blocked_wait_s <= 600.0))
+    return Status::Failure("navigation blocked_wait_s must be in [0, 600] s");
+  if (!(non_negative(replan_period_s) && replan_period_s <= 10.0))
+    return Status::Failure("navigation replan_period_s must be in [0, 10] s");
+  if (!(non_negative(sensor_latency_s) && sensor_latency_s <= 1.0))
+    return Status::Failure("navigation sensor_latency_s must be in [0, 1] s");
+  if (!non_negative(sonar_mark_range_m) || !non_negative(sonar_explained_m))
+    return Status::Failure("navigation sonar ranges must be >= 0");
+  if (!(non_negative(surface_min_height_m) && surface_max_height_m > surface_min_height_m &&
+        std::isfinite(surface_max_height_m)))
+    return Status::Failure("navigation surface heights: 0 <= min < max");
+  if (!non_negative(surface_radius_m)) return Status::Failure("navigation surface_radius_m >= 0");
+  return Status::Ok();
+}
+
 Navigator::Navigator(const nav::OccupancyGrid& map, const nav::CostmapOptions& costmap,
-                     const nav::DwaOptions& dwa)
+                     const nav::DwaOptions& dwa, const NavigatorOptions& options)
     : map_(map),
       dwa_options_(dwa),
+      options_(options),
       costmap_(std::make_unique<nav::Costmap>(map, costmap)),
+      layer_(std::make_unique<nav::ObstacleLayer>(*costmap_, options.obstacles)),
       planner_(std::make_unique<nav::GridPlanner>(*costmap_)),
       dwa_(std::make_unique<nav::DwaController>(*costmap_, dwa)) {}
 
@@ -16,49 +57,239 @@ Status Navigator::CheckGoal(double x, double y) const {
   if (!std::isfinite(x) || !std::isfinite(y)) return Status::Failure("the goal must be finite");
   const auto cell = map_.CellAt(x, y);
   if (!cell) return Status::Failure("the goal is outside the floor map");
-  if (!costmap_->Traversable(*cell))
+  if (costmap_->StaticData()[costmap_->Index(*cell)] >= nav::kInscribedCost)
     return Status::Failure("the goal is in an obstacle (or too close to one for the robot)");
   return Status::Ok();
 }
 
 Result<nav::Plan> Navigator::Start(const Eigen::Vector2d& start, const Eigen::Vector3d& goal) {
   nav::Plan plan = planner_->PlanPath(start, goal.head<2>());
-  if (!plan.found()) return Error{plan.reason};
+  // No path with obstacles the map does not have on the floor: they may move; the goal is taken
+  // and the robot waits (Step). Without any, the map itself has no way: refused.
+  const bool live_may_block = plan.status == nav::PlanStatus::kNoPath ||
+                              plan.status == nav::PlanStatus::kStartOccupied ||
+                              plan.status == nav::PlanStatus::kGoalOccupied;
+  if (!plan.found() && !(live_may_block && !layer_->MarkedCells().empty()))
+    return Error{plan.reason};
   dwa_ = std::make_unique<nav::DwaController>(*costmap_, dwa_options_);
   dwa_->SetPath(plan.path, goal.z());
   goal_ = goal;
   path_ = plan.path;
+  waiting_since_.reset();
+  next_replan_s_ = 0.0;
+  closed_at_ = start;
+  replans_ = 0;
   return plan;
 }
 
-Navigator::Cycle Navigator::Step(const Eigen::Vector3d& pose, const Eigen::Vector3d& velocity) {
-  Cycle cycle;
-  cycle.command = dwa_->Compute(pose, velocity, true);
-  switch (cycle.command.status) {
-    case nav::DwaCommand::Status::kGoalReached:
-      cycle.kind = Cycle::Kind::kGoalReached;
-      cycle.reason = "goal reached";
-      break;
-    case nav::DwaCommand::Status::kBlocked: {
-      const nav::Plan plan = planner_->PlanPath(pose.head<2>(), goal_.head<2>());
-      if (plan.found()) {
-        dwa_->SetPath(plan.path, goal_.z());
-        path_ = plan.path;
-        cycle.replanned = true;
-        cycle.kind = Cycle::Kind::kWait;  // moves again next cycle on the new path
-      } else {
-        cycle.kind = Cycle::Kind::kBlocked;
-        cycle.reason = "blocked: " + plan.reason;
+bool Navigator::MapExplainsEcho(const Eigen::Vector2d& origin, double yaw, double range) const {
+  // The nearest static obstacle within the cone (13 rays, as wide as the sonar's).
+  const double cone = sensor_spec_.sonar_cone_rad;
+  const double step = 0.5 * map_.resolution;
+  double nearest = INFINITY;
+  for (int r = 0; r < 13; ++r) {
+    const double a = yaw + cone * (r / 12.0 - 0.5);
+    const Eigen::Vector2d dir(std::cos(a), std::sin(a));
+    for (double d = 0.0; d < nearest && d <= range + options_.sonar_explained_m; d += step) {
+      const auto cell = map_.CellAt(origin.x() + d * dir.x(), origin.y() + d * dir.y());
+      if (!cell || costmap_->StaticData()[costmap_->Index(*cell)] == nav::kLethalCost) {
+        nearest = d;
+        break;
       }
-      break;
     }
-    case nav::DwaCommand::Status::kMoving:
-      cycle.kind = Cycle::Kind::kMove;
-      break;
-    case nav::DwaCommand::Status::kStopped:
-      cycle.kind = Cycle::Kind::kWait;
-      break;
   }
+  return range >= nearest - options_.sonar_explained_m;
+}
+
+void Navigator::AddBaseScan(const sdk::BaseScan& scan, const Eigen::Vector3d& map_pose_at_read,
+                            const Eigen::Vector3d& velocity, double now_s) {
+  // Where the robot was when the frame was taken: back along its velocity by the latency.
+  const double dt = options_.sensor_latency_s;
+  const double yaw_then = map_pose_at_read.z() - velocity.z() * dt;
+  const double c = std::cos(map_pose_at_read.z()), s = std::sin(map_pose_at_read.z());
+  const Eigen::Vector3d pose(map_pose_at_read.x() - dt * (c * velocity.x() - s * velocity.y()),
+                             map_pose_at_read.y() - dt * (s * velocity.x() + c * velocity.y()),
+                             yaw_then);
+  std::vector<nav::ObstacleRay> rays;
+  rays.reserve(scan.rays.size());
+  last_returns_.clear();
+  for (const sdk::SensorRay& r : scan.rays) {
+    nav::ObstacleRay ray;
+    ray.origin = InMap(pose, r.origin);
+    ray.end = InMap(pose, r.end);
+    ray.hit = r.hit;
+    ray.width_rad = r.sonar ? 0.0 : sensor_spec_.segment_width_rad;
+    if (r.sonar) {
+      // A sonar only marks an echo that is near and that the map does not explain; it never
+      // clears (it cannot say where in its cone the echo was not).
+      const double range = (r.end - r.origin).norm();
+      const Eigen::Vector2d d = ray.end - ray.origin;
+      if (!r.hit || range > options_.sonar_mark_range_m ||
+          MapExplainsEcho(ray.origin, std::atan2(d.y(), d.x()), range))
+        continue;
+      ray.clears = false;
+    }
+    if (r.hit && !r.sonar) last_returns_.push_back(ray.end);
+    rays.push_back(ray);
+  }
+  layer_->AddRays(rays, now_s);
+}
+
+void Navigator::AddMesh(const geometry::TriangleMesh& mesh_in_world,
+                        const Eigen::Isometry3d& map_T_world,
+                        const Eigen::Vector4d& floor_plane_in_world,
+                        const Eigen::Vector2d& robot_in_map, double now_s) {
+  // Sample each triangle near the robot at about half a cell and keep the samples between the
+  // heights (a wall's quad is 2.5 m tall with no vertex in the band; its samples are).
+  const double spacing = 0.5 * map_.resolution;
+  const double radius = options_.surface_radius_m;
+  if (radius <= 0.0) return;  // the mesh is not a source
+  const Eigen::Vector3d n = floor_plane_in_world.head<3>();
+  const double d = floor_plane_in_world.w();
+  std::vector<Eigen::Vector2d> points;
+  for (const auto& t : mesh_in_world.triangles) {
+    const Eigen::Vector3d& a = mesh_in_world.vertices[t[0]];
+    const Eigen::Vector3d& b = mesh_in_world.vertices[t[1]];
+    const Eigen::Vector3d& c = mesh_in_world.vertices[t[2]];
+    const Eigen::Vector3d centroid_in_map = map_T_world * ((a + b + c) / 3.0);
+    const double extent = std::max({(b - a).norm(), (c - a).norm(), (c - b).norm()});
+    if ((centroid_in_map.head<2>() - robot_in_map).norm() > radius + extent) continue;
+    auto height = [&](const Eigen::Vector3d& p) { return n.dot(p) + d; };
+    const double h_lo = std::min({height(a), height(b), height(c)});
+    const double h_hi = std::max({height(a), height(b), height(c)});
+    if (h_hi < options_.surface_min_height_m || h_lo > options_.surface_max_height_m) continue;
+    const int steps = std::max(1, static_cast<int>(std::ceil(extent / spacing)));
+    for (int i = 0; i <= steps; ++i) {
+      for (int j = 0; i + j <= steps; ++j) {
+        const Eigen::Vector3d p = a + (b - a) * (double(i) / steps) + (c - a) * (double(j) / steps);
+        const double h = height(p);
+        if (h < options_.surface_min_height_m || h > options_.surface_max_height_m) continue;
+        const Eigen::Vector3d p_in_map = map_T_world * p;
+        points.push_back(p_in_map.head<2>());
+      }
+    }
+  }
+  layer_->SetSurfaces(points, robot_in_map, radius, now_s);
+}
+
+std::size_t Navigator::UpdateLayer(double now_s) { return layer_->Apply(now_s); }
+
+std::vector<Eigen::Vector2d> Navigator::ObstacleCells() const {
+  std::vector<Eigen::Vector2d> centres;
+  for (const nav::Cell& c : layer_->MarkedCells()) centres.push_back(map_.CellCenter(c));
+  return centres;
+}
+
+std::optional<Eigen::Vector2d> Navigator::FirstBlocked(const Eigen::Vector2d& robot) const {
+  if (path_.size() < 2) return std::nullopt;
+  // The segment nearest the robot, then along the path from the robot's projection on it; the
+  // robot's own footprint is DWA's to judge (a person beside the robot inflates its cell).
+  std::size_t nearest = 0;
+  double best = INFINITY, best_t = 0.0;
+  for (std::size_t i = 0; i + 1 < path_.size(); ++i) {
+    const Eigen::Vector2d ab = path_[i + 1] - path_[i];
+    const double t = ab.squaredNorm() > 0
+                         ? std::clamp((robot - path_[i]).dot(ab) / ab.squaredNorm(), 0.0, 1.0)
+                         : 0.0;
+    const double dist = (path_[i] + t * ab - robot).norm();
+    if (dist < best) {
+      best = dist;
+      nearest = i;
+      best_t = t;
+    }
+  }
+  const double skip = costmap_->Options().inscribed_radius_m;
+  const double step = 0.5 * map_.resolution;
+  double travelled = 0.0;
+  for (std::size_t i = nearest; i + 1 < path_.size(); ++i) {
+    const Eigen::Vector2d ab = path_[i + 1] - path_[i];
+    const double length = ab.norm();
+    for (double s = (i == nearest ? best_t * length : 0.0); s <= length; s += step) {
+      const Eigen::Vector2d p = path_[i] + (length > 0 ? ab * (s / length) : ab);
+      travelled += step;
+      if (travelled < skip) continue;
+      if (costmap_->CostAt(p.x(), p.y()) >= nav::kInscribedCost) return p;
+    }
+  }
+  return std::nullopt;
+}
+
+nav::Plan Navigator::Replan(const Eigen::Vector2d& from) {
+  const auto begin = std::chrono::steady_clock::now();
+  nav::Plan plan = planner_->PlanPath(from, goal_.head<2>());
+  last_plan_s_ = std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
+  ++replans_;
+  return plan;
+}
+
+Navigator::Cycle Navigator::Step(const Eigen::Vector3d& pose, const Eigen::Vector3d& velocity,
+                                 double now_s, double max_speed_mps) {
+  Cycle cycle;
+  const Eigen::Vector2d robot = pose.head<2>();
+  if (path_.empty() && !waiting_since_) {  // taken while the way was closed (Start)
+    waiting_since_ = now_s;
+    next_replan_s_ = now_s + options_.replan_period_s;
+  }
+  // Is the way still open? Something on the rest of the path, or DWA finding no admissible
+  // velocity, closes it until a new plan opens another.
+  std::optional<Eigen::Vector2d> blocked_at = FirstBlocked(robot);
+  if (!blocked_at && !waiting_since_) {
+    cycle.command = dwa_->Compute(pose, velocity, true);
+    switch (cycle.command.status) {
+      case nav::DwaCommand::Status::kGoalReached:
+        cycle.kind = Cycle::Kind::kGoalReached;
+        cycle.reason = "goal reached";
+        return cycle;
+      case nav::DwaCommand::Status::kMoving: {
+        cycle.kind = Cycle::Kind::kMove;
+        const double speed = std::hypot(cycle.command.vx, cycle.command.vy);
+        if (speed > max_speed_mps && speed > 0.0) {
+          const double f = max_speed_mps / speed;  // same path, slower
+          cycle.command.vx *= f;
+          cycle.command.vy *= f;
+          cycle.command.wz *= f;
+        }
+        return cycle;
+      }
+      case nav::DwaCommand::Status::kStopped:
+        cycle.kind = Cycle::Kind::kWait;
+        return cycle;
+      case nav::DwaCommand::Status::kBlocked:
+        blocked_at = robot;  // something right at the robot
+        break;
+    }
+  }
+  // The way is closed (or was): plan again now, then every replan_period_s while waiting.
+  if (!waiting_since_) {
+    waiting_since_ = now_s;
+    next_replan_s_ = now_s;
+  }
+  if (blocked_at) closed_at_ = *blocked_at;
+  cycle.command = nav::DwaCommand{};
+  cycle.kind = Cycle::Kind::kWait;
+  if (now_s + 1e-9 >= next_replan_s_) {
+    next_replan_s_ = now_s + options_.replan_period_s;
+    const nav::Plan plan = Replan(robot);
+    if (plan.found()) {
+      dwa_->SetPath(plan.path, goal_.z());
+      path_ = plan.path;
+      cycle.replanned = true;
+      waiting_since_.reset();  // moves again next cycle on the new path
+      cycle.reason = "replanned around an obstacle at " + Where(closed_at_);
+      return cycle;
+    }
+    if (now_s - *waiting_since_ >= options_.blocked_wait_s) {
+      cycle.kind = Cycle::Kind::kBlocked;
+      char waited[32];
+      std::snprintf(waited, sizeof waited, "%.0f s", now_s - *waiting_since_);
+      cycle.reason = "blocked: no way to the goal for " + std::string(waited) +
+                     "; the way is closed at " + Where(closed_at_) + " (" + plan.reason + ")";
+      waiting_since_.reset();
+      return cycle;
+    }
+  }
+  cycle.reason = "waiting: the way is closed at " + Where(closed_at_) +
+                 " (an obstacle the map does not have; waiting for it to move)";
   return cycle;
 }
 

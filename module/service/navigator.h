@@ -1,64 +1,144 @@
 #pragma once
 // The navigator: the global plan on the floor map's costmap (grid planner: jump points and
-// landmarks, nav/planning/) and the local planner that drives it (DWA, nav/dwa/), one goal at
-// a time. The service decides when to navigate (localization ok, not calibrating); the
-// navigator decides how.
-// Not thread-safe: its owner serialises calls (the service holds its lock around them).
+// landmarks, nav/planning/), kept up to date with what the robot's sensors see (the live layer,
+// nav/costmap/obstacle_layer.h: the base lasers and sonars, the HoloLens mesh near the robot),
+// and the local planner that drives it (DWA, nav/dwa/, on the combined costmap), one goal at a
+// time. The service decides when to navigate (localization ok, not calibrating) and how fast
+// (a stalled sensor slows the robot); the navigator decides how.
+//
+// Every control cycle the rest of the global path is checked against the costmap; when
+// something now stands on it, the path is planned again from the robot. When no path exists
+// (a person in a doorway, a box across a corridor) the robot waits, replanning every
+// replan_period_s, for up to blocked_wait_s (the person may step aside), then the goal ends
+// "blocked: ..." with where the way is closed.
+// Not thread-safe: its owner serialises calls (the service holds its lock around them), except
+// CheckGoal, which reads only the static layer (never written after construction).
 
 #include <Eigen/Geometry>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "common/result.h"
 #include "costmap/costmap.h"
+#include "costmap/obstacle_layer.h"
 #include "dwa/dwa_controller.h"
+#include "geometry/triangle_mesh.h"
 #include "map/occupancy_grid.h"
 #include "planning/grid_planner.h"
+#include "sdk/base_sensors.h"
 
 namespace holonav::service {
 
+struct NavigatorOptions {
+  nav::ObstacleLayerOptions obstacles;
+  /// A goal whose way stays closed this long ends "blocked" (a person may step aside first).
+  double blocked_wait_s = 20.0;
+  double replan_period_s = 1.0;  ///< while waiting, plan again this often
+  /// A laser or sonar frame is read up to one period (0.15 s at 6.66 Hz) after it was taken:
+  /// placed at the pose this long before the read (the mean age), from the base's velocity.
+  double sensor_latency_s = 0.075;
+  /// A sonar echo marks only when it is this close and nearer than the floor map explains by
+  /// sonar_explained_m (the nearest wall in the cone): a 60 deg cone cannot say where in the
+  /// cone the echo came from, and a wall at 30 deg would otherwise block the corridor ahead.
+  double sonar_mark_range_m = 1.0;
+  double sonar_explained_m = 0.2;
+  /// The HoloLens mesh marks what it has between these heights above the floor (Pepper is
+  /// 1.21 m tall) within surface_radius_m of the robot; 0 (the default): the mesh is not a
+  /// source. Off by default because the simulated site cannot test it honestly yet: its mesh has
+  /// furniture and people (sim::SiteChanges) that are not in its lasers or its collision check,
+  /// so the mesh would block routes with things the robot could drive through (3.0 m is the
+  /// radius the unit tests use; docs/benchmarks.md).
+  double surface_min_height_m = 0.05;
+  double surface_max_height_m = 1.25;
+  double surface_radius_m = 0.0;
+  Status Validate() const;
+};
+
 class Navigator {
  public:
-  /// `map` outlives the navigator.
+  /// `map` outlives the navigator; options must be valid.
   Navigator(const nav::OccupancyGrid& map, const nav::CostmapOptions& costmap,
-            const nav::DwaOptions& dwa);
+            const nav::DwaOptions& dwa, const NavigatorOptions& options = {});
 
   const nav::Costmap& CostmapInUse() const { return *costmap_; }
-  /// Is (x, y) (map metres) a goal the robot can stand on? The reason when not.
+  /// Is (x, y) (map metres) a goal the robot can stand on, on the floor map (a person standing
+  /// there now does not make it invalid: the robot waits)? The reason when not.
   Status CheckGoal(double x, double y) const;
 
-  /// Plans from `start` (map x, y) to `goal` (x, y, final yaw) and hands the path to a fresh
-  /// local planner. Error: the planner's reason (no path).
+  /// Plans from `start` (map x, y) to `goal` (x, y, final yaw) on the combined costmap and hands
+  /// the path to a fresh local planner. When only the live layer can be what closes the way,
+  /// the goal is taken without a path (plan not found, its reason) and Step waits as for a way
+  /// that closed. Error: the planner's reason (the floor map has no way).
   Result<nav::Plan> Start(const Eigen::Vector2d& start, const Eigen::Vector3d& goal);
+
+  // --- the live layer ---
+  /// One frame of the base sensors (foot frame) taken with the robot at `map_pose_at_read`
+  /// (x, y, yaw) moving at `velocity` (robot frame), read at `now_s`.
+  void AddBaseScan(const sdk::BaseScan& scan, const Eigen::Vector3d& map_pose_at_read,
+                   const Eigen::Vector3d& velocity, double now_s);
+  /// A spatial mesh update (HoloLens world frame) placed by `map_T_world`, the floor plane
+  /// (world frame, unit normal up: n.p + d = 0) giving heights, the robot at `robot_in_map`.
+  void AddMesh(const geometry::TriangleMesh& mesh_in_world, const Eigen::Isometry3d& map_T_world,
+               const Eigen::Vector4d& floor_plane_in_world, const Eigen::Vector2d& robot_in_map,
+               double now_s);
+  /// Decays and applies the layer's changes to the costmap (at most once per control cycle).
+  /// Returns the cells re-costed.
+  std::size_t UpdateLayer(double now_s);
+  /// The live layer's marked cells' centres (map frame).
+  std::vector<Eigen::Vector2d> ObstacleCells() const;
+  /// The laser returns of the last scan (map frame), for the page.
+  const std::vector<Eigen::Vector2d>& LastReturns() const { return last_returns_; }
 
   /// What one control cycle decided.
   struct Cycle {
     enum class Kind {
       kMove,         ///< send `command`
-      kWait,         ///< stop this cycle (DWA stopped, or a new plan starts next cycle)
+      kWait,         ///< stop this cycle (DWA stopped, a new plan starts next cycle, or the way
+                     ///< is closed and the robot waits: `reason` says why)
       kGoalReached,  ///< within tolerance: done
-      kBlocked,      ///< no path any more: done, `reason` says why
+      kBlocked,      ///< no path for blocked_wait_s: done, `reason` says why and where
     } kind = Kind::kWait;
     nav::DwaCommand command;
     std::string reason;
     bool replanned = false;  ///< Path() changed this cycle
   };
   /// One control cycle at `pose` (map x, y, yaw) with the base's `velocity` (vx, vy, wz, robot
-  /// frame). When DWA finds every trajectory blocked, it plans again from here.
-  Cycle Step(const Eigen::Vector3d& pose, const Eigen::Vector3d& velocity);
+  /// frame) at `now_s`; the command's speed at most `max_speed_mps` (its direction and
+  /// curvature kept).
+  Cycle Step(const Eigen::Vector3d& pose, const Eigen::Vector3d& velocity, double now_s,
+             double max_speed_mps);
 
   /// The global path in use (map frame).
   const std::vector<Eigen::Vector2d>& Path() const { return path_; }
+  /// Plans made by Step (replans), and the time the last one took (s).
+  int Replans() const { return replans_; }
+  double LastPlanSeconds() const { return last_plan_s_; }
 
  private:
+  /// The first point of the path, from the robot's segment on, that the costmap now blocks.
+  std::optional<Eigen::Vector2d> FirstBlocked(const Eigen::Vector2d& robot) const;
+  nav::Plan Replan(const Eigen::Vector2d& from);
+  /// Does the floor map explain a sonar echo at `range` from `origin` along `yaw`?
+  bool MapExplainsEcho(const Eigen::Vector2d& origin, double yaw, double range) const;
+
   const nav::OccupancyGrid& map_;
   nav::DwaOptions dwa_options_;
+  NavigatorOptions options_;
+  sdk::BaseSensorSpec sensor_spec_;
   std::unique_ptr<nav::Costmap> costmap_;
+  std::unique_ptr<nav::ObstacleLayer> layer_;
   std::unique_ptr<nav::GridPlanner> planner_;
   std::unique_ptr<nav::DwaController> dwa_;
   Eigen::Vector3d goal_ = Eigen::Vector3d::Zero();
   std::vector<Eigen::Vector2d> path_;
+  std::vector<Eigen::Vector2d> last_returns_;
+  std::optional<double> waiting_since_;  ///< the way has been closed since
+  double next_replan_s_ = 0.0;
+  Eigen::Vector2d closed_at_ = Eigen::Vector2d::Zero();  ///< where the way was closed
+  int replans_ = 0;
+  double last_plan_s_ = 0.0;
 };
 
 }  // namespace holonav::service

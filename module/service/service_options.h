@@ -13,6 +13,7 @@
 #include "costmap/costmap.h"
 #include "dwa/dwa_controller.h"
 #include "localization/localizer.h"
+#include "service/navigator.h"
 
 namespace holonav::service {
 
@@ -28,7 +29,18 @@ struct ServiceOptions {
       "holonav-calibration.json";  ///< loaded on start, written atomically
   Eigen::Isometry3d nominal_head_T_device = NominalHeadTDevice();
 
-  nav::CostmapOptions costmap;  ///< Pepper's radius 0.25 m, inflation 0.55 m
+  /// Pepper's radius 0.25 m plus 0.10 m of padding (Nav2's footprint_padding): the costmap
+  /// measures between cell centres and an obstacle fills its cell, so at willow's 0.10 m cells a
+  /// robot in the first cell the costmap calls clear can be 0.07 m nearer the obstacle's edge
+  /// than the radius says, and the localized pose is 1-3 cm off the true one. With 0.25 m the
+  /// simulated base touched lone map pixels on routes around furniture (and 0.30 m left 0 cm).
+  /// Doorways of 0.7 m and more stay open at 0.10 m cells. Inflation 0.55 m.
+  nav::CostmapOptions costmap = [] {
+    nav::CostmapOptions o;
+    o.inscribed_radius_m = 0.35;
+    return o;
+  }();
+  double footprint_padding_m = 0.10;  ///< of costmap.inscribed_radius_m (the rest: the base)
   /// Pepper's speeds; the goal tolerances are tighter than DWA's 0.10 m / 0.10 rad defaults
   /// (0.05 m / 0.07 rad, as localized) so that with 3-6 cm / 0.5 deg of localization error
   /// the true pose ends within 0.10 m and 5 deg of the goal.
@@ -38,6 +50,12 @@ struct ServiceOptions {
     o.goal_tolerance_rad = 0.07;
     return o;
   }();
+  NavigatorOptions navigation;  ///< the live obstacle layer, replanning, waiting when blocked
+  /// The base lasers not updating (or not answering) for this long: the robot slows to
+  /// stalled_speed_mps; for sensor_stop_after_s: it stops and waits, the reason in the status.
+  double sensor_slow_after_s = 0.5;  ///< 3 frames at 6.66 Hz
+  double sensor_stop_after_s = 1.5;
+  double stalled_speed_mps = 0.1;
   behavior::CalibrationMotionOptions motions;  ///< HeadYaw +-0.7, nod -0.35, spins, drives
   calibration::CalibrationOptions calibration;
   localization::LocalizerOptions localizer = [] {

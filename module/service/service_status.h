@@ -77,6 +77,12 @@ struct NavigationStatus {
   std::optional<Eigen::Vector3d> goal;  ///< x, y, yaw
   std::vector<Eigen::Vector2d> path;    ///< the global plan in force
   std::string last_result;              ///< "goal reached", "stopped", "blocked: ..."
+  std::string waiting;  ///< why the robot stands still while navigating; empty when it moves
+  /// The base sensors: "ok", "slow" (not updating: the robot slows down) or "stalled" (stopped).
+  std::string sensors = "ok";
+  double sensor_age_s = 0.0;       ///< since the lasers' values last changed
+  std::size_t obstacle_cells = 0;  ///< cells in the live layer
+  int replans = 0;                 ///< plans made again around obstacles (this goal)
 };
 
 struct ServiceStatus {

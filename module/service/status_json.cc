@@ -73,7 +73,12 @@ nlohmann::json StatusToJson(const ServiceStatus& s) {
            {{"state", NavigationStateName(s.navigation.state)},
             {"goal", OptionalTriple(s.navigation.goal)},
             {"path", path},
-            {"last_result", s.navigation.last_result}}}};
+            {"last_result", s.navigation.last_result},
+            {"waiting", s.navigation.waiting},
+            {"sensors", s.navigation.sensors},
+            {"sensor_age_s", Number(s.navigation.sensor_age_s)},
+            {"obstacle_cells", s.navigation.obstacle_cells},
+            {"replans", s.navigation.replans}}}};
 }
 
 }  // namespace holonav::service

@@ -30,11 +30,30 @@ std::uint8_t InflationCost(double d, const CostmapOptions& o) {
   return static_cast<std::uint8_t>(std::min(252.0, cost));
 }
 
+namespace {
+
+std::uint64_t NextRevision() {
+  // Unique across all costmaps: a costmap assigned over another (same address) must not look
+  // unchanged to a cache keyed on its revision.
+  static std::atomic<std::uint64_t> last_revision{0};
+  return ++last_revision;
+}
+
+/// Distances (cells) of every cell of `free_mask` (255 free, 0 obstacle) to the nearest obstacle.
+cv::Mat DistanceTransform(const cv::Mat& free_mask) {
+  cv::Mat distance;
+  cv::distanceTransform(free_mask, distance, cv::DIST_L2, cv::DIST_MASK_PRECISE, CV_32F);
+  return distance;
+}
+
+}  // namespace
+
 Costmap::Costmap(const OccupancyGrid& map, const CostmapOptions& options)
     : map_(map), options_(options), width_(map.width), height_(map.height) {
   const std::size_t n = static_cast<std::size_t>(width_) * height_;
   static_obstacle_.assign(n, 0);
   runtime_obstacle_.assign(n, 0);
+  live_obstacle_.assign(n, 0);
   for (std::size_t i = 0; i < n; ++i) {
     const std::int8_t v = map_.data[i];
     static_obstacle_[i] =
@@ -44,31 +63,127 @@ Costmap::Costmap(const OccupancyGrid& map, const CostmapOptions& options)
   Reinflate();
 }
 
+std::uint8_t Costmap::CellCost(std::size_t i, double metres) const {
+  // Nav2 / costmap_2d: the distance between cell centres; obstacle cells have d = 0 (lethal).
+  std::uint8_t cost = metres > 0.0 ? InflationCost(metres, options_) : kLethalCost;
+  if (!options_.unknown_is_obstacle && map_.data[i] == kUnknown && cost < kInscribedCost) {
+    cost = kUnknownCost;
+  }
+  return cost;
+}
+
 void Costmap::Reinflate() {
   const std::size_t n = static_cast<std::size_t>(width_) * height_;
-  // Distance transform: distance of every free cell to the nearest obstacle cell (in cells).
+  bool any_live = false;
   cv::Mat free_mask(height_, width_, CV_8UC1);
   for (std::size_t i = 0; i < n; ++i) {
     free_mask.data[i] = (static_obstacle_[i] || runtime_obstacle_[i]) ? 0 : 255;
+    any_live |= live_obstacle_[i] != 0;
   }
-  cv::Mat distance;
-  cv::distanceTransform(free_mask, distance, cv::DIST_L2, cv::DIST_MASK_PRECISE, CV_32F);
-  cost_.assign(n, kFreeCost);
-  distance_m_.assign(n, 0.0f);
+  const cv::Mat distance = DistanceTransform(free_mask);
+  static_cost_.resize(n);
+  static_distance_m_.resize(n);
   const float* d = distance.ptr<float>();
   for (std::size_t i = 0; i < n; ++i) {
-    // Nav2 / costmap_2d: the distance between cell centres; obstacle cells have d = 0 (lethal).
     const double metres = d[i] * map_.resolution;
-    distance_m_[i] = static_cast<float>(metres);
-    cost_[i] = d[i] > 0.0f ? InflationCost(metres, options_) : kLethalCost;
-    if (!options_.unknown_is_obstacle && map_.data[i] == kUnknown && cost_[i] < kInscribedCost) {
-      cost_[i] = kUnknownCost;
+    static_distance_m_[i] = static_cast<float>(metres);
+    static_cost_[i] = CellCost(i, metres);
+  }
+  cost_ = static_cost_;
+  distance_m_ = static_distance_m_;
+  if (any_live) {
+    for (std::size_t i = 0; i < n; ++i) {
+      if (live_obstacle_[i]) free_mask.data[i] = 0;
+    }
+    const cv::Mat with_live = DistanceTransform(free_mask);
+    const float* dl = with_live.ptr<float>();
+    for (std::size_t i = 0; i < n; ++i) {
+      const double metres = dl[i] * map_.resolution;
+      distance_m_[i] = static_cast<float>(metres);
+      cost_[i] = CellCost(i, metres);
     }
   }
-  // Unique across all costmaps: a costmap assigned over another (same address) must not look
-  // unchanged to a cache keyed on its revision.
-  static std::atomic<std::uint64_t> last_revision{0};
-  revision_ = ++last_revision;
+  dirty_.reset();
+  changes_.clear();
+  revision_ = NextRevision();
+  static_revision_ = revision_;
+}
+
+void Costmap::SetLive(const Cell& c, bool occupied) {
+  if (!Contains(c)) return;
+  std::uint8_t& v = live_obstacle_[Index(c)];
+  if ((v != 0) == occupied) return;
+  v = occupied ? 1 : 0;
+  if (!dirty_) {
+    dirty_ = Box{c.x, c.y, c.x, c.y};
+  } else {
+    dirty_->x0 = std::min(dirty_->x0, c.x);
+    dirty_->y0 = std::min(dirty_->y0, c.y);
+    dirty_->x1 = std::max(dirty_->x1, c.x);
+    dirty_->y1 = std::max(dirty_->y1, c.y);
+  }
+}
+
+std::size_t Costmap::UpdateLive() {
+  if (!dirty_) return 0;
+  // A cell's cost depends on the obstacles within the inflation radius (beyond it the cost is 0
+  // whatever the distance), so the cells that can change lie within `reach` of a changed cell
+  // (`core`), and their distances up to the radius need only the obstacles within `reach` of
+  // the core (`window`). Distances beyond the radius are kept as the smaller of the static
+  // layer's and the window's (exact up to the inflation radius, never below the truth).
+  const int reach = static_cast<int>(std::ceil(options_.inflation_radius_m / map_.resolution)) + 1;
+  auto grow = [&](const Box& b, int by) {
+    return Box{std::max(0, b.x0 - by), std::max(0, b.y0 - by), std::min(width_ - 1, b.x1 + by),
+               std::min(height_ - 1, b.y1 + by)};
+  };
+  const Box core = grow(*dirty_, reach);
+  const Box window = grow(core, reach);
+  const int ww = window.x1 - window.x0 + 1, wh = window.y1 - window.y0 + 1;
+  cv::Mat free_mask(wh, ww, CV_8UC1);
+  for (int y = 0; y < wh; ++y) {
+    std::uint8_t* row = free_mask.ptr<std::uint8_t>(y);
+    for (int x = 0; x < ww; ++x) {
+      const std::size_t i = Index({window.x0 + x, window.y0 + y});
+      row[x] = (static_obstacle_[i] || runtime_obstacle_[i] || live_obstacle_[i]) ? 0 : 255;
+    }
+  }
+  const cv::Mat distance = DistanceTransform(free_mask);
+  for (int y = core.y0; y <= core.y1; ++y) {
+    const float* row = distance.ptr<float>(y - window.y0);
+    for (int x = core.x0; x <= core.x1; ++x) {
+      const std::size_t i = Index({x, y});
+      const double metres =
+          std::min<double>(row[x - window.x0] * map_.resolution, static_distance_m_[i]);
+      distance_m_[i] = static_cast<float>(metres);
+      cost_[i] = live_obstacle_[i] ? kLethalCost : CellCost(i, metres);
+    }
+  }
+  const std::uint64_t from = revision_;
+  revision_ = NextRevision();
+  changes_.push_back({from, revision_, core});
+  if (changes_.size() > 64) changes_.erase(changes_.begin());
+  dirty_.reset();
+  return static_cast<std::size_t>(core.x1 - core.x0 + 1) * (core.y1 - core.y0 + 1);
+}
+
+std::optional<Costmap::Box> Costmap::ChangedSince(std::uint64_t revision) const {
+  if (revision == revision_) return Box{0, 0, -1, -1};  // nothing: an empty box
+  std::optional<Box> box;
+  bool found = false;
+  for (const Change& c : changes_) {
+    if (c.from == revision) found = true;
+    if (!found) continue;
+    if (!box) {
+      box = c.box;
+    } else {
+      box->x0 = std::min(box->x0, c.box.x0);
+      box->y0 = std::min(box->y0, c.box.y0);
+      box->x1 = std::max(box->x1, c.box.x1);
+      box->y1 = std::max(box->y1, c.box.y1);
+    }
+  }
+  if (!found) return std::nullopt;
+  return box;
 }
 
 std::uint8_t Costmap::CostAt(double x, double y) const {

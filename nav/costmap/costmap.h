@@ -3,10 +3,16 @@
 //   254 lethal (an obstacle cell), 253 inscribed (the robot's centre here touches an obstacle),
 //   252 exp(-k (d - r_inscribed)) for d up to the inflation radius, 0 beyond; 255 unknown when
 //   unknown space is not an obstacle.
-// Layers: the static map, plus obstacles added at run time (e.g. from the web page); both feed
-// one inflation pass by a Euclidean distance transform (OpenCV), not a per-cell search.
+// Layers: the static map; obstacles added at run time (discs, e.g. from the web page); and the
+// live layer (what the robot's sensors see now: nav/costmap/obstacle_layer.h). All feed one
+// inflation by a Euclidean distance transform (OpenCV), not a per-cell search. A change of the
+// static or run-time layers re-inflates the whole map (Reinflate); a change of the live layer
+// re-inflates only the window it can reach (UpdateLive), so a laser frame costs a window's work.
+// The costs without the live layer (StaticData) stay available: every live obstacle only raises
+// costs above them, so bounds built on them (the planner's landmarks) stay admissible.
 
 #include <cstdint>
+#include <optional>
 #include <vector>
 
 #include "common/result.h"
@@ -53,22 +59,55 @@ class Costmap {
   /// Run-time obstacle layer: a disc on the map (metres); Reinflate() applies it.
   void AddObstacleDisc(double x, double y, double radius_m);
   void ClearObstacles();
-  /// Recomputes the costs from the static and run-time layers.
+  /// Recomputes the costs from every layer, over the whole map.
   void Reinflate();
-  /// Changes whenever the costs may have (each Reinflate), unique across costmaps: for caches
-  /// built from them.
+
+  /// Live layer: marks (or frees) one cell; UpdateLive() applies the changes.
+  void SetLive(const Cell& c, bool occupied);
+  bool Live(const Cell& c) const { return live_obstacle_[Index(c)] != 0; }
+  /// Re-inflates the window the live changes since the last call can reach (their bounding box
+  /// grown by the inflation radius); nothing when nothing changed. Returns the cells re-costed.
+  std::size_t UpdateLive();
+  /// The costs of the static and run-time layers alone (no live layer), for every cell.
+  const std::uint8_t* StaticData() const { return static_cost_.data(); }
+  /// Changes whenever the static or run-time layers' costs may have (each Reinflate).
+  std::uint64_t StaticRevision() const { return static_revision_; }
+
+  /// Changes whenever the costs may have (each Reinflate or UpdateLive that changed cells),
+  /// unique across costmaps: for caches built from them.
   std::uint64_t Revision() const { return revision_; }
+  /// The cells (inclusive box) whose costs may differ between `revision` and now, when only
+  /// live updates happened in between and the log still holds them (an empty box when nothing
+  /// changed); nullopt: assume all.
+  struct Box {
+    int x0, y0, x1, y1;
+  };
+  std::optional<Box> ChangedSince(std::uint64_t revision) const;
   std::size_t Index(const Cell& c) const { return static_cast<std::size_t>(c.y) * width_ + c.x; }
 
  private:
+  /// The cost of cell i at an obstacle distance (m), unknown space as the options say.
+  std::uint8_t CellCost(std::size_t i, double metres) const;
+
   OccupancyGrid map_;
   CostmapOptions options_;
   int width_, height_;
   std::vector<std::uint8_t> static_obstacle_;  ///< 1 where the map is an obstacle
   std::vector<std::uint8_t> runtime_obstacle_;
+  std::vector<std::uint8_t> live_obstacle_;
   std::vector<std::uint8_t> cost_;
+  std::vector<std::uint8_t> static_cost_;
   std::vector<float> distance_m_;
+  std::vector<float> static_distance_m_;
   std::uint64_t revision_ = 0;
+  std::uint64_t static_revision_ = 0;
+  std::optional<Box> dirty_;  ///< live cells changed since the last UpdateLive
+  /// (revision before, revision after, box) of the latest live updates, oldest first.
+  struct Change {
+    std::uint64_t from, to;
+    Box box;
+  };
+  std::vector<Change> changes_;
 };
 
 /// The Nav2 inflation cost for an obstacle distance d (m).

@@ -19,10 +19,11 @@ void Landmarks::Update(const Costmap& costmap, const std::uint64_t (&step_units)
       step[d][c] = static_cast<std::uint32_t>(std::min<std::uint64_t>(
           step_units[d][c] >> kShift, std::uint64_t{0xffffffffu} - 1));  // rounded down
   const bool same_steps = std::equal(&step[0][0], &step[0][0] + 512, &step_[0][0]);
-  if (costmap_ == &costmap && revision_ == costmap.Revision() && count_ == count && same_steps)
+  if (costmap_ == &costmap && revision_ == costmap.StaticRevision() && count_ == count &&
+      same_steps)
     return;
   costmap_ = &costmap;
-  revision_ = costmap.Revision();
+  revision_ = costmap.StaticRevision();
   count_ = count;
   std::copy(&step[0][0], &step[0][0] + 512, &step_[0][0]);
   width_ = costmap.Width();
@@ -92,7 +93,7 @@ void Landmarks::SetGoal(std::uint32_t goal_index) {
 }
 
 std::vector<std::uint32_t> Landmarks::Parts() const {
-  const std::uint8_t* cost = costmap_->Data();
+  const std::uint8_t* cost = costmap_->StaticData();
   std::vector<std::uint32_t> part(cells_, kUnreached);
   std::vector<std::uint32_t> queue;
   std::uint32_t parts = 0;
@@ -117,7 +118,7 @@ std::vector<std::uint32_t> Landmarks::Parts() const {
 }
 
 void Landmarks::Flood(std::uint32_t from, std::vector<std::uint32_t>& out) const {
-  const std::uint8_t* cost = costmap_->Data();
+  const std::uint8_t* cost = costmap_->StaticData();
   out.assign(cells_, kUnreached);
   using Entry = std::pair<std::uint64_t, std::uint32_t>;
   std::priority_queue<Entry, std::vector<Entry>, std::greater<Entry>> open;

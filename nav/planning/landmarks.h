@@ -8,6 +8,11 @@
 // down to 2^-12 cells. Distances in that metric are a metric themselves, so the bound is
 // admissible and consistent for the planner's costs, and A* stays optimal.
 //
+// The distances are those of the costmap's static and run-time layers (Costmap::StaticData),
+// never its live layer: a live obstacle only raises costs, so a distance without it never
+// exceeds the distance with it and the bound stays admissible and consistent while people and
+// boxes come and go; no rebuild is needed when the live layer changes (nor when it clears).
+//
 // Landmarks are chosen farthest first in the map's largest connected part: its cell nearest the
 // map's centre, the cell farthest from that, then each time the cell farthest from all
 // landmarks so far. Cells that cannot reach them (a pocket with no door) get no bound.
@@ -23,7 +28,7 @@ class Landmarks {
  public:
   /// step_units: the planner's fixed-point step costs ([diagonal][cell cost], 2^32 a cell).
   /// Recomputes (count Dijkstra floods of the whole map, plus one to start) when the costmap's
-  /// revision, the step costs' table or count changes; count 0 (or less) clears.
+  /// static revision, the step costs' table or count changes; count 0 (or less) clears.
   void Update(const Costmap& costmap, const std::uint64_t (&step_units)[2][256], int count);
   /// The goal for the bounds that follow.
   void SetGoal(std::uint32_t goal_index);

@@ -42,6 +42,17 @@ int RunBits::Bits::East(int column, int row, int goal_column, int goal_row) cons
 void RunBits::Update(const Costmap& costmap, bool costs_count) {
   if (costmap_ == &costmap && revision_ == costmap.Revision() && costs_count_ == costs_count)
     return;
+  // Only live-layer updates since the last build: redo the cells they reached (and the ring
+  // around them, whose openness looks at their neighbours).
+  if (costmap_ == &costmap && costs_count_ == costs_count) {
+    if (const auto box = costmap.ChangedSince(revision_)) {
+      revision_ = costmap.Revision();
+      if (box->x1 < box->x0) return;
+      SetCells(std::max(0, box->x0 - 1), std::max(0, box->y0 - 1),
+               std::min(width_ - 1, box->x1 + 1), std::min(height_ - 1, box->y1 + 1));
+      return;
+    }
+  }
   costmap_ = &costmap;
   revision_ = costmap.Revision();
   costs_count_ = costs_count;
@@ -51,26 +62,30 @@ void RunBits::Update(const Costmap& costmap, bool costs_count) {
   west_.Reset(width_, height_);
   south_.Reset(height_, width_);
   north_.Reset(height_, width_);
-  const std::uint8_t* cost = costmap.Data();
+  SetCells(0, 0, width_ - 1, height_ - 1);
+}
+
+void RunBits::SetCells(int x0, int y0, int x1, int y1) {
+  const std::uint8_t* cost = costmap_->Data();
   auto at = [&](int x, int y) -> std::uint8_t {
     if (x < 0 || y < 0 || x >= width_ || y >= height_) return kLethalCost;
     return cost[static_cast<std::size_t>(y) * width_ + x];
   };
   auto costly = [](std::uint8_t c) { return c != kFreeCost && c < kInscribedCost; };
-  for (int y = 0; y < height_; ++y) {
-    for (int x = 0; x < width_; ++x) {
+  for (int y = y0; y <= y1; ++y) {
+    for (int x = x0; x <= x1; ++x) {
       const std::uint8_t c = at(x, y);
-      if (c >= kInscribedCost) continue;
-      bool is_open = true;
-      if (costs_count) {
+      const bool traversable = c < kInscribedCost;
+      bool is_open = traversable;
+      if (traversable && costs_count_) {
         is_open = c == kFreeCost;
         for (int dy = -1; dy <= 1 && is_open; ++dy)
           for (int dx = -1; dx <= 1 && is_open; ++dx) is_open = !costly(at(x + dx, y + dy));
       }
-      east_.Set(x, y, is_open);
-      west_.Set(width_ - 1 - x, y, is_open);
-      south_.Set(y, x, is_open);
-      north_.Set(height_ - 1 - y, x, is_open);
+      east_.Assign(x, y, traversable, is_open);
+      west_.Assign(width_ - 1 - x, y, traversable, is_open);
+      south_.Assign(y, x, traversable, is_open);
+      north_.Assign(height_ - 1 - y, x, traversable, is_open);
     }
   }
 }

@@ -22,7 +22,8 @@ namespace holonav::nav {
 class RunBits {
  public:
   /// Traversable: cost below inscribed; open: see above (costs_count false: = traversable).
-  /// Rebuilt when the costmap's revision or costs_count changes.
+  /// Rebuilt when the costmap's revision or costs_count changes: only the cells a live-layer
+  /// update reached (Costmap::ChangedSince) when that is all that changed.
   void Update(const Costmap& costmap, bool costs_count);
   /// The runs may pass through this cell (inside the map).
   bool Open(int x, int y) const { return east_.Get(x, y, true); }
@@ -45,10 +46,11 @@ class RunBits {
     std::size_t Word(int column, int row) const {
       return static_cast<std::size_t>(row + 1) * words_per_row + (column >> 6);
     }
-    void Set(int column, int row, bool is_open) {
+    void Assign(int column, int row, bool is_traversable, bool is_open) {
       const std::uint64_t bit = std::uint64_t{1} << (column & 63);
-      traversable[Word(column, row)] |= bit;
-      if (is_open) open[Word(column, row)] |= bit;
+      const std::size_t w = Word(column, row);
+      traversable[w] = is_traversable ? traversable[w] | bit : traversable[w] & ~bit;
+      open[w] = is_open ? open[w] | bit : open[w] & ~bit;
     }
     bool Get(int column, int row, bool of_open) const {
       return ((of_open ? open : traversable)[Word(column, row)] >> (column & 63)) & 1;
@@ -58,6 +60,9 @@ class RunBits {
     /// The run east from (column, row), as Run.
     int East(int column, int row, int goal_column, int goal_row) const;
   };
+
+  /// Recomputes the bits of the cells in the inclusive box.
+  void SetCells(int x0, int y0, int x1, int y1);
 
   std::uint64_t revision_ = ~std::uint64_t{0};
   bool costs_count_ = false;

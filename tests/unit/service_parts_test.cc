@@ -122,7 +122,7 @@ TEST(Navigator, PlansDrivesToTheGoalAndRefusesWhatItCannotReach) {
   Vector3d pose(40.0, 45.0, -2.0), velocity = Vector3d::Zero();
   Navigator::Cycle cycle;
   for (int i = 0; i < 600; ++i) {
-    cycle = navigator.Step(pose, velocity);
+    cycle = navigator.Step(pose, velocity, i * dwa.control_period_s, dwa.max_speed);
     if (cycle.kind == Navigator::Cycle::Kind::kGoalReached) break;
     velocity = cycle.kind == Navigator::Cycle::Kind::kMove
                    ? Vector3d(cycle.command.vx, cycle.command.vy, cycle.command.wz)

@@ -360,6 +360,39 @@ TEST(Service, ADisconnectedDeviceStopsTheRobotWithin200msAndReconnectingResumes)
   EXPECT_EQ(f.s->World().pepper.CollisionCount(), 0);
 }
 
+TEST(Service, AStalledLaserSlowsThenStopsTheRobotWithAReasonAndItResumes) {
+  Fixture f("stalled-laser");
+  f.Start();
+  ASSERT_TRUE(f.service().Calibrate("two-rotation").ok);
+  ASSERT_TRUE(f.s->RunUntil([&] { return !f.CalibrationRunning(); }, 180.0));
+  f.Align();
+  ASSERT_TRUE(f.service().NavigateTo(25.0, 18.0, 1.0).ok);
+  f.s->RunFor(4.0);
+  ASSERT_EQ(f.service().GetStatus().navigation.sensors, "ok");
+  // The lasers' driver stops: their last values stay in ALMemory.
+  f.s->Site().BaseSensors().SetStalled(true);
+  ASSERT_TRUE(
+      f.s->RunUntil([&] { return f.service().GetStatus().navigation.sensors == "slow"; }, 2.0));
+  ASSERT_TRUE(
+      f.s->RunUntil([&] { return f.service().GetStatus().navigation.sensors == "stalled"; }, 3.0));
+  f.s->RunFor(2.0);  // the base decelerates
+  const Vector3d held = f.TruePose();
+  f.s->RunFor(1.0);
+  EXPECT_LT((f.TruePose() - held).norm(), 1e-3) << "the robot kept moving without its lasers";
+  const ServiceStatus stalled = f.service().GetStatus();
+  EXPECT_EQ(stalled.navigation.state, NavigationState::kNavigating);
+  EXPECT_NE(stalled.navigation.waiting.find("lasers have not updated"), std::string::npos)
+      << stalled.navigation.waiting;
+  EXPECT_NE(StatusToJson(stalled).dump().find("\"sensors\":\"stalled\""), std::string::npos);
+  // The driver comes back: the same goal is reached.
+  f.s->Site().BaseSensors().SetStalled(false);
+  ASSERT_TRUE(f.s->RunUntil(
+      [&] { return f.service().GetStatus().navigation.state == NavigationState::kIdle; }, 300.0));
+  EXPECT_EQ(f.service().GetStatus().navigation.last_result, "goal reached");
+  EXPECT_EQ(f.service().GetStatus().navigation.sensors, "ok");
+  EXPECT_EQ(f.s->World().pepper.CollisionCount(), 0);
+}
+
 TEST(Service, ABrokenCalibrationFileIsReportedAndKeptUntilReplaced) {
   Fixture f("broken-file");
   ASSERT_TRUE(common::WriteFileAtomically(f.options.calibration_path, "{\"format\": 3").ok);

@@ -192,6 +192,14 @@ class FakeMemory {
       throw std::runtime_error("ALMemory::getData: there is no data for key \"" + key + "\"");
     }
   }
+  qi::AnyValue getListData(std::vector<std::string> keys) {
+    Log("getListData", {std::to_string(keys.size()) + " keys"});
+    try {
+      return ToAnyValue(m_.getListData(keys));
+    } catch (const std::out_of_range& e) {
+      throw std::runtime_error(std::string("ALMemory::getListData: ") + e.what());
+    }
+  }
   void raiseEvent(std::string name, qi::AnyValue value) {
     Log("raiseEvent", {Sig(name), Sig(value)});
     m_.raiseEvent(name, FromAnyValue(value));
@@ -213,7 +221,7 @@ class FakeMemory {
   CallLog& log_;
 };
 
-QI_REGISTER_MT_OBJECT(FakeMemory, insertData, getData, raiseEvent, subscriber)
+QI_REGISTER_MT_OBJECT(FakeMemory, insertData, getData, getListData, raiseEvent, subscriber)
 
 // ----------------------------------------------------------------------- ALTabletService
 

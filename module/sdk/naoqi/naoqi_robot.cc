@@ -300,6 +300,15 @@ sdk::MemoryValue NaoqiMemory::getData(const std::string& key) {
   }
 }
 
+sdk::MemoryValue NaoqiMemory::getListData(const std::vector<std::string>& keys) {
+  qi::AnyObject memory = Memory();
+  try {
+    return FromAnyValue(memory.call<qi::AnyValue>("getListData", keys));
+  } catch (const std::exception& e) {
+    throw std::out_of_range(std::string("ALMemory.getListData: ") + e.what());
+  }
+}
+
 void NaoqiMemory::raiseEvent(const std::string& name, const sdk::MemoryValue& value) {
   Memory().call<void>("raiseEvent", name, ToAnyValue(value));
 }

@@ -115,6 +115,7 @@ class NaoqiMemory : public sdk::Memory {
   ~NaoqiMemory() override;
   void insertData(const std::string& key, const sdk::MemoryValue& value) override;
   sdk::MemoryValue getData(const std::string& key) override;
+  sdk::MemoryValue getListData(const std::vector<std::string>& keys) override;
   void raiseEvent(const std::string& name, const sdk::MemoryValue& value) override;
   std::unique_ptr<sdk::Subscriber> subscriber(
       const std::string& event, std::function<void(const sdk::MemoryValue&)> callback) override;

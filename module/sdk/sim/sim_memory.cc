@@ -31,6 +31,23 @@ sdk::MemoryValue SimMemory::getData(const std::string& key) {
   return it->second;
 }
 
+sdk::MemoryValue SimMemory::getListData(const std::vector<std::string>& keys) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  sdk::MemoryValue values = sdk::MemoryValue::array();
+  for (const std::string& key : keys) {
+    const auto it = data_.find(key);
+    if (it == data_.end()) throw std::out_of_range("ALMemory: no data for key " + key);
+    values.push_back(it->second);
+  }
+  return values;
+}
+
+void SimMemory::InsertDataList(const std::vector<std::string>& keys,
+                               const std::vector<double>& values) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  for (std::size_t i = 0; i < keys.size() && i < values.size(); ++i) data_[keys[i]] = values[i];
+}
+
 void SimMemory::raiseEvent(const std::string& name, const sdk::MemoryValue& value) {
   std::vector<std::shared_ptr<Subscription>> to_call;
   {

@@ -15,6 +15,10 @@ class SimMemory : public sdk::Memory {
  public:
   void insertData(const std::string& key, const sdk::MemoryValue& value) override;
   sdk::MemoryValue getData(const std::string& key) override;
+  /// All the values under one lock: a frame written by InsertDataList is read whole.
+  sdk::MemoryValue getListData(const std::vector<std::string>& keys) override;
+  /// Stores several values under one lock (a sensor's frame, as the robot's DCM writes it).
+  void InsertDataList(const std::vector<std::string>& keys, const std::vector<double>& values);
   void raiseEvent(const std::string& name, const sdk::MemoryValue& value) override;
   std::unique_ptr<sdk::Subscriber> subscriber(
       const std::string& event, std::function<void(const sdk::MemoryValue&)> callback) override;

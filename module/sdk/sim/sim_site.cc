@@ -16,17 +16,33 @@ Result<std::unique_ptr<SimSite>> SimSite::Create(const std::string& map_yaml,
   world_options.pepper.real_time = options.real_time;
   world_options.pepper.time_scale = options.time_scale;
   world_options.pepper.initial_map_pose = options.initial_map_pose;
+  if (Status st = options.obstacles.Validate(); !st.ok) return Error{st.message};
+  if (Status st = options.sensors.Validate(); !st.ok) return Error{st.message};
+
   const nav::OccupancyGrid* map = s->grid_.get();
-  world_options.pepper.is_occupied = [map](double x, double y) {
+  SimSite* site = s.get();
+  // The base collides with the map's walls and with the boxes and people where they are now
+  // (the world is created before the first step, so the clock is there when this is called).
+  world_options.pepper.is_occupied = [map, site](double x, double y) {
     const auto c = map->CellAt(x, y);
-    return !c || map->At(*c) != nav::kFree;
+    if (!c || map->At(*c) != nav::kFree) return true;
+    return site->obstacles_->Occupied(Eigen::Vector2d(x, y), site->world_->pepper.Now());
   };
   world_options.hololens.map_T_world_planar = options.map_T_world_planar;
   if (Status st = world_options.Validate(); !st.ok) return Error{st.message};
   s->world_ = std::make_unique<SimWorld>(world_options);
+  // The changed site's clutter (furniture, people, door leaves: sim::SiteChanges) is in the mesh
+  // only; what stands in the world for the lasers, the sonars and the collision check is
+  // options.obstacles (docs/simulation.md).
+  SiteObstaclesOptions obstacles = options.obstacles;
   s->mesh_in_world_ =
       MakeSpatialMesh(*s->grid_, s->world_->hololens.Options().MapTWorld().inverse(Eigen::Isometry),
                       world_options.mesh);
+  s->obstacles_ = std::make_unique<SiteObstacles>(obstacles);
+  s->sensors_ =
+      std::make_unique<SimBaseSensors>(options.sensors, sdk::BaseSensorSpec{}, *s->grid_,
+                                       s->obstacles_.get(), s->world_->pepper, s->world_->memory);
+  s->world_->pepper.AddStepListener([site](double now) { site->sensors_->OnStep(now); });
   s->mesh_period_s_ = options.mesh_period_s;
   s->mesh_update_radius_m_ = options.mesh_update_radius_m;
   // The mesh goes out on the robot's clock, from a step listener like the device's poses.
@@ -70,6 +86,15 @@ geometry::TriangleMesh SimSite::MeshSeenNow(double radius_m) const {
       }
       out[k] = static_cast<std::uint32_t>(index[v]);
     }
+  }
+  // The boxes and people where they stand now (no holes: they are close to the device).
+  const Eigen::Isometry3d world_T_map =
+      world_->hololens.Options().MapTWorld().inverse(Eigen::Isometry);
+  for (const BoxObstacle& b : obstacles_->BoxesAt(world_->pepper.Now())) {
+    const Eigen::Vector2d centre_in_world =
+        (world_T_map * Eigen::Vector3d(b.centre.x(), b.centre.y(), 0)).head<2>();
+    if (radius_m > 0.0 && (centre_in_world - device).norm() > radius_m) continue;
+    AppendBoxMesh(b, E * world_T_map, seen);
   }
   return seen;
 }

@@ -14,7 +14,9 @@
 #include "common/result.h"
 #include "geometry/triangle_mesh.h"
 #include "map/occupancy_grid.h"
+#include "sdk/sim/sim_base_sensors.h"
 #include "sdk/sim/sim_world.h"
+#include "sdk/sim/site_obstacles.h"
 
 namespace holonav::sim {
 
@@ -28,6 +30,10 @@ struct SimSiteOptions {
   /// The first mesh is the whole map's; each resend holds the surfaces within this distance
   /// of the device (a HoloLens updates what it sees): 0.4 MB instead of willow's 7.5 MB.
   double mesh_update_radius_m = 8.0;
+  /// Boxes and walking people the floor map does not have: in the lasers, the sonars, the
+  /// collision check and the mesh (sdk/sim/site_obstacles.h). None by default.
+  SiteObstaclesOptions obstacles;
+  SimBaseSensorsOptions sensors;  ///< the base's lasers and sonars
 };
 
 /// What the simulated HoloLens sends, as the companion app would.
@@ -45,6 +51,10 @@ class SimSite {
   SimWorld& World() { return *world_; }
   const SimWorld& World() const { return *world_; }
   const nav::OccupancyGrid& Grid() const { return *grid_; }
+  /// The boxes and people on the floor (none: empty options).
+  const SiteObstacles& Obstacles() const { return *obstacles_; }
+  const SimBaseSensors& BaseSensors() const { return *sensors_; }
+  SimBaseSensors& BaseSensors() { return *sensors_; }
   /// Where the device's data go from the next step on. An empty sink: the device is gone.
   void SetDeviceSink(DeviceSink sink);
   /// The whole mesh goes out again at the next step (an app that (re)connects sends its map).
@@ -53,14 +63,17 @@ class SimSite {
     full_mesh_sent_ = false;
     next_mesh_s_ = 0.0;
   }
-  /// The mesh as the device sees it now (true walls through its drift), world frame; with a
-  /// radius, only the triangles whose centroid is that close to the device (horizontally).
+  /// The mesh as the device sees it now (true walls and, where they are now, the boxes and
+  /// people, through its drift), world frame; with a radius, only the triangles whose centroid
+  /// is that close to the device (horizontally).
   geometry::TriangleMesh MeshSeenNow(double radius_m = 0.0) const;
 
  private:
   SimSite() = default;
   std::unique_ptr<nav::OccupancyGrid> grid_;
   std::unique_ptr<SimWorld> world_;
+  std::unique_ptr<SiteObstacles> obstacles_;
+  std::unique_ptr<SimBaseSensors> sensors_;
   geometry::TriangleMesh mesh_in_world_;  ///< without drift
   DeviceSink sink_;
   std::atomic<double> next_mesh_s_{0.0};

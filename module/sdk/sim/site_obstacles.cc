@@ -1,0 +1,180 @@
+#include "sdk/sim/site_obstacles.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <string>
+
+namespace holonav::sim {
+
+namespace {
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+bool Size(double v) { return std::isfinite(v) && v > 0.0 && v <= 5.0; }
+
+/// The box's frame: p in box coordinates (along, across).
+Eigen::Vector2d InBox(const BoxObstacle& b, const Eigen::Vector2d& p) {
+  const double c = std::cos(b.yaw_rad), s = std::sin(b.yaw_rad);
+  const Eigen::Vector2d d = p - b.centre;
+  return Eigen::Vector2d(c * d.x() + s * d.y(), -s * d.x() + c * d.y());
+}
+}  // namespace
+
+Status SiteObstaclesOptions::Validate() const {
+  for (std::size_t i = 0; i < boxes.size(); ++i) {
+    const BoxObstacle& b = boxes[i];
+    const std::string where = "obstacles box " + std::to_string(i);
+    if (!b.centre.allFinite() || !std::isfinite(b.yaw_rad))
+      return Status::Failure(where + ": centre and yaw must be finite");
+    if (!Size(b.length_m) || !Size(b.width_m) || !Size(b.height_m))
+      return Status::Failure(where + ": sizes must be in (0, 5] m");
+  }
+  for (std::size_t i = 0; i < walkers.size(); ++i) {
+    const Walker& w = walkers[i];
+    const std::string where = "obstacles person " + std::to_string(i);
+    if (w.waypoints.empty()) return Status::Failure(where + ": needs at least one waypoint");
+    for (const auto& p : w.waypoints)
+      if (!p.allFinite()) return Status::Failure(where + ": waypoints must be finite");
+    if (!(std::isfinite(w.speed_mps) && w.speed_mps >= 0.1 && w.speed_mps <= 2.0))
+      return Status::Failure(where + ": speed must be in [0.1, 2] m/s");
+    if (!(std::isfinite(w.pause_s) && w.pause_s >= 0.0) ||
+        !(std::isfinite(w.start_s) && w.start_s >= 0.0))
+      return Status::Failure(where + ": pause_s and start_s must be >= 0");
+    if (!Size(w.width_m) || !Size(w.depth_m) || !Size(w.height_m))
+      return Status::Failure(where + ": sizes must be in (0, 5] m");
+  }
+  return Status::Ok();
+}
+
+SiteObstacles::SiteObstacles(const SiteObstaclesOptions& options) : options_(options) {
+  for (const Walker& w : options_.walkers) {
+    std::vector<double> c{0.0};
+    for (std::size_t k = 1; k < w.waypoints.size(); ++k)
+      c.push_back(c.back() + (w.waypoints[k] - w.waypoints[k - 1]).norm());
+    cumulative_m_.push_back(std::move(c));
+  }
+}
+
+Eigen::Vector3d SiteObstacles::WalkerPose(std::size_t index, double t) const {
+  const Walker& w = options_.walkers[index];
+  const std::vector<double>& c = cumulative_m_[index];
+  const std::size_t n = w.waypoints.size();
+  auto heading = [&](std::size_t from, std::size_t to) {
+    const Eigen::Vector2d d = w.waypoints[to] - w.waypoints[from];
+    return std::atan2(d.y(), d.x());
+  };
+  if (n == 1 || c.back() <= 0.0) return Eigen::Vector3d(w.waypoints[0].x(), w.waypoints[0].y(), 0);
+  // One leg between two waypoints takes (length / speed) + the pause at its end; a cycle goes
+  // out and back.
+  std::vector<double> leg_end;  // time at the end of each leg's pause, out then back
+  double time = 0.0;
+  for (int direction = 0; direction < 2; ++direction) {
+    for (std::size_t k = 0; k + 1 < n; ++k) {
+      const std::size_t a = direction == 0 ? k : n - 1 - k;
+      const std::size_t b = direction == 0 ? k + 1 : n - 2 - k;
+      time += std::abs(c[b] - c[a]) / w.speed_mps + w.pause_s;
+      leg_end.push_back(time);
+    }
+  }
+  double local = std::fmod(std::max(0.0, t - w.start_s), time);
+  double leg_start = 0.0;
+  for (std::size_t leg = 0; leg < leg_end.size(); ++leg) {
+    if (local <= leg_end[leg]) {
+      const bool out = leg < n - 1;
+      const std::size_t k = out ? leg : leg - (n - 1);
+      const std::size_t a = out ? k : n - 1 - k;
+      const std::size_t b = out ? k + 1 : n - 2 - k;
+      const double length = std::abs(c[b] - c[a]);
+      const double walked = std::min(length, (local - leg_start) * w.speed_mps);
+      const double f = length > 0.0 ? walked / length : 1.0;
+      const Eigen::Vector2d p = w.waypoints[a] + f * (w.waypoints[b] - w.waypoints[a]);
+      return Eigen::Vector3d(p.x(), p.y(), heading(a, b));
+    }
+    leg_start = leg_end[leg];
+  }
+  return Eigen::Vector3d(w.waypoints[0].x(), w.waypoints[0].y(), heading(0, 1));
+}
+
+std::vector<BoxObstacle> SiteObstacles::BoxesAt(double t) const {
+  std::vector<BoxObstacle> boxes = options_.boxes;
+  for (std::size_t i = 0; i < options_.walkers.size(); ++i) {
+    const Walker& w = options_.walkers[i];
+    const Eigen::Vector3d pose = WalkerPose(i, t);
+    BoxObstacle b;
+    b.centre = pose.head<2>();
+    b.yaw_rad = pose.z();
+    b.length_m = w.depth_m;  // the way they walk
+    b.width_m = w.width_m;
+    b.height_m = w.height_m;
+    boxes.push_back(b);
+  }
+  return boxes;
+}
+
+bool SiteObstacles::Occupied(const Eigen::Vector2d& p, double t, double z_m) const {
+  for (const BoxObstacle& b : BoxesAt(t)) {
+    if (b.height_m < z_m) continue;
+    const Eigen::Vector2d q = InBox(b, p);
+    if (std::abs(q.x()) <= 0.5 * b.length_m && std::abs(q.y()) <= 0.5 * b.width_m) return true;
+  }
+  return false;
+}
+
+double RayBoxDistance(const BoxObstacle& box, const Eigen::Vector2d& origin,
+                      const Eigen::Vector2d& dir) {
+  // Slabs in the box's frame.
+  const Eigen::Vector2d o = InBox(box, origin);
+  const double c = std::cos(box.yaw_rad), s = std::sin(box.yaw_rad);
+  const Eigen::Vector2d d(c * dir.x() + s * dir.y(), -s * dir.x() + c * dir.y());
+  const double half[2] = {0.5 * box.length_m, 0.5 * box.width_m};
+  double t0 = -kInf, t1 = kInf;
+  for (int k = 0; k < 2; ++k) {
+    if (std::abs(d[k]) < 1e-12) {
+      if (std::abs(o[k]) > half[k]) return kInf;
+      continue;
+    }
+    double a = (-half[k] - o[k]) / d[k], b = (half[k] - o[k]) / d[k];
+    if (a > b) std::swap(a, b);
+    t0 = std::max(t0, a);
+    t1 = std::min(t1, b);
+  }
+  if (t0 > t1 || t1 < 0.0) return kInf;
+  return std::max(0.0, t0);
+}
+
+double SiteObstacles::RayCast(const Eigen::Vector2d& origin, const Eigen::Vector2d& dir,
+                              double max_range_m, double t, double z_m) const {
+  double best = kInf;
+  for (const BoxObstacle& b : BoxesAt(t)) {
+    if (b.height_m < z_m) continue;
+    const double d = RayBoxDistance(b, origin, dir);
+    if (d <= max_range_m) best = std::min(best, d);
+  }
+  return best;
+}
+
+void AppendBoxMesh(const BoxObstacle& box, const Eigen::Isometry3d& out_T_map,
+                   geometry::TriangleMesh& mesh) {
+  const Eigen::Vector2d u(std::cos(box.yaw_rad), std::sin(box.yaw_rad));
+  const Eigen::Vector2d v(-u.y(), u.x());
+  const Eigen::Vector2d corner[4] = {box.centre + 0.5 * box.length_m * u + 0.5 * box.width_m * v,
+                                     box.centre - 0.5 * box.length_m * u + 0.5 * box.width_m * v,
+                                     box.centre - 0.5 * box.length_m * u - 0.5 * box.width_m * v,
+                                     box.centre + 0.5 * box.length_m * u - 0.5 * box.width_m * v};
+  auto quad = [&](const Eigen::Vector3d(&q)[4]) {
+    const auto base = static_cast<std::uint32_t>(mesh.vertices.size());
+    for (const Eigen::Vector3d& p : q) mesh.vertices.push_back(out_T_map * p);
+    mesh.triangles.push_back({base, base + 1, base + 2});
+    mesh.triangles.push_back({base, base + 2, base + 3});
+  };
+  auto at = [](const Eigen::Vector2d& p, double z) { return Eigen::Vector3d(p.x(), p.y(), z); };
+  for (int k = 0; k < 4; ++k) {
+    const Eigen::Vector2d& a = corner[k];
+    const Eigen::Vector2d& b = corner[(k + 1) % 4];
+    quad({at(a, 0.0), at(b, 0.0), at(b, box.height_m), at(a, box.height_m)});
+  }
+  quad({at(corner[0], box.height_m), at(corner[1], box.height_m), at(corner[2], box.height_m),
+        at(corner[3], box.height_m)});
+}
+
+}  // namespace holonav::sim

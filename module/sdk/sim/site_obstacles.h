@@ -1,0 +1,78 @@
+#pragma once
+// What stands on the simulated site's floor that its floor map does not have: boxes (a trolley,
+// a new cabinet) and people walking between waypoints. One model for everything that senses or
+// touches them: the base lasers and sonars (ray casting), the collision check of the base, and
+// the spatial mesh (their boxes at the time of each mesh update). Positions are a pure function
+// of time, so every reader sees the same world at the same instant.
+// Map frame, metres, seconds. Immutable after construction: safe to read from any thread.
+
+#include <Eigen/Geometry>
+#include <vector>
+
+#include "common/result.h"
+#include "geometry/triangle_mesh.h"
+
+namespace holonav::sim {
+
+/// An upright box standing on the floor.
+struct BoxObstacle {
+  Eigen::Vector2d centre = Eigen::Vector2d::Zero();
+  double length_m = 0.6, width_m = 0.4;  ///< along and across `yaw`
+  double yaw_rad = 0.0;
+  double height_m = 1.0;
+};
+
+/// A person walking the waypoints in order at `speed_mps`, standing `pause_s` at each, then
+/// back again (and so on); standing still from the start until `start_s`. Their body is a
+/// 0.45 x 0.3 m box (shoulders across the way they walk), 1.75 m tall; the lasers see their legs
+/// and feet, which fill the same footprint closely enough at 0.05 m cells.
+struct Walker {
+  std::vector<Eigen::Vector2d> waypoints;
+  double speed_mps = 1.0;
+  double pause_s = 0.0;
+  double start_s = 0.0;
+  double width_m = 0.45, depth_m = 0.3, height_m = 1.75;
+};
+
+struct SiteObstaclesOptions {
+  std::vector<BoxObstacle> boxes;
+  std::vector<Walker> walkers;
+  /// Names the first bad entry (sizes in (0, 5] m, speeds in [0.1, 2] m/s, finite points, a
+  /// walker with at least one waypoint).
+  Status Validate() const;
+  bool Empty() const { return boxes.empty() && walkers.empty(); }
+};
+
+class SiteObstacles {
+ public:
+  /// Options must be valid.
+  explicit SiteObstacles(const SiteObstaclesOptions& options);
+
+  /// Every obstacle's box at time t (the boxes, then one per walker).
+  std::vector<BoxObstacle> BoxesAt(double t) const;
+  /// A walker's position and heading (x, y, yaw) at time t.
+  Eigen::Vector3d WalkerPose(std::size_t walker, double t) const;
+  /// True when the map point lies inside an obstacle (at height `z_m`: a box lower than that
+  /// does not count) at time t.
+  bool Occupied(const Eigen::Vector2d& p, double t, double z_m = 0.0) const;
+  /// Distance along the unit direction `dir` from `origin` to the first obstacle at height z_m,
+  /// at time t; +infinity when none within max_range_m.
+  double RayCast(const Eigen::Vector2d& origin, const Eigen::Vector2d& dir, double max_range_m,
+                 double t, double z_m) const;
+  const SiteObstaclesOptions& Options() const { return options_; }
+
+ private:
+  SiteObstaclesOptions options_;
+  std::vector<std::vector<double>> cumulative_m_;  ///< per walker: path length to each waypoint
+};
+
+/// Ray-box intersection: distance along `dir` (unit) from `origin` to the box's outline, or
+/// +infinity; an origin inside the box gives 0.
+double RayBoxDistance(const BoxObstacle& box, const Eigen::Vector2d& origin,
+                      const Eigen::Vector2d& dir);
+
+/// Appends the box's four sides and its top to `mesh`, placed by `out_T_map`.
+void AppendBoxMesh(const BoxObstacle& box, const Eigen::Isometry3d& out_T_map,
+                   geometry::TriangleMesh& mesh);
+
+}  // namespace holonav::sim

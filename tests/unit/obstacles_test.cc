@@ -1,0 +1,374 @@
+// Obstacles the floor map does not have: the live costmap layer (windowed re-inflation,
+// ray-traced clearing, decay), the planner on it (landmarks stay admissible, jump points stay
+// exact), Pepper's base sensors through ALMemory (keys, frames, the simulated lasers), and the
+// navigator waiting for a person in a doorway or ending "blocked" at a box.
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "costmap/costmap.h"
+#include "costmap/obstacle_layer.h"
+#include "planning/grid_planner.h"
+#include "sdk/base_sensors.h"
+#include "sdk/sim/sim_base_sensors.h"
+#include "sdk/sim/sim_memory.h"
+#include "sdk/sim/sim_pepper.h"
+#include "sdk/sim/site_obstacles.h"
+#include "service/navigator.h"
+
+namespace holonav {
+namespace {
+
+using Eigen::Vector2d;
+using Eigen::Vector3d;
+
+/// An empty room of w x h cells with a wall all round, at `resolution`.
+nav::OccupancyGrid Room(int w, int h, double resolution) {
+  nav::OccupancyGrid g;
+  g.width = w;
+  g.height = h;
+  g.resolution = resolution;
+  g.data.assign(static_cast<std::size_t>(w) * h, nav::kFree);
+  for (int x = 0; x < w; ++x) g.At({x, 0}) = g.At({x, h - 1}) = nav::kOccupied;
+  for (int y = 0; y < h; ++y) g.At({0, y}) = g.At({w - 1, y}) = nav::kOccupied;
+  return g;
+}
+
+/// Two rooms side by side joined by a doorway `door_cells` wide in the wall at x = w / 2.
+nav::OccupancyGrid TwoRooms(int w, int h, double resolution, int door_cells) {
+  nav::OccupancyGrid g = Room(w, h, resolution);
+  for (int y = 0; y < h; ++y) {
+    const bool door = y >= h / 2 - door_cells / 2 && y < h / 2 - door_cells / 2 + door_cells;
+    if (!door) g.At({w / 2, y}) = nav::kOccupied;
+  }
+  return g;
+}
+
+TEST(LiveCostmap, TheWindowedUpdateEqualsAFullReinflation) {
+  nav::OccupancyGrid map = Room(160, 120, 0.05);
+  std::mt19937 rng(3);
+  for (int k = 0; k < 200; ++k) map.At({10 + int(rng() % 140), 10 + int(rng() % 100)}) = 100;
+  nav::Costmap live(map, {});
+  const std::uint64_t static_revision = live.StaticRevision();
+  std::vector<nav::Cell> marked;
+  for (int round = 0; round < 20; ++round) {
+    // A few cells on, a few of the earlier ones off, as a laser frame does.
+    for (int k = 0; k < 8; ++k) {
+      const nav::Cell c{5 + int(rng() % 150), 5 + int(rng() % 110)};
+      live.SetLive(c, true);
+      marked.push_back(c);
+    }
+    for (int k = 0; k < 3 && !marked.empty(); ++k) {
+      const std::size_t i = rng() % marked.size();
+      live.SetLive(marked[i], false);
+      marked.erase(marked.begin() + static_cast<std::ptrdiff_t>(i));
+    }
+    ASSERT_GT(live.UpdateLive(), 0u);
+    nav::Costmap full = live;
+    full.Reinflate();
+    for (int y = 0; y < map.height; ++y) {
+      for (int x = 0; x < map.width; ++x) {
+        ASSERT_EQ(live.Cost({x, y}), full.Cost({x, y})) << x << "," << y << " round " << round;
+        if (full.ObstacleDistance({x, y}) <= live.Options().inflation_radius_m) {
+          ASSERT_NEAR(live.ObstacleDistance({x, y}), full.ObstacleDistance({x, y}), 1e-6);
+        }
+      }
+    }
+  }
+  EXPECT_EQ(live.StaticRevision(), static_revision);  // the static costs never changed
+  EXPECT_EQ(live.UpdateLive(), 0u);                   // nothing new: nothing re-costed
+}
+
+TEST(LiveCostmap, PlansOnItStayOptimalAsObstaclesComeAndGo) {
+  // Landmarks built on the static layer bound the cost with live obstacles from below: A* with
+  // them (and with jump points updated in place) finds the cost Dijkstra finds, as obstacles are
+  // added and removed.
+  nav::OccupancyGrid map = TwoRooms(200, 120, 0.05, 30);
+  nav::Costmap costmap(map, {});
+  nav::GridPlanner fast(costmap);  // jump points + 4 landmarks
+  nav::GridPlannerOptions plain;
+  plain.heuristic_weight = 0.0;
+  plain.jump_points = false;
+  plain.landmarks = 0;
+  nav::GridPlanner dijkstra(costmap, plain);
+  std::mt19937 rng(7);
+  std::vector<nav::Cell> marked;
+  for (int round = 0; round < 12; ++round) {
+    for (int k = 0; k < 30; ++k) {
+      const nav::Cell c{5 + int(rng() % 190), 5 + int(rng() % 110)};
+      costmap.SetLive(c, round % 3 != 2);  // every third round clears instead
+      marked.push_back(c);
+    }
+    costmap.UpdateLive();
+    for (int q = 0; q < 5; ++q) {
+      const nav::Cell a{5 + int(rng() % 90), 5 + int(rng() % 110)};
+      const nav::Cell b{105 + int(rng() % 90), 5 + int(rng() % 110)};
+      const nav::Plan p = fast.PlanCells(a, b);
+      const nav::Plan d = dijkstra.PlanCells(a, b);
+      ASSERT_EQ(p.found(), d.found()) << p.reason << " / " << d.reason;
+      if (p.found()) {
+        ASSERT_NEAR(fast.LastCost(), dijkstra.LastCost(), 1e-6 * dijkstra.LastCost());
+      }
+    }
+  }
+}
+
+TEST(ObstacleLayer, ARayClearsWhatItPassesAndMarksWhatItHits) {
+  const nav::OccupancyGrid map = Room(100, 100, 0.05);
+  nav::Costmap costmap(map, {});
+  nav::ObstacleLayerOptions options;
+  options.mark_padding_m = 0.0;
+  nav::ObstacleLayer layer(costmap, options);
+  const Vector2d robot(1.0, 2.5);
+  // A person at 2 m east: the ray ends on them.
+  layer.AddRays({{robot, Vector2d(3.0, 2.5), true}}, 0.0);
+  layer.Apply(0.0);
+  const nav::Cell at = *map.CellAt(3.0, 2.5);
+  EXPECT_TRUE(costmap.Live(at));
+  EXPECT_EQ(costmap.Cost(at), nav::kLethalCost);
+  // They walk away: the next ray runs through their place to the wall and clears it.
+  layer.AddRays({{robot, Vector2d(4.9, 2.5), true}}, 0.2);
+  layer.Apply(0.2);
+  EXPECT_FALSE(costmap.Live(at));
+  EXPECT_LT(costmap.Cost(at), nav::kInscribedCost);
+  // The wall's own return marks nothing (the static layer has it).
+  EXPECT_TRUE(layer.MarkedCells().empty());
+  // A sonar echo marks but never clears; a mark not seen again decays.
+  layer.AddRays({{robot, Vector2d(2.0, 2.5), true}}, 1.0);
+  nav::ObstacleRay sonar{robot, Vector2d(3.5, 2.5), false};
+  sonar.clears = false;
+  layer.AddRays({sonar}, 1.1);
+  layer.Apply(1.1);
+  EXPECT_TRUE(costmap.Live(*map.CellAt(2.0, 2.5)));
+  layer.Apply(1.0 + options.decay_s + 0.1);
+  EXPECT_FALSE(costmap.Live(*map.CellAt(2.0, 2.5)));
+}
+
+TEST(ObstacleLayer, TheMeshsMarksStayWhenTheLasersPassUnderThem) {
+  const nav::OccupancyGrid map = Room(100, 100, 0.05);
+  nav::Costmap costmap(map, {});
+  nav::ObstacleLayer layer(costmap);
+  // A table top seen by the mesh at (3, 2.5); the lasers pass under it to the wall.
+  layer.SetSurfaces({Vector2d(3.0, 2.5)}, Vector2d(1.0, 2.5), 3.0, 0.0);
+  layer.AddRays({{Vector2d(1.0, 2.5), Vector2d(4.9, 2.5), true}}, 0.1);
+  layer.Apply(0.1);
+  EXPECT_TRUE(costmap.Live(*map.CellAt(3.0, 2.5)));
+  // The next mesh no longer has it: gone.
+  layer.SetSurfaces({}, Vector2d(1.0, 2.5), 3.0, 5.0);
+  layer.Apply(5.0);
+  EXPECT_FALSE(costmap.Live(*map.CellAt(3.0, 2.5)));
+}
+
+TEST(SiteObstacles, AWalkerWalksPausesAndTurnsBack) {
+  sim::SiteObstaclesOptions options;
+  sim::Walker w;
+  w.waypoints = {Vector2d(0, 0), Vector2d(4, 0)};
+  w.speed_mps = 1.0;
+  w.pause_s = 2.0;
+  options.walkers.push_back(w);
+  ASSERT_TRUE(options.Validate().ok);
+  const sim::SiteObstacles obstacles(options);
+  EXPECT_NEAR(obstacles.WalkerPose(0, 1.0).x(), 1.0, 1e-9);
+  EXPECT_NEAR(obstacles.WalkerPose(0, 5.0).x(), 4.0, 1e-9);  // standing at the far end
+  EXPECT_NEAR(obstacles.WalkerPose(0, 7.0).x(), 3.0, 1e-9);  // on the way back
+  EXPECT_NEAR(std::abs(obstacles.WalkerPose(0, 7.0).z()), M_PI, 1e-9);
+  EXPECT_TRUE(obstacles.Occupied(Vector2d(1.0, 0.1), 1.0));
+  EXPECT_FALSE(obstacles.Occupied(Vector2d(1.0, 0.1), 3.0));
+  EXPECT_NEAR(obstacles.RayCast(Vector2d(1.0, -2.0), Vector2d(0, 1), 5.0, 1.0, 0.04), 2.0 - 0.225,
+              1e-9);
+  sim::SiteObstaclesOptions bad;
+  bad.walkers.push_back(sim::Walker{});
+  EXPECT_FALSE(bad.Validate().ok);
+  bad.walkers[0].waypoints = {Vector2d(0, 0)};
+  bad.walkers[0].speed_mps = 5.0;
+  EXPECT_NE(bad.Validate().message.find("speed"), std::string::npos);
+}
+
+TEST(BaseSensors, TheKeysAreNaoqisAndTheSimulatedLasersSeeABoxWhereItStands) {
+  ASSERT_EQ(sdk::BaseSensorKeys().size(), 92u);
+  EXPECT_EQ(sdk::LaserKeys()[0],
+            "Device/SubDeviceList/Platform/LaserSensor/Front/Horizontal/Seg01/X/Sensor/Value");
+  EXPECT_EQ(sdk::LaserKeys()[89],
+            "Device/SubDeviceList/Platform/LaserSensor/Right/Horizontal/Seg15/Y/Sensor/Value");
+  EXPECT_EQ(sdk::SonarKeys()[1], "Device/SubDeviceList/Platform/Back/Sonar/Sensor/Value");
+  // An empty 20 x 20 m hall, a 1 m box 2 m ahead of the robot.
+  const nav::OccupancyGrid hall = Room(400, 400, 0.05);
+  sim::SiteObstaclesOptions boxes;
+  boxes.boxes.push_back({Vector2d(12.5, 10.0), 1.0, 1.0, 0.0, 1.0});
+  const sim::SiteObstacles obstacles(boxes);
+  sim::SimMemory memory;
+  sim::SimPepperOptions po;
+  po.initial_map_pose = Vector3d(10.0, 10.0, 0.0);
+  sim::SimPepper pepper(po, memory);
+  sim::SimBaseSensorsOptions so;
+  so.laser_noise_m = 0.0;
+  sim::SimBaseSensors sensors(so, {}, hall, &obstacles, pepper, memory);
+  auto values = sdk::ReadBaseSensorValues(memory);
+  ASSERT_TRUE(values.ok()) << values.error();
+  auto scan = sdk::DecodeBaseScan(*values, {});
+  ASSERT_TRUE(scan.ok()) << scan.error();
+  // Front laser: the segments that look at the box (+-14 deg at 2 m) see its face at x = 12.0.
+  int hits_on_face = 0;
+  for (int k = 0; k < sdk::kLaserSegments; ++k) {
+    const sdk::SensorRay& ray = scan->rays[static_cast<std::size_t>(k)];
+    if (ray.hit && std::abs(ray.end.x() - 2.0) < 0.01) ++hits_on_face;
+  }
+  EXPECT_GE(hits_on_face, 5);
+  EXPECT_EQ(scan->laser_returns, hits_on_face);  // the hall's walls are beyond 3 m
+  // The side lasers look left and right (1.757 rad): nothing within 3 m there.
+  for (std::size_t i = 15; i < 45; ++i) EXPECT_FALSE(scan->rays[i].hit);
+  // The front sonar's nearest echo: the box's face, 2 m - 0.07 m from the sonar.
+  const sdk::SensorRay& sonar = scan->rays[45];
+  ASSERT_TRUE(sonar.sonar);
+  EXPECT_NEAR((sonar.end - sonar.origin).norm(), 2.0 - 0.0699, 0.03);
+  // A stalled sensor leaves its values in memory as they were.
+  sensors.SetStalled(true);
+  pepper.AddStepListener([&](double now) { sensors.OnStep(now); });
+  pepper.move(0.2, 0.0, 0.0);
+  pepper.Advance(1.0);
+  EXPECT_EQ(*sdk::ReadBaseSensorValues(memory), *values);
+  // Bad input: the wrong count, a value that is not a number.
+  EXPECT_FALSE(sdk::DecodeBaseScan({1.0, 2.0}, {}).ok());
+  memory.insertData(sdk::LaserKeys()[3], "x");
+  EXPECT_NE(sdk::ReadBaseSensorValues(memory).error().find("not a number"), std::string::npos);
+}
+
+/// The navigator driving the simulated Pepper on `map` among `obstacles`, reading its lasers
+/// through ALMemory every control period (the true pose: this tests the navigator, not the
+/// localizer).
+struct Drive {
+  Drive(const nav::OccupancyGrid& map, const sim::SiteObstaclesOptions& obstacles_options,
+        const Vector3d& start, const service::NavigatorOptions& options)
+      : map_(map), obstacles(obstacles_options) {
+    sim::SimPepperOptions po;
+    po.initial_map_pose = start;
+    po.is_occupied = [this](double x, double y) {
+      const auto c = map_.CellAt(x, y);
+      return !c || map_.At(*c) != nav::kFree || obstacles.Occupied(Vector2d(x, y), pepper->Now());
+    };
+    pepper = std::make_unique<sim::SimPepper>(po, memory);
+    sensors = std::make_unique<sim::SimBaseSensors>(
+        sim::SimBaseSensorsOptions{}, sdk::BaseSensorSpec{}, map_, &obstacles, *pepper, memory);
+    pepper->AddStepListener([this](double now) { sensors->OnStep(now); });
+    pepper->wakeUp();
+    nav::CostmapOptions costmap;
+    costmap.inscribed_radius_m = 0.35;
+    navigator = std::make_unique<service::Navigator>(map_, costmap, nav::DwaOptions{}, options);
+  }
+  Vector3d Pose() const {
+    const Eigen::Isometry3d T = pepper->TrueMapTFoot();
+    return Vector3d(T.translation().x(), T.translation().y(),
+                    std::atan2(T.linear()(1, 0), T.linear()(0, 0)));
+  }
+  /// Drives until the goal ends (reached or blocked) or `timeout_s`; every cycle's kind.
+  std::vector<service::Navigator::Cycle> Run(const Vector3d& goal, double timeout_s) {
+    std::vector<service::Navigator::Cycle> cycles;
+    EXPECT_TRUE(navigator->Start(Pose().head<2>(), goal).ok());
+    const double end = pepper->Now() + timeout_s;
+    while (pepper->Now() < end) {
+      const std::vector<double> v = pepper->getRobotVelocity();
+      const Vector3d velocity(v[0], v[1], v[2]);
+      auto values = sdk::ReadBaseSensorValues(memory);
+      if (values.ok()) {
+        auto scan = sdk::DecodeBaseScan(*values, {});
+        if (scan.ok()) navigator->AddBaseScan(*scan, Pose(), velocity, pepper->Now());
+      }
+      navigator->UpdateLayer(pepper->Now());
+      cycles.push_back(navigator->Step(Pose(), velocity, pepper->Now(), 0.35));
+      const auto& c = cycles.back();
+      if (c.kind == service::Navigator::Cycle::Kind::kMove) {
+        pepper->move(c.command.vx, c.command.vy, c.command.wz);
+      } else {
+        pepper->stopMove();
+      }
+      if (c.kind == service::Navigator::Cycle::Kind::kGoalReached ||
+          c.kind == service::Navigator::Cycle::Kind::kBlocked)
+        break;
+      pepper->Advance(0.1);
+    }
+    return cycles;
+  }
+  const nav::OccupancyGrid& map_;
+  sim::SiteObstacles obstacles;
+  sim::SimMemory memory;
+  std::unique_ptr<sim::SimPepper> pepper;
+  std::unique_ptr<sim::SimBaseSensors> sensors;
+  std::unique_ptr<service::Navigator> navigator;
+};
+
+TEST(Navigator, WaitsForAPersonInTheDoorwayTheRobotWantsThenGoesThrough) {
+  // Two 5 x 6 m rooms, a 1 m doorway; a person walks into the doorway and stands there 12 s.
+  const nav::OccupancyGrid map = TwoRooms(200, 120, 0.05, 20);
+  sim::SiteObstaclesOptions people;
+  sim::Walker w;
+  w.waypoints = {Vector2d(5.0, 1.0), Vector2d(5.0, 3.0)};  // up to the doorway's middle
+  w.speed_mps = 1.0;
+  w.pause_s = 12.0;
+  people.walkers.push_back(w);
+  service::NavigatorOptions options;
+  options.blocked_wait_s = 30.0;
+  Drive drive(map, people, Vector3d(2.0, 3.0, 0.0), options);
+  const auto cycles = drive.Run(Vector3d(8.0, 3.0, 0.0), 120.0);
+  ASSERT_FALSE(cycles.empty());
+  EXPECT_EQ(cycles.back().kind, service::Navigator::Cycle::Kind::kGoalReached)
+      << cycles.back().reason;
+  int waited = 0;
+  for (const auto& c : cycles) waited += c.reason.rfind("waiting:", 0) == 0 ? 1 : 0;
+  EXPECT_GT(waited, 20) << "the robot should have waited for the person (>2 s)";
+  EXPECT_EQ(drive.pepper->CollisionCount(), 0);
+  EXPECT_LT((drive.Pose().head<2>() - Vector2d(8.0, 3.0)).norm(), 0.11);
+}
+
+TEST(Navigator, ABoxAcrossTheOnlyDoorwayEndsTheGoalBlockedWithWhere) {
+  const nav::OccupancyGrid map = TwoRooms(200, 120, 0.05, 20);
+  sim::SiteObstaclesOptions boxes;
+  boxes.boxes.push_back({Vector2d(5.3, 3.0), 0.5, 1.4, 0.0, 1.0});  // a trolley in the doorway
+  service::NavigatorOptions options;
+  options.blocked_wait_s = 8.0;
+  Drive drive(map, boxes, Vector3d(2.0, 3.0, 0.0), options);
+  const auto cycles = drive.Run(Vector3d(8.0, 3.0, 0.0), 120.0);
+  ASSERT_FALSE(cycles.empty());
+  const auto& last = cycles.back();
+  ASSERT_EQ(last.kind, service::Navigator::Cycle::Kind::kBlocked) << last.reason;
+  EXPECT_EQ(last.reason.rfind("blocked:", 0), 0u) << last.reason;
+  // Where: a point of the old path at the doorway (x about 5 m).
+  const auto open = last.reason.find("closed at (");
+  ASSERT_NE(open, std::string::npos) << last.reason;
+  const double x = std::stod(last.reason.substr(open + 11));
+  EXPECT_NEAR(x, 5.0, 0.8) << last.reason;
+  EXPECT_EQ(drive.pepper->CollisionCount(), 0);
+  EXPECT_LT(drive.Pose().x(), 5.0);  // it did not get through
+}
+
+TEST(Navigator, TheMeshMarksATableTheLasersPassUnderButNotTheMapsWalls) {
+  const nav::OccupancyGrid map = Room(100, 100, 0.05);
+  service::NavigatorOptions options;
+  options.surface_radius_m = 3.0;
+  service::Navigator navigator(map, {}, {}, options);
+  // The world frame is the map's turned by 90 deg and shifted; the floor is z = 0.
+  Eigen::Isometry3d map_T_world = Eigen::Isometry3d::Identity();
+  map_T_world.linear() = Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  map_T_world.translation() = Eigen::Vector3d(1.0, 0.5, 0.0);
+  const Eigen::Isometry3d world_T_map = map_T_world.inverse(Eigen::Isometry);
+  geometry::TriangleMesh mesh;
+  sim::AppendBoxMesh({Vector2d(3.0, 2.5), 0.8, 0.6, 0.0, 0.75}, world_T_map, mesh);   // a table
+  sim::AppendBoxMesh({Vector2d(2.5, 0.03), 5.0, 0.06, 0.0, 2.5}, world_T_map, mesh);  // the wall
+  navigator.AddMesh(mesh, map_T_world, Eigen::Vector4d(0, 0, 1, 0), Vector2d(2.0, 2.5), 1.0);
+  navigator.UpdateLayer(1.0);
+  const auto cells = navigator.ObstacleCells();
+  ASSERT_FALSE(cells.empty());
+  for (const Vector2d& c : cells) {
+    EXPECT_LT(std::abs(c.x() - 3.0), 0.45 + 0.05) << c.transpose();  // the table's outline
+    EXPECT_LT(std::abs(c.y() - 2.5), 0.35 + 0.05) << c.transpose();
+  }
+  // The default: the mesh is not a source.
+  service::Navigator off(map, {}, {});
+  off.AddMesh(mesh, map_T_world, Eigen::Vector4d(0, 0, 1, 0), Vector2d(2.0, 2.5), 1.0);
+  off.UpdateLayer(1.0);
+  EXPECT_TRUE(off.ObstacleCells().empty());
+}
+
+}  // namespace
+}  // namespace holonav
