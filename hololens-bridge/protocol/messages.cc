@@ -117,6 +117,17 @@ json PathToJson(double stamp_s, const std::vector<Eigen::Vector2d>& path_in_map)
 
 json StringToJson(const std::string& data) { return {{"data", data}}; }
 
+json GridCellsToJson(double stamp_s, double cell_size_m,
+                     const std::vector<Eigen::Vector2d>& centres_in_map) {
+  json cells = json::array();
+  for (const Eigen::Vector2d& c : centres_in_map)
+    cells.push_back({{"x", c.x()}, {"y", c.y()}, {"z", 0.0}});
+  return {{"header", HeaderJson(stamp_s, "map")},
+          {"cell_width", cell_size_m},
+          {"cell_height", cell_size_m},
+          {"cells", cells}};
+}
+
 json OccupancyGridToJson(double stamp_s, int width, int height, double resolution,
                          const Eigen::Vector3d& origin, const std::vector<std::int8_t>& cells) {
   Eigen::Isometry3d origin_pose = Eigen::Isometry3d::Identity();

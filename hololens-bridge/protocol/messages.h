@@ -43,6 +43,9 @@ nlohmann::json PoseStampedToJson(const PoseStamped& pose);  ///< REP-103, ROS 1 
 nlohmann::json PathToJson(double stamp_s, const std::vector<Eigen::Vector2d>& path_in_map);
 /// std_msgs/String.
 nlohmann::json StringToJson(const std::string& data);
+/// nav_msgs/GridCells in the map frame: the centres of square cells of `cell_size_m`.
+nlohmann::json GridCellsToJson(double stamp_s, double cell_size_m,
+                               const std::vector<Eigen::Vector2d>& centres_in_map);
 /// nav_msgs/OccupancyGrid in the map frame: row-major cells from the lower-left one (ROS's
 /// order), values 0..100 or -1 unknown; `origin` is the lower-left cell's corner (x, y, yaw).
 nlohmann::json OccupancyGridToJson(double stamp_s, int width, int height, double resolution,

@@ -45,6 +45,10 @@ const std::map<std::string, std::pair<std::string, std::vector<std::string>>>& D
        {"std_msgs/Header header\ngeometry_msgs/PoseStamped[] poses",
         {"std_msgs/Header", "geometry_msgs/PoseStamped", "geometry_msgs/Pose",
          "geometry_msgs/Point", "geometry_msgs/Quaternion"}}},
+      {"nav_msgs/GridCells",
+       {"std_msgs/Header header\nfloat32 cell_width\nfloat32 cell_height\ngeometry_msgs/Point[] "
+        "cells",
+        {"std_msgs/Header", "geometry_msgs/Point"}}},
       {"nav_msgs/MapMetaData",
        {"time map_load_time\nfloat32 resolution\nuint32 width\nuint32 height\n"
         "geometry_msgs/Pose origin",
@@ -72,6 +76,7 @@ const std::vector<std::pair<std::string, std::string>>& BridgeTopics() {
       {"/holonav/device_pose", "geometry_msgs/PoseStamped"},
       {"/holonav/foot_pose", "geometry_msgs/PoseStamped"},
       {"/holonav/path", "nav_msgs/Path"},
+      {"/holonav/obstacles", "nav_msgs/GridCells"},
       {"/holonav/status", "std_msgs/String"},
       {"/map", "nav_msgs/OccupancyGrid"},
       {"/tf", "tf2_msgs/TFMessage"},

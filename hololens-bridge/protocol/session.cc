@@ -23,6 +23,7 @@ const std::map<std::string, std::string> kOutboundTopics = {
     {"/holonav/device_pose", "geometry_msgs/PoseStamped"},
     {"/holonav/foot_pose", "geometry_msgs/PoseStamped"},
     {"/holonav/path", "nav_msgs/Path"},
+    {"/holonav/obstacles", "nav_msgs/GridCells"},
     {"/holonav/status", "std_msgs/String"},
     {"/map", "nav_msgs/OccupancyGrid"},
     {"/tf", "tf2_msgs/TFMessage"}};

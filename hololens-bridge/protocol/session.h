@@ -12,7 +12,8 @@
 // ("pkg/msg/Type") gets ROS 2 stamps back (Ros2()); otherwise ROS 1 (secs, nsecs).
 // Topics in: /hololens/pose (geometry_msgs/PoseStamped), /hololens/floor (shape_msgs/Plane),
 // /hololens/tracking (std_msgs/String), /hololens/mesh (shape_msgs/Mesh). Topics out:
-// /holonav/device_pose, /holonav/foot_pose, /holonav/path, /holonav/status, /map (latched:
+// /holonav/device_pose, /holonav/foot_pose, /holonav/path, /holonav/obstacles (nav_msgs/GridCells:
+// what the robot's sensors see that the map does not have), /holonav/status, /map (latched:
 // the newest message is sent on subscribe), /tf.
 // Limits: per-topic message size (poses 64 KiB, mesh 32 MiB); stamps going backwards and
 // non-finite or non-unit poses are dropped and counted.

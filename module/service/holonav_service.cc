@@ -397,6 +397,7 @@ void HoloNavService::NotifyFootPoses(const std::vector<localization::FootPose>& 
 void HoloNavService::Publish(bool force) {
   ServiceStatus status = GetStatus();
   std::vector<std::function<void(const ServiceStatus&)>> listeners;
+  bool periodic = false;
   {
     std::lock_guard<std::mutex> lock(mutex_);
     // The digest: everything but the live pose and the clock, so that a change is an event.
@@ -414,11 +415,12 @@ void HoloNavService::Publish(bool force) {
     published_digest_ = digest.str();
     last_published_s_ = status.time_s;
     listeners = status_listeners_;
-    if (!changed && !force) {
-      // Periodic: listeners only (the live pose), no memory event.
-      for (const auto& l : listeners) l(status);
-      return;
-    }
+    periodic = !changed && !force;
+  }
+  // Listeners outside the lock: they may ask the service (GetLiveObstacles).
+  if (periodic) {  // listeners only (the live pose), no memory event
+    for (const auto& l : listeners) l(status);
+    return;
   }
   RaiseEvent("HoloNav/Status", StatusToJson(status));
   for (const auto& l : listeners) l(status);

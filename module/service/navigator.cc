@@ -34,6 +34,8 @@ Status NavigatorOptions::Validate() const {
     return Status::Failure("navigation replan_period_s must be in [0, 10] s");
   if (!(non_negative(sensor_latency_s) && sensor_latency_s <= 1.0))
     return Status::Failure("navigation sensor_latency_s must be in [0, 1] s");
+  if (!(max_scan_turn_rate > 0.0 && std::isfinite(max_scan_turn_rate)))
+    return Status::Failure("navigation max_scan_turn_rate must be > 0");
   if (!non_negative(sonar_mark_range_m) || !non_negative(sonar_explained_m))
     return Status::Failure("navigation sonar ranges must be >= 0");
   if (!(non_negative(surface_min_height_m) && surface_max_height_m > surface_min_height_m &&
@@ -103,6 +105,7 @@ bool Navigator::MapExplainsEcho(const Eigen::Vector2d& origin, double yaw, doubl
 
 void Navigator::AddBaseScan(const sdk::BaseScan& scan, const Eigen::Vector3d& map_pose_at_read,
                             const Eigen::Vector3d& velocity, double now_s) {
+  if (std::abs(velocity.z()) > options_.max_scan_turn_rate) return;  // too unsure where
   // Where the robot was when the frame was taken: back along its velocity by the latency.
   const double dt = options_.sensor_latency_s;
   const double yaw_then = map_pose_at_read.z() - velocity.z() * dt;
@@ -214,6 +217,23 @@ std::optional<Eigen::Vector2d> Navigator::FirstBlocked(const Eigen::Vector2d& ro
   return std::nullopt;
 }
 
+double Navigator::RemainingLength(const Eigen::Vector2d& robot) const {
+  if (path_.size() < 2) return INFINITY;
+  std::size_t nearest = 0;
+  double best = INFINITY;
+  for (std::size_t i = 0; i < path_.size(); ++i) {
+    const double d = (path_[i] - robot).norm();
+    if (d < best) {
+      best = d;
+      nearest = i;
+    }
+  }
+  double length = best;
+  for (std::size_t i = nearest; i + 1 < path_.size(); ++i)
+    length += (path_[i + 1] - path_[i]).norm();
+  return length;
+}
+
 nav::Plan Navigator::Replan(const Eigen::Vector2d& from) {
   const auto begin = std::chrono::steady_clock::now();
   nav::Plan plan = planner_->PlanPath(from, goal_.head<2>());
@@ -270,6 +290,17 @@ Navigator::Cycle Navigator::Step(const Eigen::Vector3d& pose, const Eigen::Vecto
   if (now_s + 1e-9 >= next_replan_s_) {
     next_replan_s_ = now_s + options_.replan_period_s;
     const nav::Plan plan = Replan(robot);
+    const double remaining = RemainingLength(robot);
+    const bool detour = plan.found() && std::isfinite(remaining) &&
+                        plan.length > options_.detour_factor * remaining + options_.detour_margin_m;
+    if (detour && now_s - *waiting_since_ < options_.detour_wait_s) {
+      char text[160];
+      std::snprintf(text, sizeof text,
+                    "waiting: the way is closed at %s; the way around is %.0f m, not %.0f m",
+                    Where(closed_at_).c_str(), plan.length, remaining);
+      cycle.reason = text;
+      return cycle;
+    }
     if (plan.found()) {
       dwa_->SetPath(plan.path, goal_.z());
       path_ = plan.path;

@@ -36,9 +36,19 @@ struct NavigatorOptions {
   /// A goal whose way stays closed this long ends "blocked" (a person may step aside first).
   double blocked_wait_s = 20.0;
   double replan_period_s = 1.0;  ///< while waiting, plan again this often
-  /// A laser or sonar frame is read up to one period (0.15 s at 6.66 Hz) after it was taken:
+  /// A way around that is this much longer than the rest of the closed path (factor x + metres)
+  /// is taken only after waiting detour_wait_s for the way to open (a person crossing a
+  /// corridor is gone in seconds; the way round the building takes minutes).
+  double detour_factor = 1.5;
+  double detour_margin_m = 5.0;
+  double detour_wait_s = 8.0;
+  /// A frame seen new at a read was taken since the previous read (one control period, 0.1 s):
   /// placed at the pose this long before the read (the mean age), from the base's velocity.
-  double sensor_latency_s = 0.075;
+  double sensor_latency_s = 0.05;
+  /// Frames read while the base turns faster than this are left out: ALMemory gives no stamp,
+  /// and +-0.05 s of age at 1 rad/s puts a return 3 m away 15 cm off (a wall seen as an
+  /// obstacle beside it); at 0.4 rad/s, 6 cm.
+  double max_scan_turn_rate = 0.4;
   /// A sonar echo marks only when it is this close and nearer than the floor map explains by
   /// sonar_explained_m (the nearest wall in the cone): a 60 deg cone cannot say where in the
   /// cone the echo came from, and a wall at 30 deg would otherwise block the corridor ahead.
@@ -117,6 +127,8 @@ class Navigator {
   double LastPlanSeconds() const { return last_plan_s_; }
 
  private:
+  /// The length of the path from the robot's nearest point on it to its end.
+  double RemainingLength(const Eigen::Vector2d& robot) const;
   /// The first point of the path, from the robot's segment on, that the costmap now blocks.
   std::optional<Eigen::Vector2d> FirstBlocked(const Eigen::Vector2d& robot) const;
   nav::Plan Replan(const Eigen::Vector2d& from);

@@ -5,7 +5,9 @@
 //   turn at the corner and enter a room;
 // then prints a report against the truth the simulation knows.
 //   holonav-demo [--report report.json] [--speed X] [--seed N] [--map M.yaml] [--state-dir D]
-// --speed: times the wall clock (default 10; 1 = real time). Report keys: reached,
+//                [--obstacles N]
+// --speed: times the wall clock (default 10; 1 = real time). --obstacles: N people cross the
+// route and two boxes the map does not have stand on it (RouteObstacles). Report keys: reached,
 // goal_error_m, goal_error_deg, collisions, localization_error_max_m,
 // localization_error_rms_m, calibration_error_mm, calibration_error_mrad, alignment_error_m,
 // alignment_error_deg, duration_s (robot time), wall_s. Exit status: 0 all targets met
@@ -20,13 +22,17 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <map>
 #include <mutex>
+#include <random>
 #include <thread>
 
 #include "common/atomic_file.h"
 #include "geometry/rigid_transform.h"
+#include "map/map_io.h"
+#include "planning/grid_planner.h"
 #include "tools/args.h"
 #include "tools/sim_system.h"
 #include "tools/tool_main.h"
@@ -37,13 +43,15 @@ namespace {
 namespace beast = boost::beast;
 namespace bhttp = beast::http;
 using Eigen::Isometry3d;
+using Eigen::Vector2d;
 using Eigen::Vector3d;
 using nlohmann::json;
 
 constexpr const char* kTool = "holonav-demo";
 constexpr const char* kUsage =
     "usage: holonav-demo [--report report.json] [--speed X] [--seed N] [--map M.yaml] "
-    "[--state-dir D]\n";
+    "[--state-dir D] [--obstacles N]\n"
+    "  --obstacles N: N people cross the route and two boxes the map does not have stand on it\n";
 
 /// One JSON request to the page's API, as the browser sends it (with its session cookie, when
 /// it has one; a Set-Cookie in the answer replaces it).
@@ -80,8 +88,99 @@ Result<json> Call(unsigned short port, std::string* cookie, bhttp::verb verb,
   }
 }
 
+/// How far the floor map is free from p along the unit direction (up to max_m).
+double FreeRun(const nav::OccupancyGrid& map, const Vector2d& p, const Vector2d& dir,
+               double max_m) {
+  for (double d = 0.0; d <= max_m; d += 0.5 * map.resolution) {
+    const Vector2d q = p + d * dir;
+    const auto c = map.CellAt(q.x(), q.y());
+    if (!c || map.At(*c) != nav::kFree) return d;
+  }
+  return max_m;
+}
+
+/// `--obstacles N`: N people crossing the Fig. 7 route (0.5-1.4 m/s, waiting 1-4 s at the side;
+/// every second one stops in the middle of the way for 3-6 s) and two boxes the map does not
+/// have: one against the side of the route's narrowest passage of 1.8 m or more (a doorway),
+/// leaving 1.5 m of it, and one at the side of the first corridor, likewise. The route is the
+/// grid planner's on the floor map.
+Result<sim::SiteObstaclesOptions> RouteObstacles(const std::string& map_yaml, int people,
+                                                 std::uint64_t seed) {
+  auto map = nav::LoadMapServerMap(map_yaml);
+  if (!map) return Error{"cannot load the floor map: " + map.error()};
+  nav::CostmapOptions co;
+  co.inscribed_radius_m = 0.35;
+  nav::Costmap costmap(*map, co);
+  nav::GridPlanner planner(costmap);
+  const Vector2d stops[] = {{40.0, 45.0}, {33.0, 29.0}, {25.0, 18.0}};
+  std::vector<Vector2d> route;
+  for (int leg = 0; leg < 2; ++leg) {
+    const nav::Plan plan = planner.PlanPath(stops[leg], stops[leg + 1]);
+    if (!plan.found()) return Error{"--obstacles: the route has no path: " + plan.reason};
+    for (std::size_t i = 0; i + 1 < plan.path.size(); ++i) {  // every 0.1 m
+      const Vector2d a = plan.path[i], b = plan.path[i + 1];
+      for (double t = 0.0; t < (b - a).norm(); t += 0.1)
+        route.push_back(a + t * (b - a).normalized());
+    }
+  }
+  if (route.size() < 80) return Error{"--obstacles: the route is too short"};
+  auto normal_at = [&](std::size_t i) {
+    const Vector2d d = (route[std::min(i + 5, route.size() - 1)] - route[i >= 5 ? i - 5 : 0]);
+    return Vector2d(-d.y(), d.x()).normalized();
+  };
+  sim::SiteObstaclesOptions out;
+  // The narrowest passage at least 1.8 m wide (2 m from either end: a doorway), and a box
+  // against its left side leaving 1.5 m of it (the robot's 0.70 m with its padding, the marks'
+  // 0.10 m padding, willow's ragged 0.10 m cells and a margin): half-blocked, not closed.
+  std::size_t narrow = 0;
+  double narrowest = INFINITY;
+  for (std::size_t i = 20; i + 20 < route.size(); ++i) {
+    const Vector2d n = normal_at(i);
+    const double w = FreeRun(*map, route[i], n, 3.0) + FreeRun(*map, route[i], -n, 3.0);
+    if (w >= 1.8 && w < narrowest) {
+      narrowest = w;
+      narrow = i;
+    }
+  }
+  if (narrow > 0) {
+    const Vector2d n = normal_at(narrow);
+    const double left = FreeRun(*map, route[narrow], n, 3.0);
+    const double across = std::min(0.5 * narrowest, narrowest - 1.5);
+    const Vector2d d(n.y(), -n.x());
+    out.boxes.push_back({route[narrow] + (left - 0.5 * across - 0.02) * n, 0.6, across,
+                         std::atan2(d.y(), d.x()), 0.9});
+  }
+  // A box at the side of the first corridor, where it leaves 1.5 m.
+  for (std::size_t i = route.size() / 4; i < route.size() / 2; i += 5) {
+    const Vector2d n = normal_at(i);
+    const double left = FreeRun(*map, route[i], n, 3.0), right = FreeRun(*map, route[i], -n, 3.0);
+    if (left + right - 0.5 < 1.5 || (route[i] - route[narrow]).norm() < 3.0) continue;
+    const Vector2d d(n.y(), -n.x());
+    out.boxes.push_back({route[i] + (left - 0.27) * n, 0.8, 0.5, std::atan2(d.y(), d.x()), 1.1});
+    break;
+  }
+  std::mt19937_64 rng(seed * 7919 + 17);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  for (int k = 0; k < people; ++k) {
+    const std::size_t i = 30 + static_cast<std::size_t>(unit(rng) * (route.size() - 60));
+    const Vector2d n = normal_at(i);
+    const double left = FreeRun(*map, route[i], n, 2.5), right = FreeRun(*map, route[i], -n, 2.5);
+    sim::Walker w;
+    const Vector2d a = route[i] + std::max(0.0, left - 0.3) * n;
+    const Vector2d b = route[i] - std::max(0.0, right - 0.3) * n;
+    w.waypoints = k % 2 == 1 ? std::vector<Vector2d>{a, route[i], b} : std::vector<Vector2d>{a, b};
+    w.speed_mps = 0.5 + 0.9 * unit(rng);
+    w.pause_s = k % 2 == 1 ? 3.0 + 3.0 * unit(rng) : 1.0 + 3.0 * unit(rng);
+    w.start_s = 40.0 * unit(rng);
+    out.walkers.push_back(w);
+  }
+  if (Status st = out.Validate(); !st.ok) return Error{"--obstacles: " + st.message};
+  return out;
+}
+
 int Main(int argc, char** argv) {
-  auto args = tools::Args::Parse(argc, argv, 1, {"report", "speed", "seed", "map", "state-dir"},
+  auto args = tools::Args::Parse(argc, argv, 1,
+                                 {"report", "speed", "seed", "map", "state-dir", "obstacles"},
                                  {"headless", "help"});
   if (!args) return tools::Usage(kTool, args.error(), kUsage);
   if (args->Has("help")) {
@@ -93,6 +192,9 @@ int Main(int argc, char** argv) {
     return tools::Usage(kTool, "--speed must be in (0, 100]", kUsage);
   auto seed = args->Integer("seed", 1);
   if (!seed || *seed < 0) return tools::Usage(kTool, "--seed must be >= 0", kUsage);
+  auto obstacles = args->Integer("obstacles", 0);
+  if (!obstacles || *obstacles < 0 || *obstacles > 50)
+    return tools::Usage(kTool, "--obstacles must be in [0, 50]", kUsage);
   const std::string state_dir =
       args->Get("state-dir", (std::filesystem::temp_directory_path() / "holonav-demo").string());
   std::error_code ec;
@@ -115,6 +217,12 @@ int Main(int argc, char** argv) {
   options.sim.real_time = *speed == 1.0;
   options.sim.time_scale = *speed;
   options.companion_waits_for_code = true;
+  if (*obstacles > 0) {
+    auto placed =
+        RouteObstacles(options.config.service.map_yaml, static_cast<int>(*obstacles), *seed);
+    if (!placed) return tools::Fail(kTool, placed.error());
+    options.sim.obstacles = *placed;
+  }
   auto started = tools::SimSystem::Start(options);
   if (!started) return tools::Fail(kTool, started.error());
   tools::SimSystem& system = **started;
@@ -170,8 +278,14 @@ int Main(int argc, char** argv) {
   auto state = [&] { return Call(port, &cookie, bhttp::verb::get, "/api/state"); };
   auto wait_for = [&](const std::function<bool(const json&)>& done, double robot_seconds) {
     const double end = world.pepper.Now() + robot_seconds;
+    double next_trace = 0;
     while (world.pepper.Now() < end) {
       if (auto s = state(); s && done(*s)) return true;
+      if (std::getenv("HOLONAV_DEMO_TRACE") && world.pepper.Now() > next_trace) {
+        next_trace = world.pepper.Now() + 5;
+        const auto p = geometry::ToPlanar(world.pepper.TrueMapTFoot());
+        if (auto s = state()) std::fprintf(stderr, "t %.0f at %.2f %.2f %.2f %s | %s | %s\n", world.pepper.Now(), p.x(), p.y(), p.z(), (*s)["state"].dump().c_str(), (*s)["navigation"]["waiting"].dump().c_str(), (*s)["localization"]["state"].dump().c_str());
+      }
       std::this_thread::sleep_for(std::chrono::milliseconds(50));
     }
     return false;

@@ -72,8 +72,12 @@ Result<std::unique_ptr<ServiceHost>> ServiceHost::Start(service::HoloNavService&
                       [&] { code.set_value(raw->pairing_->NewCode(common::SteadySeconds())); });
     return code.get_future().get();
   });
-  service.AddStatusListener([raw](const service::ServiceStatus& status) {
+  service.AddStatusListener([raw, &service](const service::ServiceStatus& status) {
     nlohmann::json text = bridge::StringToJson(service::StatusToJson(status).dump());
+    // What the sensors see that the map does not have, with every status (at least 1 Hz).
+    const service::HoloNavService::LiveObstacles live = service.GetLiveObstacles();
+    nlohmann::json obstacles =
+        bridge::GridCellsToJson(status.time_s, live.resolution_m, live.cells);
     std::optional<nlohmann::json> path;
     {
       std::lock_guard<std::mutex> lock(raw->path_mutex_);
@@ -82,8 +86,10 @@ Result<std::unique_ptr<ServiceHost>> ServiceHost::Start(service::HoloNavService&
         path = bridge::PathToJson(status.time_s, status.navigation.path);
       }
     }
-    boost::asio::post(raw->io_, [raw, text = std::move(text), path = std::move(path)] {
+    boost::asio::post(raw->io_, [raw, text = std::move(text), path = std::move(path),
+                                 obstacles = std::move(obstacles)] {
       raw->bridge_->Broadcast("/holonav/status", text);
+      raw->bridge_->Broadcast("/holonav/obstacles", obstacles);
       if (path) raw->bridge_->Broadcast("/holonav/path", *path);
       raw->http_->PushState();
     });

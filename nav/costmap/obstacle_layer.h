@@ -33,8 +33,8 @@ struct ObstacleLayerOptions {
   /// still there (with 3 s the robot forgot the box it had just turned from, planned through it
   /// again and swung between two routes); a person who left is cleared by the next ray through
   /// their place, and one who left out of view is forgotten after this.
-  double decay_s = 30.0;
-  double surface_decay_s = 30.0;  ///< a mesh mark likewise (the mesh comes every ~5 s)
+  double decay_s = 10.0;
+  double surface_decay_s = 15.0;  ///< a mesh mark likewise (the mesh comes every ~5 s)
   /// Returns this close to a static obstacle are that obstacle (the wall seen through the
   /// sensor's noise, the localization and the mesh's alignment: 1.5 cells at 0.10 m).
   double static_margin_m = 0.15;

@@ -39,3 +39,6 @@ if(HOLONAV_WITH_NAOQI)
   set_target_properties(holonav-bench-naoqi PROPERTIES CXX_EXTENSIONS ON)
   target_compile_definitions(holonav-bench-naoqi PRIVATE HOLONAV_SHARED_DATA="${HOLONAV_SHARED_DATA}")
 endif()
+
+add_executable(holonav-bench-obstacles obstacles_bench.cc)
+target_link_libraries(holonav-bench-obstacles PRIVATE holonav_planning holonav_warnings)

@@ -59,9 +59,10 @@ function messages(ros, name, messageType, n = 1) {
 test('rosapi: the services tools call first answer, and an unknown one fails with a reason', async () => {
   const ros = await connect();
   const { topics, types } = await ask((ok, fail) => ros.getTopics(ok, fail));
-  for (const t of ['/holonav/device_pose', '/holonav/foot_pose', '/holonav/path', '/holonav/status', '/map', '/tf', '/hololens/pose'])
+  for (const t of ['/holonav/device_pose', '/holonav/foot_pose', '/holonav/path', '/holonav/obstacles', '/holonav/status', '/map', '/tf', '/hololens/pose'])
     assert.ok(topics.includes(t), `${t} in ${topics}`);
   assert.equal(types[topics.indexOf('/map')], 'nav_msgs/OccupancyGrid');
+  assert.equal(types[topics.indexOf('/holonav/obstacles')], 'nav_msgs/GridCells');
   assert.equal(await ask((ok, fail) => ros.getTopicType('/tf', ok, fail)), 'tf2_msgs/TFMessage');
   const raw = await ask((ok, fail) => ros.getTopicsAndRawTypes(ok, fail));
   const pose = raw.typedefs_full_text[raw.topics.indexOf('/holonav/foot_pose')];
@@ -86,6 +87,16 @@ test('/map is latched: a subscriber with the defaults gets the floor map at once
   assert.equal(map.data.length, map.info.width * map.info.height);
   assert.ok(map.data.includes(100) && map.data.includes(0) && map.data.includes(-1));
   assert.ok(Math.abs(map.info.resolution - 0.1) < 1e-6);
+  await closed(ros);
+});
+
+test('/holonav/obstacles: nav_msgs/GridCells in the map frame, sent with each status', async () => {
+  const ros = await connect();
+  const [cells] = await messages(ros, '/holonav/obstacles', 'nav_msgs/GridCells');
+  assert.equal(cells.header.frame_id, 'map');
+  assert.ok(Math.abs(cells.cell_width - 0.1) < 1e-6 && Math.abs(cells.cell_height - 0.1) < 1e-6);
+  assert.ok(Array.isArray(cells.cells));
+  for (const c of cells.cells) assert.ok(Number.isFinite(c.x) && Number.isFinite(c.y) && c.z === 0);
   await closed(ros);
 });
 

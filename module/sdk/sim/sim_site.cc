@@ -42,7 +42,12 @@ Result<std::unique_ptr<SimSite>> SimSite::Create(const std::string& map_yaml,
   s->sensors_ =
       std::make_unique<SimBaseSensors>(options.sensors, sdk::BaseSensorSpec{}, *s->grid_,
                                        s->obstacles_.get(), s->world_->pepper, s->world_->memory);
-  s->world_->pepper.AddStepListener([site](double now) { site->sensors_->OnStep(now); });
+  // People keep 0.8 m from the robot (its 0.25 m radius, their half-width and a step).
+  s->world_->pepper.AddStepListener([site](double now) {
+    const Eigen::Vector3d robot = site->world_->pepper.TrueMapTFoot().translation();
+    site->obstacles_->StepWalkers(site->world_->pepper.StepSeconds(), robot.head<2>(), 0.8);
+    site->sensors_->OnStep(now);
+  });
   s->mesh_period_s_ = options.mesh_period_s;
   s->mesh_update_radius_m_ = options.mesh_update_radius_m;
   // The mesh goes out on the robot's clock, from a step listener like the device's poses.

@@ -95,11 +95,27 @@ Eigen::Vector3d SiteObstacles::WalkerPose(std::size_t index, double t) const {
   return Eigen::Vector3d(w.waypoints[0].x(), w.waypoints[0].y(), heading(0, 1));
 }
 
+double SiteObstacles::WalkerClock(std::size_t i, double t) const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return clocks_.empty() ? t : clocks_[i];
+}
+
+void SiteObstacles::StepWalkers(double dt, const Eigen::Vector2d& robot, double keep_clear_m) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (clocks_.empty()) clocks_.assign(options_.walkers.size(), 0.0);
+  for (std::size_t i = 0; i < clocks_.size(); ++i) {
+    const double now = (WalkerPose(i, clocks_[i]).head<2>() - robot).norm();
+    const double next = (WalkerPose(i, clocks_[i] + dt).head<2>() - robot).norm();
+    if (next < keep_clear_m && next < now) continue;  // waits for the robot
+    clocks_[i] += dt;
+  }
+}
+
 std::vector<BoxObstacle> SiteObstacles::BoxesAt(double t) const {
   std::vector<BoxObstacle> boxes = options_.boxes;
   for (std::size_t i = 0; i < options_.walkers.size(); ++i) {
     const Walker& w = options_.walkers[i];
-    const Eigen::Vector3d pose = WalkerPose(i, t);
+    const Eigen::Vector3d pose = WalkerPose(i, WalkerClock(i, t));
     BoxObstacle b;
     b.centre = pose.head<2>();
     b.yaw_rad = pose.z();

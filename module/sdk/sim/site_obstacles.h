@@ -2,11 +2,14 @@
 // What stands on the simulated site's floor that its floor map does not have: boxes (a trolley,
 // a new cabinet) and people walking between waypoints. One model for everything that senses or
 // touches them: the base lasers and sonars (ray casting), the collision check of the base, and
-// the spatial mesh (their boxes at the time of each mesh update). Positions are a pure function
-// of time, so every reader sees the same world at the same instant.
-// Map frame, metres, seconds. Immutable after construction: safe to read from any thread.
+// the spatial mesh (their boxes at the time of each mesh update). A walker's position is a pure
+// function of its own clock; the clock runs with the world's except while the walker would step
+// closer than keep_clear_m to the robot (people do not walk into a robot: they wait for it),
+// which StepWalkers decides. Without StepWalkers the walkers' clocks are the time asked for.
+// Map frame, metres, seconds. Thread-safe (a lock around the walkers' clocks).
 
 #include <Eigen/Geometry>
+#include <mutex>
 #include <vector>
 
 #include "common/result.h"
@@ -60,9 +63,17 @@ class SiteObstacles {
   double RayCast(const Eigen::Vector2d& origin, const Eigen::Vector2d& dir, double max_range_m,
                  double t, double z_m) const;
   const SiteObstaclesOptions& Options() const { return options_; }
+  /// Advances each walker's clock by dt unless that would bring them closer to `robot` than
+  /// keep_clear_m (and closer than they are): from then on the walkers' positions are those of
+  /// their clocks, whatever time is asked for.
+  void StepWalkers(double dt, const Eigen::Vector2d& robot, double keep_clear_m);
 
  private:
+  /// Walker i's clock for the asked time t.
+  double WalkerClock(std::size_t i, double t) const;
   SiteObstaclesOptions options_;
+  mutable std::mutex mutex_;
+  std::vector<double> clocks_;                     ///< empty until StepWalkers
   std::vector<std::vector<double>> cumulative_m_;  ///< per walker: path length to each waypoint
 };
 
