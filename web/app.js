@@ -135,10 +135,13 @@ class MapView {
     this.canvas.width = Math.max(1, Math.round(rect.width * ratio));
     this.canvas.height = Math.max(1, Math.round(rect.height * ratio));
     this.ratio = ratio;
-    const s = this.zoom * Math.min(this.canvas.width / map.width, this.canvas.height / map.height);
+    // Fitted to the map's known part (a scanned map is mostly unknown grey round the building).
+    const b = map.bounds || { c0: 0, r0: 0, c1: map.width, r1: map.height };
+    const bw = b.c1 - b.c0, bh = b.r1 - b.r0;
+    const s = this.zoom * Math.min(this.canvas.width / bw, this.canvas.height / bh);
     this.scale = s;  // device pixels per cell
-    this.ox = (this.canvas.width - s * map.width) / 2;
-    this.oy = (this.canvas.height - s * map.height) / 2;
+    this.ox = (this.canvas.width - s * bw) / 2 - s * b.c0;
+    this.oy = (this.canvas.height - s * bh) / 2 - s * b.r0;
     const f = this.zoom > 1 && this.focus();
     if (f) {  // put the focus at the centre
       const cx = (f[0] - map.origin[0]) / map.resolution, cy = (f[1] - map.origin[1]) / map.resolution;
@@ -170,10 +173,12 @@ class MapView {
     c.imageSmoothingEnabled = false;
     c.drawImage(map.image, this.ox, this.oy, this.scale * map.width, this.scale * map.height);
   }
-  /// A robot (circle of Pepper's radius with a heading tick) at pose [x, y, yaw].
+  /// A robot at pose [x, y, yaw]: its footprint (a circle of Pepper's radius, to scale, at
+  /// least 7 px) and a wedge pointing where it faces.
   robot(pose, color, radius = 0.25) {
     if (!pose) return;
-    const c = this.ctx, [px, py] = this.toPixel(pose[0], pose[1]), r = Math.max(5, this.metres(radius));
+    const c = this.ctx, [px, py] = this.toPixel(pose[0], pose[1]);
+    const r = Math.max(7 * this.ratio, this.metres(radius));
     c.fillStyle = color;
     c.strokeStyle = '#fff';
     c.lineWidth = 2 * this.ratio;
@@ -181,10 +186,35 @@ class MapView {
     c.arc(px, py, r, 0, 2 * Math.PI);
     c.fill();
     c.stroke();
+    const a = pose[2], tip = 1.9 * r;
     c.beginPath();
-    c.moveTo(px, py);
-    c.lineTo(px + 2.2 * r * Math.cos(pose[2]), py - 2.2 * r * Math.sin(pose[2]));
+    c.moveTo(px + tip * Math.cos(a), py - tip * Math.sin(a));
+    c.lineTo(px + 0.7 * r * Math.cos(a + 2.3), py - 0.7 * r * Math.sin(a + 2.3));
+    c.lineTo(px + 0.7 * r * Math.cos(a - 2.3), py - 0.7 * r * Math.sin(a - 2.3));
+    c.closePath();
+    c.fillStyle = '#fff';
+    c.fill();
+    c.strokeStyle = color;
     c.stroke();
+  }
+  /// Square cells of `size` metres centred on the points, and dots at other points.
+  cells(points, size, color) {
+    const c = this.ctx, w = Math.max(2, this.metres(size));
+    c.fillStyle = color;
+    for (const [x, y] of points || []) {
+      const [px, py] = this.toPixel(x, y);
+      c.fillRect(px - w / 2, py - w / 2, w, w);
+    }
+  }
+  dots(points, color) {
+    const c = this.ctx, r = Math.max(2, 2 * this.ratio);
+    c.fillStyle = color;
+    for (const [x, y] of points || []) {
+      const [px, py] = this.toPixel(x, y);
+      c.beginPath();
+      c.arc(px, py, r, 0, 2 * Math.PI);
+      c.fill();
+    }
   }
   path(points, color) {
     if (!points || points.length < 2) return;
@@ -202,6 +232,31 @@ class MapView {
 
 const alignView = new MapView($('align-map'), () => guess && [guess.x, guess.y]);
 const navView = new MapView($('nav-map'), () => state && state.localization.map_T_foot);
+let obstacles = null;  // /api/obstacles: the live layer's cells and the laser returns
+
+/// The bounding box (image rows from the top, columns) of the map's known cells (not 205 grey).
+function knownBounds(image) {
+  const canvas = document.createElement('canvas');
+  canvas.width = image.width;
+  canvas.height = image.height;
+  const c = canvas.getContext('2d');
+  c.drawImage(image, 0, 0);
+  const data = c.getImageData(0, 0, image.width, image.height).data;
+  let c0 = image.width, r0 = image.height, c1 = -1, r1 = -1;
+  for (let r = 0; r < image.height; ++r) {
+    for (let col = 0; col < image.width; ++col) {
+      if (data[4 * (r * image.width + col)] === 205) continue;
+      if (col < c0) c0 = col;
+      if (col > c1) c1 = col;
+      if (r < r0) r0 = r;
+      if (r > r1) r1 = r;
+    }
+  }
+  if (c1 < 0) return null;
+  const margin = 10;  // cells
+  return { c0: Math.max(0, c0 - margin), r0: Math.max(0, r0 - margin),
+           c1: Math.min(image.width, c1 + 1 + margin), r1: Math.min(image.height, r1 + 1 + margin) };
+}
 
 /// map_T_world for the guess: the robot at the guess, wherever it is in the HoloLens world.
 function guessMapTWorld() {
@@ -246,6 +301,11 @@ function drawNavigation() {
   if (!map || !map.image.complete) return;
   navView.clear();
   if (!state) return;
+  if ($('nav-follow').checked && navView.zoom < 3) navView.zoom = 3;
+  if (obstacles) {
+    navView.cells(obstacles.cells, obstacles.cell_m, '#e67e22');
+    navView.dots(obstacles.returns, '#c0392b');
+  }
   navView.path(state.navigation.path, '#2d6cdf');
   const goal = goalDraft ? [goalDraft.x, goalDraft.y, goalDraft.yaw ?? 0] : state.navigation.goal;
   if (goal) navView.robot(goal, '#2e8b57', 0.15);
@@ -296,6 +356,10 @@ function update() {
   $('localization-state').textContent = state.localization.state;
   $('navigation-state').textContent = state.navigation.state;
   $('navigation-result').textContent = state.navigation.last_result;
+  // Why the robot stands still while it has a goal.
+  const waiting = state.navigation.state !== 'idle' ? (state.navigation.waiting || '') : '';
+  $('navigation-waiting').textContent = waiting;
+  $('navigation-waiting').hidden = !waiting;
   drawAlignment();
   drawNavigation();
 }
@@ -324,6 +388,22 @@ function showTab() {
   for (const a of document.querySelectorAll('#tabs a')) a.classList.toggle('active', a.dataset.tab === tab);
   if (tab === 'alignment') loadRender();
   update();
+}
+
+/// The live obstacles twice a second while the navigation view shows (a plain fetch: a poll
+/// must not clear or raise the page's error line).
+function pollObstacles() {
+  setInterval(async () => {
+    if ((location.hash || '#pairing') !== '#navigation' || !map) return;
+    try {
+      const response = await fetch('/api/obstacles');
+      if (!response.ok) return;
+      obstacles = await response.json();
+      drawNavigation();
+    } catch (error) {
+      // the next poll tries again
+    }
+  }, 500);
 }
 
 async function loadRender() {
@@ -419,6 +499,10 @@ async function start() {
     if (r) guess = null;  // the next state puts the guess on the aligned robot
   });
   $('accept-alignment').addEventListener('click', () => { location.hash = '#navigation'; });
+  $('nav-follow').addEventListener('change', () => {
+    if (!$('nav-follow').checked) navView.setZoom(1);
+    update();
+  });
   for (const [view, id] of [[alignView, 'align'], [navView, 'nav']]) {
     $(`${id}-zoom-in`).addEventListener('click', () => view.setZoom(view.zoom * 1.5));
     $(`${id}-zoom-out`).addEventListener('click', () => view.setZoom(view.zoom / 1.5));
@@ -444,12 +528,20 @@ async function start() {
 }
 
 /// After a login: the map, then the live state.
+let polling = false;
 async function loadAndConnect() {
+  if (!polling) {
+    polling = true;
+    pollObstacles();
+  }
   map = await api('GET', '/api/map');
   if (map) {
     const url = map.image;
     map.image = new Image();
-    map.image.onload = update;
+    map.image.onload = () => {
+      map.bounds = knownBounds(map.image);
+      update();
+    };
     map.image.src = url;
   }
   connectEvents();

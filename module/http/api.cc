@@ -184,6 +184,21 @@ ApiResponse Api::Route(const ApiRequest& request, const std::string& path) {
                       {"origin", {m.origin.x(), m.origin.y(), m.origin.z()}},
                       {"image", "/api/map.png"}});
   }
+  if (path == "/api/obstacles") {
+    if (method != "GET") return only("GET");
+    const auto live = service_.GetLiveObstacles();
+    auto points = [](const std::vector<Eigen::Vector2d>& in) {
+      json out = json::array();
+      for (const Eigen::Vector2d& p : in)
+        out.push_back({std::round(p.x() * 1000.0) / 1000.0, std::round(p.y() * 1000.0) / 1000.0});
+      return out;
+    };
+    return Json(200, {{"frame", "map"},
+                      {"time_s", live.time_s},
+                      {"cell_m", live.resolution_m},
+                      {"cells", points(live.cells)},
+                      {"returns", points(live.returns)}});
+  }
   if (path == "/api/map.png") {
     if (method != "GET") return only("GET");
     return {200, "image/png", map_png_, {}};

@@ -22,7 +22,6 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <cstdlib>
 #include <filesystem>
 #include <map>
 #include <mutex>
@@ -50,7 +49,7 @@ using nlohmann::json;
 constexpr const char* kTool = "holonav-demo";
 constexpr const char* kUsage =
     "usage: holonav-demo [--report report.json] [--speed X] [--seed N] [--map M.yaml] "
-    "[--state-dir D] [--obstacles N]\n"
+    "[--state-dir D] [--obstacles N] [--trace]\n"
     "  --obstacles N: N people cross the route and two boxes the map does not have stand on it\n";
 
 /// One JSON request to the page's API, as the browser sends it (with its session cookie, when
@@ -181,7 +180,7 @@ Result<sim::SiteObstaclesOptions> RouteObstacles(const std::string& map_yaml, in
 int Main(int argc, char** argv) {
   auto args = tools::Args::Parse(argc, argv, 1,
                                  {"report", "speed", "seed", "map", "state-dir", "obstacles"},
-                                 {"headless", "help"});
+                                 {"headless", "help", "trace"});
   if (!args) return tools::Usage(kTool, args.error(), kUsage);
   if (args->Has("help")) {
     std::printf("%s", kUsage);
@@ -192,6 +191,7 @@ int Main(int argc, char** argv) {
     return tools::Usage(kTool, "--speed must be in (0, 100]", kUsage);
   auto seed = args->Integer("seed", 1);
   if (!seed || *seed < 0) return tools::Usage(kTool, "--seed must be >= 0", kUsage);
+  const bool trace = args->Has("trace");  // every 5 s of robot time: where, state, why waiting
   auto obstacles = args->Integer("obstacles", 0);
   if (!obstacles || *obstacles < 0 || *obstacles > 50)
     return tools::Usage(kTool, "--obstacles must be in [0, 50]", kUsage);
@@ -281,10 +281,14 @@ int Main(int argc, char** argv) {
     double next_trace = 0;
     while (world.pepper.Now() < end) {
       if (auto s = state(); s && done(*s)) return true;
-      if (std::getenv("HOLONAV_DEMO_TRACE") && world.pepper.Now() > next_trace) {
+      if (trace && world.pepper.Now() > next_trace) {
         next_trace = world.pepper.Now() + 5;
         const auto p = geometry::ToPlanar(world.pepper.TrueMapTFoot());
-        if (auto s = state()) std::fprintf(stderr, "t %.0f at %.2f %.2f %.2f %s | %s | %s\n", world.pepper.Now(), p.x(), p.y(), p.z(), (*s)["state"].dump().c_str(), (*s)["navigation"]["waiting"].dump().c_str(), (*s)["localization"]["state"].dump().c_str());
+        if (auto s = state())
+          std::fprintf(stderr, "t %.0f at %.2f %.2f %.2f %s | %s | %s\n", world.pepper.Now(), p.x(),
+                       p.y(), p.z(), (*s)["state"].dump().c_str(),
+                       (*s)["navigation"]["waiting"].dump().c_str(),
+                       (*s)["localization"]["state"].dump().c_str());
       }
       std::this_thread::sleep_for(std::chrono::milliseconds(50));
     }

@@ -16,6 +16,7 @@
 
 #include "../unit/test_dir.h"
 #include "geometry/rigid_transform.h"
+#include "sdk/base_sensors.h"
 #include "sdk/naoqi/fake_naoqi.h"
 #include "sdk/naoqi/holonav_qi.h"
 #include "sdk/naoqi/naoqi_robot.h"
@@ -236,6 +237,19 @@ TEST(NaoqiMemory, EventsArriveIntactWithMapsListsBoolsIntsAndStrings) {
   ASSERT_TRUE(WaitFor([&] { return other.load(); }));
   std::lock_guard<std::mutex> lock(mutex);
   EXPECT_EQ(received.size(), values.size() + 2);
+}
+
+TEST(NaoqiMemory, TheBaseLasersAndSonarsComeInOneGetListData) {
+  Fixture f;
+  // The simulated robot writes its lasers and sonars as the DCM does; the adapter reads all 92
+  // values in one ALMemory.getListData, as naoqi_driver does.
+  const Result<std::vector<double>> values = sdk::ReadBaseSensorValues(*f.memory);
+  ASSERT_TRUE(values.ok()) << values.error();
+  EXPECT_EQ(f.LastCall(), "ALMemory.getListData(92 keys)");
+  const auto scan = sdk::DecodeBaseScan(*values, {});
+  ASSERT_TRUE(scan.ok()) << scan.error();
+  EXPECT_GT(scan->laser_returns, 0);  // willow's corridor walls, within 3 m
+  EXPECT_THROW(f.memory->getListData({"Device/NoSuchKey"}), std::out_of_range);
 }
 
 TEST(NaoqiTablet, ShowsHidesAndNamesTheRobot) {

@@ -151,11 +151,15 @@ test('navigation: tap a goal, the robot arrives', async () => {
   await drag('nav-map', goal, [goal[0] - 1.0, goal[1] - 1.2]);  // tap, drag for the heading
   await until((s) => s.navigation.state === 'navigating', 5000, 'navigating');
   await page.waitForTimeout(1500);
-  await page.click('#nav-zoom-in');  // follow the robot for the picture, then the whole map again
-  await page.click('#nav-zoom-in');
+  await page.check('#nav-follow');  // follow the robot for the picture, then the whole map again
+  // What the sensors see, as the page draws it: the laser returns (the corridor's walls).
+  const live = await page.evaluate(async () => (await fetch('/api/obstacles')).json());
+  assert.equal(live.frame, 'map');
+  assert.ok(Array.isArray(live.cells), JSON.stringify(live));
+  assert.ok(live.returns.length > 0, 'no laser returns while driving down a corridor');
+  await page.waitForTimeout(600);  // a poll has drawn them
   await shot('6-navigation-moving');
-  await page.click('#nav-zoom-out');
-  await page.click('#nav-zoom-out');
+  await page.uncheck('#nav-follow');
   const done = await until((s) => s.navigation.state === 'idle', 120000, 'the goal');
   assert.equal(done.navigation.last_result, 'goal reached');
   const p = done.localization.map_T_foot;
