@@ -34,8 +34,8 @@ Status NavigatorOptions::Validate() const {
     return Status::Failure("navigation replan_period_s must be in [0, 10] s");
   if (!(non_negative(sensor_latency_s) && sensor_latency_s <= 1.0))
     return Status::Failure("navigation sensor_latency_s must be in [0, 1] s");
-  if (!(max_scan_turn_rate > 0.0 && std::isfinite(max_scan_turn_rate)))
-    return Status::Failure("navigation max_scan_turn_rate must be > 0");
+  if (!(turn_tolerance_m > 0.0 && std::isfinite(turn_tolerance_m)))
+    return Status::Failure("navigation turn_tolerance_m must be > 0");
   if (!non_negative(sonar_mark_range_m) || !non_negative(sonar_explained_m))
     return Status::Failure("navigation sonar ranges must be >= 0");
   if (!(non_negative(surface_min_height_m) && surface_max_height_m > surface_min_height_m &&
@@ -105,7 +105,6 @@ bool Navigator::MapExplainsEcho(const Eigen::Vector2d& origin, double yaw, doubl
 
 void Navigator::AddBaseScan(const sdk::BaseScan& scan, const Eigen::Vector3d& map_pose_at_read,
                             const Eigen::Vector3d& velocity, double now_s) {
-  if (std::abs(velocity.z()) > options_.max_scan_turn_rate) return;  // too unsure where
   // Where the robot was when the frame was taken: back along its velocity by the latency.
   const double dt = options_.sensor_latency_s;
   const double yaw_then = map_pose_at_read.z() - velocity.z() * dt;
@@ -116,11 +115,19 @@ void Navigator::AddBaseScan(const sdk::BaseScan& scan, const Eigen::Vector3d& ma
   std::vector<nav::ObstacleRay> rays;
   rays.reserve(scan.rays.size());
   last_returns_.clear();
+  // How far a return is placed well enough while turning (see turn_tolerance_m).
+  const double turn = std::abs(velocity.z()) * std::max(dt, 1e-3);
+  const double trusted_m = turn > 0.0 ? options_.turn_tolerance_m / turn : INFINITY;
   for (const sdk::SensorRay& r : scan.rays) {
     nav::ObstacleRay ray;
     ray.origin = InMap(pose, r.origin);
     ray.end = InMap(pose, r.end);
     ray.hit = r.hit;
+    const double length = (ray.end - ray.origin).norm();
+    if (length > trusted_m) {  // only what is near enough: clear up to there, mark nothing
+      ray.end = ray.origin + (ray.end - ray.origin) * (trusted_m / length);
+      ray.hit = false;
+    }
     ray.width_rad = r.sonar ? 0.0 : sensor_spec_.segment_width_rad;
     if (r.sonar) {
       // A sonar only marks an echo that is near and that the map does not explain; it never

@@ -45,10 +45,12 @@ struct NavigatorOptions {
   /// A frame seen new at a read was taken since the previous read (one control period, 0.1 s):
   /// placed at the pose this long before the read (the mean age), from the base's velocity.
   double sensor_latency_s = 0.05;
-  /// Frames read while the base turns faster than this are left out: ALMemory gives no stamp,
-  /// and +-0.05 s of age at 1 rad/s puts a return 3 m away 15 cm off (a wall seen as an
-  /// obstacle beside it); at 0.4 rad/s, 6 cm.
-  double max_scan_turn_rate = 0.4;
+  /// ALMemory gives no stamp: a frame's age is known to +-sensor_latency_s, which while the base
+  /// turns at w moves a return at range r by up to w * latency * r. Returns are used only out
+  /// to where that stays under turn_tolerance_m (1 m at 1 rad/s; all of them below 0.33 rad/s);
+  /// beyond, the ray only clears up to there. (Leaving turning frames out instead left the
+  /// robot blind while it turned, and it met a person who had stepped in meanwhile.)
+  double turn_tolerance_m = 0.05;
   /// A sonar echo marks only when it is this close and nearer than the floor map explains by
   /// sonar_explained_m (the nearest wall in the cone): a 60 deg cone cannot say where in the
   /// cone the echo came from, and a wall at 30 deg would otherwise block the corridor ahead.

@@ -400,12 +400,22 @@ int Main(int argc, char** argv) {
   robot.join();
 
   const Vector3d final_pose = geometry::ToPlanar(world.pepper.TrueMapTFoot());
+  // Where the robot ended against what stands on the floor (after a collision: what it hit).
+  double nearest_obstacle = INFINITY;
+  for (const sim::BoxObstacle& b : system.Sim().Site().Obstacles().BoxesAt(world.pepper.Now())) {
+    const Vector2d q = final_pose.head<2>() - b.centre;
+    const double c = std::cos(b.yaw_rad), s = std::sin(b.yaw_rad);
+    const Vector2d in_box(std::abs(c * q.x() + s * q.y()) - 0.5 * b.length_m,
+                          std::abs(-s * q.x() + c * q.y()) - 0.5 * b.width_m);
+    nearest_obstacle = std::min(nearest_obstacle, in_box.cwiseMax(0.0).norm());
+  }
   const Vector3d goal = legs[1].goal;
   json report{
       {"reached", reached},
       {"goal_error_m", (final_pose.head<2>() - goal.head<2>()).norm()},
       {"goal_error_deg", std::abs(geometry::WrapAngle(final_pose.z() - goal.z())) * 180.0 / M_PI},
       {"collisions", world.pepper.CollisionCount()},
+      {"nearest_obstacle_m", nearest_obstacle},
       {"localization_error_max_m", max_error},
       {"localization_error_rms_m", count ? std::sqrt(sum_sq / count) : NAN},
       {"localization_samples", count},

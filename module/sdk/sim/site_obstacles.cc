@@ -106,8 +106,13 @@ void SiteObstacles::StepWalkers(double dt, const Eigen::Vector2d& robot, double 
   for (std::size_t i = 0; i < clocks_.size(); ++i) {
     const double now = (WalkerPose(i, clocks_[i]).head<2>() - robot).norm();
     const double next = (WalkerPose(i, clocks_[i] + dt).head<2>() - robot).norm();
-    if (next < keep_clear_m && next < now) continue;  // waits for the robot
-    clocks_[i] += dt;
+    if (next >= keep_clear_m || next >= now) {
+      clocks_[i] += dt;
+      continue;
+    }
+    // In the robot's way: wait, and step back the way they came if it comes closer still.
+    const double back = (WalkerPose(i, std::max(0.0, clocks_[i] - dt)).head<2>() - robot).norm();
+    if (now < keep_clear_m && back > now) clocks_[i] = std::max(0.0, clocks_[i] - dt);
   }
 }
 

@@ -4,8 +4,8 @@
 // touches them: the base lasers and sonars (ray casting), the collision check of the base, and
 // the spatial mesh (their boxes at the time of each mesh update). A walker's position is a pure
 // function of its own clock; the clock runs with the world's except while the walker would step
-// closer than keep_clear_m to the robot (people do not walk into a robot: they wait for it),
-// which StepWalkers decides. Without StepWalkers the walkers' clocks are the time asked for.
+// closer than keep_clear_m to the robot (people do not walk into a robot: they wait for it, and
+// step back the way they came when it comes closer still), which StepWalkers decides. Without StepWalkers the walkers' clocks are the time asked for.
 // Map frame, metres, seconds. Thread-safe (a lock around the walkers' clocks).
 
 #include <Eigen/Geometry>
