@@ -224,6 +224,43 @@ std::optional<Eigen::Vector2d> Navigator::FirstBlocked(const Eigen::Vector2d& ro
   return std::nullopt;
 }
 
+std::optional<Eigen::Vector2d> Navigator::BackAway(const Eigen::Vector3d& pose) const {
+  const Eigen::Vector2d robot = pose.head<2>();
+  const auto here = map_.CellAt(robot.x(), robot.y());
+  // Only when it is the live layer that hems the robot in (the map's walls are the planner's).
+  if (!here || costmap_->StaticData()[costmap_->Index(*here)] >= nav::kInscribedCost)
+    return std::nullopt;
+  // The nearest live cell within reach, and the way directly away from it.
+  const int reach = static_cast<int>(std::ceil(0.6 / map_.resolution));
+  double nearest = INFINITY;
+  Eigen::Vector2d from = robot;
+  for (int dy = -reach; dy <= reach; ++dy) {
+    for (int dx = -reach; dx <= reach; ++dx) {
+      const nav::Cell c{here->x + dx, here->y + dy};
+      if (!costmap_->Contains(c) || !costmap_->Live(c)) continue;
+      const double d = (map_.CellCenter(c) - robot).norm();
+      if (d < nearest) {
+        nearest = d;
+        from = map_.CellCenter(c);
+      }
+    }
+  }
+  if (!std::isfinite(nearest) || nearest <= 0.0) return std::nullopt;
+  const Eigen::Vector2d away = (robot - from) / nearest;
+  // Each step of the way 0.2 m out must be free and no costlier than where the robot is.
+  std::uint8_t previous = costmap_->CostAt(robot.x(), robot.y());
+  for (double d = 0.05; d <= 0.2 + 1e-9; d += 0.05) {
+    const Eigen::Vector2d p = robot + d * away;
+    const std::uint8_t cost = costmap_->CostAt(p.x(), p.y());
+    if (cost >= nav::kLethalCost || cost > previous) return std::nullopt;
+    previous = cost;
+  }
+  const double speed = std::min(0.1, dwa_options_.max_speed);
+  const double c = std::cos(pose.z()), s = std::sin(pose.z());
+  const Eigen::Vector2d v_in_map = speed * away;
+  return Eigen::Vector2d(c * v_in_map.x() + s * v_in_map.y(), -s * v_in_map.x() + c * v_in_map.y());
+}
+
 double Navigator::RemainingLength(const Eigen::Vector2d& robot) const {
   if (path_.size() < 2) return INFINITY;
   std::size_t nearest = 0;
@@ -315,6 +352,19 @@ Navigator::Cycle Navigator::Step(const Eigen::Vector3d& pose, const Eigen::Vecto
       waiting_since_.reset();  // moves again next cycle on the new path
       cycle.reason = "replanned around an obstacle at " + Where(closed_at_);
       return cycle;
+    }
+    if (plan.status == nav::PlanStatus::kStartOccupied) {
+      // Too close to something the map does not have (a person stepped up to the robot): back
+      // away from it, slowly, so that a plan can start again.
+      if (auto away = BackAway(pose)) {
+        cycle.kind = Cycle::Kind::kMove;
+        cycle.command.status = nav::DwaCommand::Status::kMoving;
+        cycle.command.vx = away->x();
+        cycle.command.vy = away->y();
+        next_replan_s_ = now_s;  // plan again as soon as there is room
+        cycle.reason = "waiting: backing away from an obstacle next to the robot";
+        return cycle;
+      }
     }
     if (now_s - *waiting_since_ >= options_.blocked_wait_s) {
       cycle.kind = Cycle::Kind::kBlocked;

@@ -10,7 +10,8 @@
 // something now stands on it, the path is planned again from the robot. When no path exists
 // (a person in a doorway, a box across a corridor) the robot waits, replanning every
 // replan_period_s, for up to blocked_wait_s (the person may step aside), then the goal ends
-// "blocked: ..." with where the way is closed.
+// "blocked: ..." with where the way is closed. When a person stepped up so close that no plan
+// can start, the robot backs away from them at 0.1 m/s while the way out is free.
 // Not thread-safe: its owner serialises calls (the service holds its lock around them), except
 // CheckGoal, which reads only the static layer (never written after construction).
 
@@ -129,6 +130,9 @@ class Navigator {
   double LastPlanSeconds() const { return last_plan_s_; }
 
  private:
+  /// The velocity (robot frame, 0.1 m/s) straight away from the nearest live obstacle cell when
+  /// the live layer alone hems the robot in and the way out is free; nullopt otherwise.
+  std::optional<Eigen::Vector2d> BackAway(const Eigen::Vector3d& pose) const;
   /// The length of the path from the robot's nearest point on it to its end.
   double RemainingLength(const Eigen::Vector2d& robot) const;
   /// The first point of the path, from the robot's segment on, that the costmap now blocks.

@@ -100,8 +100,8 @@ Result<HoloNavConfig> ConfigFromJson(const json& j, const std::string& base_dir)
   HoloNavConfig c;
   const Section top(j, "");
   HOLONAV_TRY(top.CheckKnown({"map", "calibration_file", "token_file", "bridge", "http", "robot",
-                              "calibration", "navigation", "nominal_head_T_device", "web_url",
-                              "operator_key_file", "localization"}));
+                              "obstacles", "calibration", "navigation", "nominal_head_T_device",
+                              "web_url", "operator_key_file", "localization"}));
   HOLONAV_TRY(top.String("map", &c.service.map_yaml));
   if (c.service.map_yaml.empty()) return Error{"map: missing (the floor map's map_server YAML)"};
   c.service.map_yaml = Resolve(base_dir, c.service.map_yaml);
@@ -142,15 +142,32 @@ Result<HoloNavConfig> ConfigFromJson(const json& j, const std::string& base_dir)
   c.http.web_root = Resolve(base_dir, c.http.web_root);
   if (top.Has("robot")) {
     const Section r(j["robot"], "robot");
-    HOLONAV_TRY(r.CheckKnown({"radius_m", "inflation_radius_m", "max_speed", "max_angular_speed",
-                              "goal_tolerance_m", "goal_tolerance_rad"}));
-    HOLONAV_TRY(r.Number("radius_m", 0.05, 1.0, &c.service.costmap.inscribed_radius_m));
+    HOLONAV_TRY(r.CheckKnown({"radius_m", "footprint_padding_m", "inflation_radius_m", "max_speed",
+                              "max_angular_speed", "goal_tolerance_m", "goal_tolerance_rad"}));
+    // The costmap's inscribed radius is the base's radius plus its padding.
+    double radius_m = c.service.costmap.inscribed_radius_m - c.service.footprint_padding_m;
+    HOLONAV_TRY(r.Number("radius_m", 0.05, 1.0, &radius_m));
+    HOLONAV_TRY(r.Number("footprint_padding_m", 0.0, 0.5, &c.service.footprint_padding_m));
+    c.service.costmap.inscribed_radius_m = radius_m + c.service.footprint_padding_m;
     HOLONAV_TRY(r.Number("inflation_radius_m", 0.05, 3.0, &c.service.costmap.inflation_radius_m));
     HOLONAV_TRY(r.Number("max_speed", 0.05, 0.55, &c.service.dwa.max_speed));
     HOLONAV_TRY(r.Number("max_angular_speed", 0.1, 2.0, &c.service.dwa.max_wz));
     HOLONAV_TRY(r.Number("goal_tolerance_m", 0.02, 1.0, &c.service.dwa.goal_tolerance_m));
     HOLONAV_TRY(r.Number("goal_tolerance_rad", 0.02, 1.0, &c.service.dwa.goal_tolerance_rad));
     c.service.dwa.max_vy = std::min(c.service.dwa.max_vy, c.service.dwa.max_speed);
+  }
+  if (top.Has("obstacles")) {
+    const Section o(j["obstacles"], "obstacles");
+    HOLONAV_TRY(o.CheckKnown({"blocked_wait_s", "decay_s", "mesh_radius_m", "sensor_slow_after_s",
+                              "sensor_stop_after_s"}));
+    auto& n = c.service.navigation;
+    HOLONAV_TRY(o.Number("blocked_wait_s", 0.0, 600.0, &n.blocked_wait_s));
+    HOLONAV_TRY(o.Number("decay_s", 0.5, 600.0, &n.obstacles.decay_s));
+    HOLONAV_TRY(o.Number("mesh_radius_m", 0.0, 10.0, &n.surface_radius_m));
+    HOLONAV_TRY(o.Number("sensor_slow_after_s", 0.1, 10.0, &c.service.sensor_slow_after_s));
+    HOLONAV_TRY(o.Number("sensor_stop_after_s", 0.1, 30.0, &c.service.sensor_stop_after_s));
+    if (c.service.sensor_stop_after_s < c.service.sensor_slow_after_s)
+      return Error{"obstacles.sensor_stop_after_s must be >= obstacles.sensor_slow_after_s"};
   }
   if (top.Has("calibration")) {
     const Section k(j["calibration"], "calibration");

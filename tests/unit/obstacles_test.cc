@@ -370,5 +370,31 @@ TEST(Navigator, TheMeshMarksATableTheLasersPassUnderButNotTheMapsWalls) {
   EXPECT_TRUE(off.ObstacleCells().empty());
 }
 
+TEST(Navigator, BacksAwayFromAPersonWhoSteppedUpToTheRobot) {
+  const nav::OccupancyGrid map = Room(100, 100, 0.05);
+  nav::CostmapOptions costmap;
+  costmap.inscribed_radius_m = 0.35;
+  service::Navigator navigator(map, costmap, {});
+  const Vector3d pose(2.0, 2.5, 0.0);  // facing +x
+  ASSERT_TRUE(navigator.Start(pose.head<2>(), Vector3d(4.0, 2.5, 0.0)).ok());
+  // A person 0.3 m ahead: the robot's own cell is now within the inscribed radius.
+  sdk::BaseScan scan;
+  for (double y = -0.1; y <= 0.1 + 1e-9; y += 0.05) {
+    sdk::SensorRay ray;
+    ray.origin = Vector2d(0.056, 0.0);
+    ray.end = Vector2d(0.3, y);
+    ray.hit = true;
+    scan.rays.push_back(ray);
+  }
+  navigator.AddBaseScan(scan, pose, Vector3d::Zero(), 1.0);
+  navigator.UpdateLayer(1.0);
+  const auto cycle = navigator.Step(pose, Vector3d::Zero(), 1.0, 0.35);
+  ASSERT_EQ(cycle.kind, service::Navigator::Cycle::Kind::kMove) << cycle.reason;
+  EXPECT_NE(cycle.reason.find("backing away"), std::string::npos) << cycle.reason;
+  EXPECT_LT(cycle.command.vx, -0.05);  // backwards, away from them
+  EXPECT_LT(std::abs(cycle.command.vy), 0.03);
+  EXPECT_LE(std::hypot(cycle.command.vx, cycle.command.vy), 0.1 + 1e-9);
+}
+
 }  // namespace
 }  // namespace holonav

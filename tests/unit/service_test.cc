@@ -434,7 +434,22 @@ TEST(ServiceConfig, DefaultsUnknownKeysAndBadValues) {
   EXPECT_EQ(ok->bridge.port, 9090);
   EXPECT_EQ(ok->http.port, 8080);
   EXPECT_EQ(ok->service.dwa.goal_tolerance_m, 0.05);
+  EXPECT_DOUBLE_EQ(ok->service.costmap.inscribed_radius_m, 0.35);  // 0.25 m + 0.10 m padding
+  auto obstacles = ConfigFromJson(
+      nlohmann::json{{"map", "m.yaml"},
+                     {"robot", {{"radius_m", 0.3}, {"footprint_padding_m", 0.05}}},
+                     {"obstacles", {{"blocked_wait_s", 5}, {"sensor_stop_after_s", 2}}}},
+      "");
+  ASSERT_TRUE(obstacles.ok()) << obstacles.error();
+  EXPECT_DOUBLE_EQ(obstacles->service.costmap.inscribed_radius_m, 0.35);
+  EXPECT_EQ(obstacles->service.navigation.blocked_wait_s, 5.0);
+  EXPECT_EQ(obstacles->service.sensor_stop_after_s, 2.0);
   auto error = [](const nlohmann::json& j) { return ConfigFromJson(j, "").error(); };
+  EXPECT_NE(error({{"map", "m.yaml"}, {"obstacles", {{"sensor_stop_after_s", 0.2}}}})
+                .find("sensor_stop_after_s must be >="),
+            std::string::npos);
+  EXPECT_NE(error({{"map", "m.yaml"}, {"obstacles", {{"decay", 1}}}}).find("unknown key"),
+            std::string::npos);
   EXPECT_NE(error(nlohmann::json::object()).find("map: missing"), std::string::npos);
   EXPECT_NE(error({{"map", "m.yaml"}, {"brigde", {}}}).find("brigde: unknown key"),
             std::string::npos);
