@@ -10,6 +10,7 @@
 
 #include "costmap/costmap.h"
 #include "costmap/obstacle_layer.h"
+#include "geometry/rigid_transform.h"
 #include "planning/grid_planner.h"
 #include "sdk/base_sensors.h"
 #include "sdk/sim/sim_base_sensors.h"
@@ -257,11 +258,7 @@ struct Drive {
     costmap.inscribed_radius_m = 0.35;
     navigator = std::make_unique<service::Navigator>(map_, costmap, nav::DwaOptions{}, options);
   }
-  Vector3d Pose() const {
-    const Eigen::Isometry3d T = pepper->TrueMapTFoot();
-    return Vector3d(T.translation().x(), T.translation().y(),
-                    std::atan2(T.linear()(1, 0), T.linear()(0, 0)));
-  }
+  Vector3d Pose() const { return geometry::ToPlanar(pepper->TrueMapTFoot()); }
   /// Drives until the goal ends (reached or blocked) or `timeout_s`; every cycle's kind.
   std::vector<service::Navigator::Cycle> Run(const Vector3d& goal, double timeout_s) {
     std::vector<service::Navigator::Cycle> cycles;

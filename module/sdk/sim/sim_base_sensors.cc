@@ -3,6 +3,8 @@
 #include <cmath>
 #include <limits>
 
+#include "geometry/rigid_transform.h"
+
 namespace holonav::sim {
 
 namespace {
@@ -85,9 +87,9 @@ double SimBaseSensors::TrueRange(const Eigen::Vector2d& origin, const Eigen::Vec
 }
 
 void SimBaseSensors::WriteLasers(double now_s) {
-  const Eigen::Isometry3d map_T_foot = pepper_.TrueMapTFoot();
-  const Eigen::Vector2d foot(map_T_foot.translation().x(), map_T_foot.translation().y());
-  const double foot_yaw = std::atan2(map_T_foot.linear()(1, 0), map_T_foot.linear()(0, 0));
+  const Eigen::Vector3d map_T_foot = geometry::ToPlanar(pepper_.TrueMapTFoot());
+  const Eigen::Vector2d foot = map_T_foot.head<2>();
+  const double foot_yaw = map_T_foot.z();
   const double cast_range = spec_.laser_max_range_m + 0.5;
   std::vector<double> values;
   values.reserve(sdk::LaserKeys().size());
@@ -129,9 +131,9 @@ void SimBaseSensors::WriteLasers(double now_s) {
 }
 
 void SimBaseSensors::WriteSonars(double now_s) {
-  const Eigen::Isometry3d map_T_foot = pepper_.TrueMapTFoot();
-  const Eigen::Vector2d foot(map_T_foot.translation().x(), map_T_foot.translation().y());
-  const double foot_yaw = std::atan2(map_T_foot.linear()(1, 0), map_T_foot.linear()(0, 0));
+  const Eigen::Vector3d map_T_foot = geometry::ToPlanar(pepper_.TrueMapTFoot());
+  const Eigen::Vector2d foot = map_T_foot.head<2>();
+  const double foot_yaw = map_T_foot.z();
   std::vector<double> values;
   for (const sdk::SensorMount& m : spec_.sonars) {
     const double c = std::cos(foot_yaw), s = std::sin(foot_yaw);
