@@ -220,6 +220,7 @@ TEST_F(HttpServerTest, WithoutTheKeyEveryCallButStopIs401AndLeaksNothing) {
                         {bhttp::verb::get, "/api/map", ""},
                         {bhttp::verb::get, "/api/map.png", ""},
                         {bhttp::verb::get, "/api/render", ""},
+                        {bhttp::verb::get, "/api/obstacles", ""},
                         {bhttp::verb::post, "/api/pair", ""},
                         {bhttp::verb::post, "/api/calibration", R"({"method": "two-rotation"})"},
                         {bhttp::verb::delete_, "/api/calibration", ""},
