@@ -55,6 +55,9 @@ class Costmap {
   bool Traversable(const Cell& c) const { return Contains(c) && Cost(c) < kInscribedCost; }
   /// Distance (m) from a cell to the nearest obstacle, as the inflation saw it.
   double ObstacleDistance(const Cell& c) const { return distance_m_[Index(c)]; }
+  /// Distance (m) from a cell to the nearest obstacle of the static and run-time layers (the
+  /// live layer left out): what tells a return off the map's wall from one off a new obstacle.
+  double StaticObstacleDistance(const Cell& c) const { return static_distance_m_[Index(c)]; }
 
   /// Run-time obstacle layer: a disc on the map (metres); Reinflate() applies it.
   void AddObstacleDisc(double x, double y, double radius_m);
