@@ -729,13 +729,14 @@ void HoloNavService::ControlCycle(double now) {
           std::snprintf(age, sizeof age, "%.1f s", nav.sensor_age_s);
           cycle.reason = "waiting: the base lasers have not updated for " + std::string(age) +
                          " (the robot cannot see what is in its way)";
+          cycle.waiting = true;
         }
         command = cycle.command;
         if (cycle.replanned) {
           nav.path = navigator_->Path();
           ++nav.replans;
         }
-        nav.waiting = cycle.kind == Navigator::Cycle::Kind::kWait ? cycle.reason : "";
+        nav.waiting = cycle.waiting ? cycle.reason : "";
         switch (cycle.kind) {
           case Navigator::Cycle::Kind::kMove:
             action = Action::kMove;

@@ -190,10 +190,10 @@ std::vector<Eigen::Vector2d> Navigator::ObstacleCells() const {
   return centres;
 }
 
-std::optional<Eigen::Vector2d> Navigator::FirstBlocked(const Eigen::Vector2d& robot) const {
-  if (path_.size() < 2) return std::nullopt;
-  // The segment nearest the robot, then along the path from the robot's projection on it; the
-  // robot's own footprint is DWA's to judge (a person beside the robot inflates its cell).
+Navigator::PathCheck Navigator::CheckPath(const Eigen::Vector2d& robot) const {
+  PathCheck check;
+  if (path_.size() < 2) return check;
+  // The segment nearest the robot, then along the path from the robot's projection on it.
   std::size_t nearest = 0;
   double best = INFINITY, best_t = 0.0;
   for (std::size_t i = 0; i + 1 < path_.size(); ++i) {
@@ -210,6 +210,7 @@ std::optional<Eigen::Vector2d> Navigator::FirstBlocked(const Eigen::Vector2d& ro
   }
   const double skip = costmap_->Options().inscribed_radius_m;
   const double step = 0.5 * map_.resolution;
+  bool free_so_far = costmap_->CostAt(robot.x(), robot.y()) < nav::kInscribedCost;
   double travelled = 0.0;
   for (std::size_t i = nearest; i + 1 < path_.size(); ++i) {
     const Eigen::Vector2d ab = path_[i + 1] - path_[i];
@@ -217,11 +218,16 @@ std::optional<Eigen::Vector2d> Navigator::FirstBlocked(const Eigen::Vector2d& ro
     for (double s = (i == nearest ? best_t * length : 0.0); s <= length; s += step) {
       const Eigen::Vector2d p = path_[i] + (length > 0 ? ab * (s / length) : ab);
       travelled += step;
-      if (travelled < skip) continue;
-      if (costmap_->CostAt(p.x(), p.y()) >= nav::kInscribedCost) return p;
+      const bool blocked = costmap_->CostAt(p.x(), p.y()) >= nav::kInscribedCost;
+      if (blocked) free_so_far = false;
+      if (free_so_far) check.free_m = travelled;
+      if (blocked && travelled >= skip) {
+        check.closed_at = p;
+        return check;
+      }
     }
   }
-  return std::nullopt;
+  return check;
 }
 
 std::optional<Eigen::Vector2d> Navigator::BackAway(const Eigen::Vector3d& pose) const {
@@ -286,74 +292,81 @@ nav::Plan Navigator::Replan(const Eigen::Vector2d& from) {
   return plan;
 }
 
+nav::DwaCommand Navigator::Capped(nav::DwaCommand command, double max_speed_mps) {
+  const double speed = std::hypot(command.vx, command.vy);
+  if (speed > max_speed_mps && speed > 0.0) {
+    const double f = std::max(0.0, max_speed_mps) / speed;  // same path, slower
+    command.vx *= f;
+    command.vy *= f;
+    command.wz *= f;
+  }
+  return command;
+}
+
 Navigator::Cycle Navigator::Step(const Eigen::Vector3d& pose, const Eigen::Vector3d& velocity,
                                  double now_s, double max_speed_mps) {
   Cycle cycle;
   const Eigen::Vector2d robot = pose.head<2>();
-  if (path_.empty() && !waiting_since_) {  // taken while the way was closed (Start)
-    waiting_since_ = now_s;
-    next_replan_s_ = now_s + options_.replan_period_s;
-  }
-  // Is the way still open? Something on the rest of the path, or DWA finding no admissible
-  // velocity, closes it until a new plan opens another.
-  std::optional<Eigen::Vector2d> blocked_at = FirstBlocked(robot);
-  if (!blocked_at && !waiting_since_) {
+  // Is the way open? Something on the rest of the path, DWA finding no admissible velocity, or
+  // no path at all (a goal taken while the way was closed: Start) closes it.
+  const PathCheck check = CheckPath(robot);
+  bool dwa_blocked = false;
+  if (!check.closed_at && !path_.empty()) {
     cycle.command = dwa_->Compute(pose, velocity, true);
     switch (cycle.command.status) {
       case nav::DwaCommand::Status::kGoalReached:
         cycle.kind = Cycle::Kind::kGoalReached;
         cycle.reason = "goal reached";
+        waiting_since_.reset();
         return cycle;
-      case nav::DwaCommand::Status::kMoving: {
-        cycle.kind = Cycle::Kind::kMove;
-        const double speed = std::hypot(cycle.command.vx, cycle.command.vy);
-        if (speed > max_speed_mps && speed > 0.0) {
-          const double f = max_speed_mps / speed;  // same path, slower
-          cycle.command.vx *= f;
-          cycle.command.vy *= f;
-          cycle.command.wz *= f;
-        }
+      case nav::DwaCommand::Status::kMoving:
+        cycle.kind = Cycle::Kind::kMove;  // open (again: the person stepped aside): go on
+        cycle.command = Capped(cycle.command, max_speed_mps);
+        waiting_since_.reset();
         return cycle;
-      }
       case nav::DwaCommand::Status::kStopped:
         cycle.kind = Cycle::Kind::kWait;
+        cycle.waiting = waiting_since_.has_value();
+        if (cycle.waiting) cycle.reason = "waiting: the way is closed at " + Where(closed_at_);
         return cycle;
       case nav::DwaCommand::Status::kBlocked:
-        blocked_at = robot;  // something right at the robot
+        dwa_blocked = true;  // something right at the robot
         break;
     }
   }
-  // The way is closed (or was): plan again now, then every replan_period_s while waiting.
+  // The way is closed (or was): plan again now (a goal Start took without a path: in a
+  // replan period), then every replan_period_s while waiting.
   if (!waiting_since_) {
     waiting_since_ = now_s;
-    next_replan_s_ = now_s;
+    next_replan_s_ = path_.empty() ? now_s + options_.replan_period_s : now_s;
   }
-  if (blocked_at) closed_at_ = *blocked_at;
+  if (check.closed_at) closed_at_ = *check.closed_at;
+  if (dwa_blocked) closed_at_ = robot;
   cycle.command = nav::DwaCommand{};
   cycle.kind = Cycle::Kind::kWait;
+  cycle.waiting = true;
   if (now_s + 1e-9 >= next_replan_s_) {
     next_replan_s_ = now_s + options_.replan_period_s;
     const nav::Plan plan = Replan(robot);
     const double remaining = RemainingLength(robot);
     const bool detour = plan.found() && std::isfinite(remaining) &&
                         plan.length > options_.detour_factor * remaining + options_.detour_margin_m;
-    if (detour && now_s - *waiting_since_ < options_.detour_wait_s) {
+    if (plan.found() && !(detour && now_s - *waiting_since_ < options_.detour_wait_s)) {
+      dwa_->SetPath(plan.path, goal_.z());
+      path_ = plan.path;
+      cycle.replanned = true;
+      cycle.waiting = false;
+      waiting_since_.reset();  // moves again next cycle on the new path
+      cycle.reason = "replanned around an obstacle at " + Where(closed_at_);
+      return cycle;
+    }
+    if (detour) {
       char text[160];
       std::snprintf(text, sizeof text,
                     "waiting: the way is closed at %s; the way around is %.0f m, not %.0f m",
                     Where(closed_at_).c_str(), plan.length, remaining);
       cycle.reason = text;
-      return cycle;
-    }
-    if (plan.found()) {
-      dwa_->SetPath(plan.path, goal_.z());
-      path_ = plan.path;
-      cycle.replanned = true;
-      waiting_since_.reset();  // moves again next cycle on the new path
-      cycle.reason = "replanned around an obstacle at " + Where(closed_at_);
-      return cycle;
-    }
-    if (plan.status == nav::PlanStatus::kStartOccupied) {
+    } else if (plan.status == nav::PlanStatus::kStartOccupied) {
       // Too close to something the map does not have (a person stepped up to the robot): back
       // away from it, slowly, so that a plan can start again.
       if (auto away = BackAway(pose)) {
@@ -366,8 +379,9 @@ Navigator::Cycle Navigator::Step(const Eigen::Vector3d& pose, const Eigen::Vecto
         return cycle;
       }
     }
-    if (now_s - *waiting_since_ >= options_.blocked_wait_s) {
+    if (!detour && now_s - *waiting_since_ >= options_.blocked_wait_s) {
       cycle.kind = Cycle::Kind::kBlocked;
+      cycle.waiting = false;
       char waited[32];
       std::snprintf(waited, sizeof waited, "%.0f s", now_s - *waiting_since_);
       cycle.reason = "blocked: no way to the goal for " + std::string(waited) +
@@ -376,8 +390,24 @@ Navigator::Cycle Navigator::Step(const Eigen::Vector3d& pose, const Eigen::Vecto
       return cycle;
     }
   }
-  cycle.reason = "waiting: the way is closed at " + Where(closed_at_) +
-                 " (an obstacle the map does not have; waiting for it to move)";
+  if (cycle.reason.empty())
+    cycle.reason = "waiting: the way is closed at " + Where(closed_at_) +
+                   " (an obstacle the map does not have; waiting for it to move)";
+  // Meanwhile, on along the path towards where it is closed, braking to stop approach_stop_m
+  // short of its first blocked point (v^2 = 2 a d, less the distance one control period covers);
+  // not when the robot itself stands too near something.
+  if (check.closed_at && !path_.empty()) {
+    const double room = check.free_m - options_.approach_stop_m -
+                        std::hypot(velocity.x(), velocity.y()) * dwa_options_.control_period_s;
+    if (room > 0.0) {
+      const nav::DwaCommand command = dwa_->Compute(pose, velocity, true);
+      if (command.status == nav::DwaCommand::Status::kMoving) {
+        cycle.kind = Cycle::Kind::kMove;
+        cycle.command = Capped(command, std::min(max_speed_mps,
+                                                 std::sqrt(2.0 * dwa_options_.linear_accel * room)));
+      }
+    }
+  }
   return cycle;
 }
 

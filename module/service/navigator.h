@@ -10,7 +10,9 @@
 // something now stands on it, the path is planned again from the robot. When no path exists
 // (a person in a doorway, a box across a corridor) the robot waits, replanning every
 // replan_period_s, for up to blocked_wait_s (the person may step aside), then the goal ends
-// "blocked: ..." with where the way is closed. When a person stepped up so close that no plan
+// "blocked: ..." with where the way is closed. While it waits it goes on along the path to
+// approach_stop_m short of where the way is closed, and it goes on at once when the path is
+// free again. When a person stepped up so close that no plan
 // can start, the robot backs away from them at 0.1 m/s while the way out is free.
 // Not thread-safe: its owner serialises calls (the service holds its lock around them), except
 // CheckGoal, which reads only the static layer (never written after construction).
@@ -43,6 +45,13 @@ struct NavigatorOptions {
   double detour_factor = 1.5;
   double detour_margin_m = 5.0;
   double detour_wait_s = 8.0;
+  /// While the way is closed ahead, the robot goes on along the path and stops this far (path
+  /// length) before the first point where its centre would be within the inscribed radius of
+  /// the obstacle: with a 0.5 m person and the 0.10 m mark padding, about 1 m from the person's
+  /// centre, outside the 0.8 m a person keeps from the robot. Waiting near the obstacle rather
+  /// than where it was first seen (up to the lasers' 3 m) makes the wait end sooner: the robot
+  /// goes on as soon as the path is free again, braking at DWA's linear_accel towards this point.
+  double approach_stop_m = 0.3;
   /// A frame seen new at a read was taken since the previous read (one control period, 0.1 s):
   /// placed at the pose this long before the read (the mean age), from the base's velocity.
   double sensor_latency_s = 0.05;
@@ -115,6 +124,9 @@ class Navigator {
     } kind = Kind::kWait;
     nav::DwaCommand command;
     std::string reason;
+    /// The way is closed and the robot waits for it (reason says why and where), whether it
+    /// stands still (kWait) or moves meanwhile (kMove: towards the obstacle, or backing away).
+    bool waiting = false;
     bool replanned = false;  ///< Path() changed this cycle
   };
   /// One control cycle at `pose` (map x, y, yaw) with the base's `velocity` (vx, vy, wz, robot
@@ -135,8 +147,18 @@ class Navigator {
   std::optional<Eigen::Vector2d> BackAway(const Eigen::Vector3d& pose) const;
   /// The length of the path from the robot's nearest point on it to its end.
   double RemainingLength(const Eigen::Vector2d& robot) const;
-  /// The first point of the path, from the robot's segment on, that the costmap now blocks.
-  std::optional<Eigen::Vector2d> FirstBlocked(const Eigen::Vector2d& robot) const;
+  /// The rest of the path against the costmap, from the robot's projection on it.
+  struct PathCheck {
+    /// The first point the costmap blocks beyond the robot's inscribed radius (nearer, a person
+    /// beside the robot inflates its own cell: DWA's to judge); none when the way is open.
+    std::optional<Eigen::Vector2d> closed_at;
+    /// How far along the path (m) it is free from the robot on, the robot's own cell included
+    /// (0 when the robot stands in an inscribed cell).
+    double free_m = 0.0;
+  };
+  PathCheck CheckPath(const Eigen::Vector2d& robot) const;
+  /// The command capped at `max_speed_mps` (direction and curvature kept).
+  static nav::DwaCommand Capped(nav::DwaCommand command, double max_speed_mps);
   nav::Plan Replan(const Eigen::Vector2d& from);
   /// Does the floor map explain a sonar echo at `range` from `origin` along `yaw`?
   bool MapExplainsEcho(const Eigen::Vector2d& origin, double yaw, double range) const;

@@ -10,7 +10,8 @@
 // route and two boxes the map does not have stand on it (RouteObstacles). Report keys: reached,
 // goal_error_m, goal_error_deg, collisions, localization_error_max_m,
 // localization_error_rms_m, calibration_error_mm, calibration_error_mrad, alignment_error_m,
-// alignment_error_deg, duration_s (robot time), wall_s. Exit status: 0 all targets met
+// alignment_error_deg, duration_s (robot time), navigation_s (robot time from the first goal
+// to the end), wall_s. Exit status: 0 all targets met
 // (goal within 0.10 m and 5 deg, no collision, localization error <= 10 cm), 1 not,
 // 2 bad usage.
 
@@ -369,6 +370,7 @@ int Main(int argc, char** argv) {
   const Leg legs[] = {{"4/5 navigating down the long corridor to the corner", {33.0, 29.0, -2.2}},
                       {"5/5 turning at the corner and entering the room", {25.0, 18.0, -2.3}}};
   bool reached = failure.empty();
+  double navigation_start = NAN;  // robot time the first goal was sent
   for (const Leg& leg : legs) {
     if (!failure.empty()) break;
     step(leg.what);
@@ -377,6 +379,7 @@ int Main(int argc, char** argv) {
     // ("initializing: waiting for robot data"), as an operator would see on the page.
     wait_for([](const json& s) { return s["localization"]["state"] == "ok"; }, 30.0);
     driving = true;
+    if (std::isnan(navigation_start)) navigation_start = world.pepper.Now();
     if (auto r = Call(port, &cookie, bhttp::verb::post, "/api/goal",
                       {{"x", leg.goal.x()}, {"y", leg.goal.y()}, {"yaw", leg.goal.z()}});
         !r) {
@@ -427,6 +430,7 @@ int Main(int argc, char** argv) {
       {"alignment_error_deg", alignment_deg},
       {"reanchors", system.Service().GetStatus().alignment.reanchors},
       {"duration_s", world.pepper.Now() - robot_start},
+      {"navigation_s", world.pepper.Now() - navigation_start},
       {"wall_s",
        std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count()},
       {"speed", *speed},
@@ -449,7 +453,7 @@ int Main(int argc, char** argv) {
       "  calibration error           %.2f mm, %.2f mrad\n"
       "  alignment error             %.4f m, %.3f deg (at the device)\n"
       "  re-anchorings               %d\n"
-      "  duration                    %.0f s robot time, %.0f s wall\n"
+      "  duration                    %.0f s robot time (%.0f s of it navigating), %.0f s wall\n"
       "  targets                     %s\n",
       static_cast<long long>(*seed), *speed, reached ? "yes" : "no",
       failure.empty() ? "" : (" (" + failure + ")").c_str(), report["goal_error_m"].get<double>(),
@@ -457,7 +461,8 @@ int Main(int argc, char** argv) {
       count ? std::sqrt(sum_sq / count) : NAN, count, emitted,
       emitted ? 100.0 * static_cast<double>(not_ok) / emitted : 0.0, calibration_mm,
       calibration_mrad, alignment_m, alignment_deg, report["reanchors"].get<int>(),
-      report["duration_s"].get<double>(), report["wall_s"].get<double>(), met ? "met" : "NOT met");
+      report["duration_s"].get<double>(), world.pepper.Now() - navigation_start,
+      report["wall_s"].get<double>(), met ? "met" : "NOT met");
   if (args->Has("report")) {
     if (Status s = common::WriteFileAtomically(args->Get("report", ""), report.dump(2) + "\n");
         !s.ok)

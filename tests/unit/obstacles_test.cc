@@ -147,6 +147,27 @@ TEST(ObstacleLayer, ARayClearsWhatItPassesAndMarksWhatItHits) {
   EXPECT_FALSE(costmap.Live(*map.CellAt(2.0, 2.5)));
 }
 
+TEST(ObstacleLayer, AReturnNextToAnEarlierMarkIsMarkedWithItsPadding) {
+  // A person 2 m ahead, then (the next frame) 8 cm nearer: the new return is within the static
+  // margin of the old mark, which is no wall. (Measuring that margin to every obstacle, live
+  // ones included, dropped such returns, while the rays cleared the padding in front of the old
+  // mark: the mark wore away from the robot's side frame by frame.)
+  const nav::OccupancyGrid map = Room(100, 100, 0.05);
+  nav::Costmap costmap(map, {});
+  nav::ObstacleLayer layer(costmap);  // mark padding 0.10 m, static margin 0.15 m
+  const Vector2d robot(1.0, 2.5);
+  layer.AddRays({{robot, Vector2d(3.0, 2.5), true}}, 0.0);
+  layer.Apply(0.0);
+  layer.AddRays({{robot, Vector2d(2.92, 2.5), true}}, 0.15);
+  layer.Apply(0.15);
+  EXPECT_TRUE(costmap.Live(*map.CellAt(2.92, 2.5)));
+  EXPECT_TRUE(costmap.Live(*map.CellAt(2.84, 2.5))) << "the padding in front of the new return";
+  // Next to the map's wall (x 4.95 m) a return is still the wall's.
+  layer.AddRays({{robot, Vector2d(4.88, 2.5), true}}, 0.3);
+  layer.Apply(0.3);
+  EXPECT_FALSE(costmap.Live(*map.CellAt(4.88, 2.5)));
+}
+
 TEST(ObstacleLayer, TheMeshsMarksStayWhenTheLasersPassUnderThem) {
   const nav::OccupancyGrid map = Room(100, 100, 0.05);
   nav::Costmap costmap(map, {});
@@ -265,27 +286,35 @@ struct Drive {
     EXPECT_TRUE(navigator->Start(Pose().head<2>(), goal).ok());
     const double end = pepper->Now() + timeout_s;
     while (pepper->Now() < end) {
-      const std::vector<double> v = pepper->getRobotVelocity();
-      const Vector3d velocity(v[0], v[1], v[2]);
-      auto values = sdk::ReadBaseSensorValues(memory);
-      if (values.ok()) {
-        auto scan = sdk::DecodeBaseScan(*values, {});
-        if (scan.ok()) navigator->AddBaseScan(*scan, Pose(), velocity, pepper->Now());
-      }
-      navigator->UpdateLayer(pepper->Now());
-      cycles.push_back(navigator->Step(Pose(), velocity, pepper->Now(), 0.35));
+      cycles.push_back(Cycle());
       const auto& c = cycles.back();
-      if (c.kind == service::Navigator::Cycle::Kind::kMove) {
-        pepper->move(c.command.vx, c.command.vy, c.command.wz);
-      } else {
-        pepper->stopMove();
-      }
       if (c.kind == service::Navigator::Cycle::Kind::kGoalReached ||
           c.kind == service::Navigator::Cycle::Kind::kBlocked)
         break;
-      pepper->Advance(0.1);
     }
     return cycles;
+  }
+  /// One control cycle: read the lasers, update the layer, step the navigator, command the
+  /// base, and let 0.1 s pass (not after the goal ended).
+  service::Navigator::Cycle Cycle() {
+    const std::vector<double> v = pepper->getRobotVelocity();
+    const Vector3d velocity(v[0], v[1], v[2]);
+    auto values = sdk::ReadBaseSensorValues(memory);
+    if (values.ok()) {
+      auto scan = sdk::DecodeBaseScan(*values, {});
+      if (scan.ok()) navigator->AddBaseScan(*scan, Pose(), velocity, pepper->Now());
+    }
+    navigator->UpdateLayer(pepper->Now());
+    const service::Navigator::Cycle c = navigator->Step(Pose(), velocity, pepper->Now(), 0.35);
+    if (c.kind == service::Navigator::Cycle::Kind::kMove) {
+      pepper->move(c.command.vx, c.command.vy, c.command.wz);
+    } else {
+      pepper->stopMove();
+    }
+    if (c.kind != service::Navigator::Cycle::Kind::kGoalReached &&
+        c.kind != service::Navigator::Cycle::Kind::kBlocked)
+      pepper->Advance(0.1);
+    return c;
   }
   const nav::OccupancyGrid& map_;
   sim::SiteObstacles obstacles;
@@ -316,6 +345,48 @@ TEST(Navigator, WaitsForAPersonInTheDoorwayTheRobotWantsThenGoesThrough) {
   EXPECT_GT(waited, 20) << "the robot should have waited for the person (>2 s)";
   EXPECT_EQ(drive.pepper->CollisionCount(), 0);
   EXPECT_LT((drive.Pose().head<2>() - Vector2d(8.0, 3.0)).norm(), 0.11);
+}
+
+TEST(Navigator, GoesOnTowardsAPersonInTheCorridorStopsShortAndGoesOnWhenTheyStepAside) {
+  // An 11 x 1.4 m corridor; a person steps into its middle at x = 6 m, stands there 20 s, and
+  // steps back to the side (y 0.2 m, where the robot can pass).
+  const nav::OccupancyGrid map = Room(220, 28, 0.05);
+  sim::SiteObstaclesOptions people;
+  sim::Walker w;
+  w.waypoints = {Vector2d(6.0, 0.2), Vector2d(6.0, 0.7)};
+  w.speed_mps = 1.0;
+  w.pause_s = 20.0;
+  people.walkers.push_back(w);
+  service::NavigatorOptions options;
+  options.blocked_wait_s = 40.0;
+  Drive drive(map, people, Vector3d(1.0, 0.7, 0.0), options);
+  ASSERT_TRUE(drive.navigator->Start(drive.Pose().head<2>(), Vector3d(10.0, 0.7, 0.0)).ok());
+  // Where the robot stood while the person stood in its way, and when it moved again.
+  double x_while_blocked = NAN, moved_again_s = NAN, t = 0.0;
+  bool reached = false;
+  for (; t < 60.0 && !reached; t = drive.pepper->Now()) {
+    const auto c = drive.Cycle();
+    reached = c.kind == service::Navigator::Cycle::Kind::kGoalReached;
+    ASSERT_NE(c.kind, service::Navigator::Cycle::Kind::kBlocked) << c.reason;
+    if (t > 18.0 && t < 20.5) {
+      EXPECT_TRUE(c.waiting) << "t " << t << ": " << c.reason;
+      x_while_blocked = drive.Pose().x();
+    }
+    if (t > 20.6 && std::isnan(moved_again_s) && drive.Pose().x() > x_while_blocked + 0.02)
+      moved_again_s = t;
+  }
+  EXPECT_TRUE(reached);
+  EXPECT_EQ(drive.pepper->CollisionCount(), 0);
+  // It went on from where it first saw the person (up to the lasers' 3 m) to about 1 m from
+  // their centre: approach_stop_m short of the blocked point, which is the robot's inscribed
+  // radius and the marks' padding (0.45 m) beyond the person's 0.15 m half depth.
+  const double gap = 6.0 - x_while_blocked;
+  EXPECT_GT(gap, 0.8) << "too close to the person";
+  EXPECT_LT(gap, 1.4) << "the robot stopped where it first saw the person";
+  // The person is out of the way at 21.1 s (y = 0.2 m): the robot goes on within a laser frame
+  // and a control period or two, not at the next replanning.
+  ASSERT_FALSE(std::isnan(moved_again_s));
+  EXPECT_LT(moved_again_s, 21.1 + 0.5);
 }
 
 TEST(Navigator, ABoxAcrossTheOnlyDoorwayEndsTheGoalBlockedWithWhere) {
