@@ -12,11 +12,13 @@
 //     robot): each update replaces the surface marks within its radius (a table top the lasers
 //     pass under stays until the mesh no longer has it).
 // A mark not seen again for decay_s (lasers) or surface_decay_s (mesh) is dropped: what moved
-// out of every sensor's view does not block forever. Returns within static_margin_m of a static
-// obstacle are the wall itself and not marked (the static layer has it).
+// out of every sensor's view does not block forever. Returns within static_margin_m (and half a
+// cell's diagonal) of a static obstacle are the wall itself and not marked (the static layer has
+// it).
 // Units: metres and seconds; points in the floor map's frame. Not thread-safe.
 
 #include <Eigen/Core>
+#include <cmath>
 #include <cstdint>
 #include <optional>
 #include <vector>
@@ -35,8 +37,12 @@ struct ObstacleLayerOptions {
   /// their place, and one who left out of view is forgotten after this.
   double decay_s = 10.0;
   double surface_decay_s = 15.0;  ///< a mesh mark likewise (the mesh comes every ~5 s)
-  /// Returns this close to a static obstacle are that obstacle (the wall seen through the
-  /// sensor's noise, the localization and the mesh's alignment: 1.5 cells at 0.10 m).
+  /// Returns this close to a static obstacle's cell, beyond half the cell's diagonal (distances
+  /// are between cell centres, and the wall's surface may be anywhere in its cell: 0.07 m at
+  /// willow's 0.10 m cells), are that obstacle: the wall seen through the laser's noise (2
+  /// sigma 0.04 m), the localization's error (up to 0.055 m in the demo) and a frame's unknown
+  /// age (up to 0.035 m at 0.35 m/s): 0.13 m, rounded up. (Without the half cell, returns off
+  /// willow's walls were marked, and their inflation closed doorways on an empty site.)
   double static_margin_m = 0.15;
   /// Each return marks the cells within this distance, not only its own (Nav2's footprint
   /// padding): a live obstacle's place is known only to the sensor's noise (2 cm), the
@@ -84,6 +90,11 @@ class ObstacleLayer {
   static constexpr float kNever = -1e30f;
   /// The time origin of the stored times (the first now_s seen).
   double Epoch(double now_s);
+  /// How near a static obstacle's cell centre a return is that obstacle: static_margin_m and
+  /// half a cell's diagonal.
+  double WallMargin() const {
+    return options_.static_margin_m + 0.5 * std::sqrt(2.0) * costmap_.Map().resolution;
+  }
   void Touch(std::size_t index);  ///< remember the cell for the next Apply
   /// `t`: seconds since the epoch.
   bool Marked(std::size_t index, double t) const {
