@@ -252,19 +252,35 @@ std::optional<Eigen::Vector2d> Navigator::BackAway(const Eigen::Vector3d& pose) 
     }
   }
   if (!std::isfinite(nearest) || nearest <= 0.0) return std::nullopt;
-  const Eigen::Vector2d away = (robot - from) / nearest;
-  // Each step of the way 0.2 m out must be free and no costlier than where the robot is.
-  std::uint8_t previous = costmap_->CostAt(robot.x(), robot.y());
-  for (double d = 0.05; d <= 0.2 + 1e-9; d += 0.05) {
-    const Eigen::Vector2d p = robot + d * away;
-    const std::uint8_t cost = costmap_->CostAt(p.x(), p.y());
-    if (cost >= nav::kLethalCost || cost > previous) return std::nullopt;
-    previous = cost;
+  // Straight away from it, or (a wall behind the robot) up to 90 deg to either side of that:
+  // the first direction whose every step 0.2 m out is free of obstacles, keeps the robot's
+  // centre outside the map's inscribed radius and, within 0.1 m of that, comes no nearer the
+  // map's walls.
+  const double away_yaw = std::atan2(robot.y() - from.y(), robot.x() - from.x());
+  auto wall_distance = [&](const Eigen::Vector2d& p) {
+    const auto cell = map_.CellAt(p.x(), p.y());
+    return cell ? costmap_->StaticObstacleDistance(*cell) : 0.0;
+  };
+  const double inscribed = costmap_->Options().inscribed_radius_m;
+  for (const double turn : {0.0, 0.5, -0.5, 1.0, -1.0, 1.5, -1.5}) {  // rad
+    const Eigen::Vector2d away(std::cos(away_yaw + turn), std::sin(away_yaw + turn));
+    double previous = wall_distance(robot);
+    bool open = true;
+    for (double d = 0.05; d <= 0.2 + 1e-9 && open; d += 0.05) {
+      const Eigen::Vector2d p = robot + d * away;
+      const double wall = wall_distance(p);
+      open = costmap_->CostAt(p.x(), p.y()) < nav::kLethalCost && wall > inscribed &&
+             (wall >= previous - 1e-6 || wall > inscribed + 0.1);
+      previous = wall;
+    }
+    if (!open) continue;
+    const double speed = std::min(0.1, dwa_options_.max_speed);
+    const double c = std::cos(pose.z()), s = std::sin(pose.z());
+    const Eigen::Vector2d v_in_map = speed * away;
+    return Eigen::Vector2d(c * v_in_map.x() + s * v_in_map.y(),
+                           -s * v_in_map.x() + c * v_in_map.y());
   }
-  const double speed = std::min(0.1, dwa_options_.max_speed);
-  const double c = std::cos(pose.z()), s = std::sin(pose.z());
-  const Eigen::Vector2d v_in_map = speed * away;
-  return Eigen::Vector2d(c * v_in_map.x() + s * v_in_map.y(), -s * v_in_map.x() + c * v_in_map.y());
+  return std::nullopt;
 }
 
 double Navigator::RemainingLength(const Eigen::Vector2d& robot) const {
@@ -339,6 +355,7 @@ Navigator::Cycle Navigator::Step(const Eigen::Vector3d& pose, const Eigen::Vecto
   if (!waiting_since_) {
     waiting_since_ = now_s;
     next_replan_s_ = path_.empty() ? now_s + options_.replan_period_s : now_s;
+    wait_reason_.clear();
   }
   if (check.closed_at) closed_at_ = *check.closed_at;
   if (dwa_blocked) closed_at_ = robot;
@@ -356,8 +373,14 @@ Navigator::Cycle Navigator::Step(const Eigen::Vector3d& pose, const Eigen::Vecto
       path_ = plan.path;
       cycle.replanned = true;
       cycle.waiting = false;
-      waiting_since_.reset();  // moves again next cycle on the new path
+      waiting_since_.reset();
       cycle.reason = "replanned around an obstacle at " + Where(closed_at_);
+      // On along the new path at once (stopping for a cycle would make the base jerk).
+      const nav::DwaCommand command = dwa_->Compute(pose, velocity, true);
+      if (command.status == nav::DwaCommand::Status::kMoving) {
+        cycle.kind = Cycle::Kind::kMove;
+        cycle.command = Capped(command, max_speed_mps);
+      }
       return cycle;
     }
     if (detour) {
@@ -365,7 +388,7 @@ Navigator::Cycle Navigator::Step(const Eigen::Vector3d& pose, const Eigen::Vecto
       std::snprintf(text, sizeof text,
                     "waiting: the way is closed at %s; the way around is %.0f m, not %.0f m",
                     Where(closed_at_).c_str(), plan.length, remaining);
-      cycle.reason = text;
+      wait_reason_ = text;
     } else if (plan.status == nav::PlanStatus::kStartOccupied) {
       // Too close to something the map does not have (a person stepped up to the robot): back
       // away from it, slowly, so that a plan can start again.
@@ -390,9 +413,10 @@ Navigator::Cycle Navigator::Step(const Eigen::Vector3d& pose, const Eigen::Vecto
       return cycle;
     }
   }
-  if (cycle.reason.empty())
-    cycle.reason = "waiting: the way is closed at " + Where(closed_at_) +
-                   " (an obstacle the map does not have; waiting for it to move)";
+  cycle.reason = !wait_reason_.empty()
+                     ? wait_reason_
+                     : "waiting: the way is closed at " + Where(closed_at_) +
+                           " (an obstacle the map does not have; waiting for it to move)";
   // Meanwhile, on along the path towards where it is closed, braking to stop approach_stop_m
   // short of its first blocked point (v^2 = 2 a d, less the distance one control period covers);
   // not when the robot itself stands too near something.
@@ -403,8 +427,8 @@ Navigator::Cycle Navigator::Step(const Eigen::Vector3d& pose, const Eigen::Vecto
       const nav::DwaCommand command = dwa_->Compute(pose, velocity, true);
       if (command.status == nav::DwaCommand::Status::kMoving) {
         cycle.kind = Cycle::Kind::kMove;
-        cycle.command = Capped(command, std::min(max_speed_mps,
-                                                 std::sqrt(2.0 * dwa_options_.linear_accel * room)));
+        cycle.command = Capped(
+            command, std::min(max_speed_mps, std::sqrt(2.0 * dwa_options_.linear_accel * room)));
       }
     }
   }

@@ -142,8 +142,9 @@ class Navigator {
   double LastPlanSeconds() const { return last_plan_s_; }
 
  private:
-  /// The velocity (robot frame, 0.1 m/s) straight away from the nearest live obstacle cell when
-  /// the live layer alone hems the robot in and the way out is free; nullopt otherwise.
+  /// The velocity (robot frame, 0.1 m/s) away from the nearest live obstacle cell (straight
+  /// away, else turned by up to 90 deg) when the live layer alone hems the robot in and such a
+  /// way out is free; nullopt otherwise.
   std::optional<Eigen::Vector2d> BackAway(const Eigen::Vector3d& pose) const;
   /// The length of the path from the robot's nearest point on it to its end.
   double RemainingLength(const Eigen::Vector2d& robot) const;
@@ -177,6 +178,7 @@ class Navigator {
   std::optional<double> waiting_since_;  ///< the way has been closed since
   double next_replan_s_ = 0.0;
   Eigen::Vector2d closed_at_ = Eigen::Vector2d::Zero();  ///< where the way was closed
+  std::string wait_reason_;  ///< why it waits, when more is known than where (a long detour)
   int replans_ = 0;
   double last_plan_s_ = 0.0;
 };

@@ -462,6 +462,19 @@ TEST(Navigator, BacksAwayFromAPersonWhoSteppedUpToTheRobot) {
   EXPECT_LT(cycle.command.vx, -0.05);  // backwards, away from them
   EXPECT_LT(std::abs(cycle.command.vy), 0.03);
   EXPECT_LE(std::hypot(cycle.command.vx, cycle.command.vy), 0.1 + 1e-9);
+
+  // With the room's wall right behind the robot, straight back is not free: it backs away to
+  // the side.
+  service::Navigator cornered(map, costmap, {});
+  const Vector3d at_wall(0.47, 2.5, 0.0);
+  ASSERT_TRUE(cornered.Start(at_wall.head<2>(), Vector3d(4.0, 2.5, 0.0)).ok());
+  cornered.AddBaseScan(scan, at_wall, Vector3d::Zero(), 1.0);
+  cornered.UpdateLayer(1.0);
+  const auto side = cornered.Step(at_wall, Vector3d::Zero(), 1.0, 0.35);
+  ASSERT_EQ(side.kind, service::Navigator::Cycle::Kind::kMove) << side.reason;
+  EXPECT_NE(side.reason.find("backing away"), std::string::npos) << side.reason;
+  EXPECT_GT(std::abs(side.command.vy), 0.05);
+  EXPECT_LT(side.command.vx, 0.02);  // sideways (within 0.2 rad), not towards the person
 }
 
 }  // namespace
