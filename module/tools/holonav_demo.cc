@@ -11,8 +11,8 @@
 // goal_error_m, goal_error_deg, collisions, localization_error_max_m,
 // localization_error_rms_m, calibration_error_mm, calibration_error_mrad, alignment_error_m,
 // alignment_error_deg, duration_s (robot time), navigation_s (robot time from the first goal
-// to the end), wall_s. Exit status: 0 all targets met
-// (goal within 0.10 m and 5 deg, no collision, localization error <= 10 cm), 1 not,
+// to the end), collision_at ([x, y, yaw, robot time] of the first, or null), wall_s. Exit status: 0
+// all targets met (goal within 0.10 m and 5 deg, no collision, localization error <= 10 cm), 1 not,
 // 2 bad usage.
 
 #include <atomic>
@@ -26,6 +26,7 @@
 #include <filesystem>
 #include <map>
 #include <mutex>
+#include <optional>
 #include <random>
 #include <thread>
 
@@ -99,8 +100,9 @@ double FreeRun(const nav::OccupancyGrid& map, const Vector2d& p, const Vector2d&
   return max_m;
 }
 
-/// `--obstacles N`: N people crossing the Fig. 7 route (0.5-1.4 m/s, waiting 1-4 s at the side;
-/// every second one stops in the middle of the way for 3-6 s) and two boxes the map does not
+/// `--obstacles N`: N people crossing the Fig. 7 route where it is at least 2.2 m across (0.5-1.4
+/// m/s, waiting 1-4 s at the side; every second one stops in the middle of the way for 3-6 s,
+/// and again on the way back), and two boxes the map does not
 /// have: one against the side of the route's narrowest passage of 1.8 m or more (a doorway),
 /// leaving 1.5 m of it, and one at the side of the first corridor, likewise. The route is the
 /// grid planner's on the floor map.
@@ -162,9 +164,18 @@ Result<sim::SiteObstaclesOptions> RouteObstacles(const std::string& map_yaml, in
   std::mt19937_64 rng(seed * 7919 + 17);
   std::uniform_real_distribution<double> unit(0.0, 1.0);
   for (int k = 0; k < people; ++k) {
-    const std::size_t i = 30 + static_cast<std::size_t>(unit(rng) * (route.size() - 60));
+    // Where the way is at least 2.2 m across (a corridor, a hall): a person at its side leaves
+    // the robot room to pass. (Crossing a narrower passage, a person pacing from wall to wall
+    // would close it for good: a blockage by design, which the unit tests have.)
+    std::size_t i = 0;
+    double left = 0.0, right = 0.0;
+    for (int attempt = 0; attempt < 1000 && left + right < 2.2; ++attempt) {
+      i = 30 + static_cast<std::size_t>(unit(rng) * (route.size() - 60));
+      left = FreeRun(*map, route[i], normal_at(i), 2.5);
+      right = FreeRun(*map, route[i], -normal_at(i), 2.5);
+    }
+    if (left + right < 2.2) return Error{"--obstacles: the route has no place 2.2 m across"};
     const Vector2d n = normal_at(i);
-    const double left = FreeRun(*map, route[i], n, 2.5), right = FreeRun(*map, route[i], -n, 2.5);
     sim::Walker w;
     const Vector2d a = route[i] + std::max(0.0, left - 0.3) * n;
     const Vector2d b = route[i] - std::max(0.0, right - 0.3) * n;
@@ -261,6 +272,14 @@ int Main(int argc, char** argv) {
     ++count;
   });
 
+  // Where and when the base first touched something (x, y, yaw, robot time), for the report.
+  std::optional<Eigen::Vector4d> collision_at;
+  world.pepper.AddStepListener([&](double now) {
+    if (!collision_at && world.pepper.CollisionCount() > 0) {
+      const Vector3d p = geometry::ToPlanar(world.pepper.TrueMapTFoot());
+      collision_at = Eigen::Vector4d(p.x(), p.y(), p.z(), now);
+    }
+  });
   std::atomic<bool> stop{false};
   std::thread robot([&] {
     while (!stop) system.Step();
@@ -283,13 +302,23 @@ int Main(int argc, char** argv) {
     while (world.pepper.Now() < end) {
       if (auto s = state(); s && done(*s)) return true;
       if (trace && world.pepper.Now() > next_trace) {
-        next_trace = world.pepper.Now() + 5;
+        next_trace = world.pepper.Now() + 1;
         const auto p = geometry::ToPlanar(world.pepper.TrueMapTFoot());
+        std::string near;  // what stands within 3 m: centre, size, distance from the robot
+        for (const sim::BoxObstacle& b :
+             system.Sim().Site().Obstacles().BoxesAt(world.pepper.Now())) {
+          const double d = (b.centre - p.head<2>()).norm();
+          if (d > 3.0) continue;
+          char text[96];
+          std::snprintf(text, sizeof text, " [%.2f %.2f %.2fx%.2f at %.2f m]", b.centre.x(),
+                        b.centre.y(), b.length_m, b.width_m, d);
+          near += text;
+        }
         if (auto s = state())
-          std::fprintf(stderr, "t %.0f at %.2f %.2f %.2f %s | %s | %s\n", world.pepper.Now(), p.x(),
-                       p.y(), p.z(), (*s)["state"].dump().c_str(),
+          std::fprintf(stderr, "t %.1f at %.2f %.2f %.2f %s | %s | %s |%s\n", world.pepper.Now(),
+                       p.x(), p.y(), p.z(), (*s)["state"].dump().c_str(),
                        (*s)["navigation"]["waiting"].dump().c_str(),
-                       (*s)["localization"]["state"].dump().c_str());
+                       (*s)["localization"]["state"].dump().c_str(), near.c_str());
       }
       std::this_thread::sleep_for(std::chrono::milliseconds(50));
     }
@@ -418,6 +447,9 @@ int Main(int argc, char** argv) {
       {"goal_error_m", (final_pose.head<2>() - goal.head<2>()).norm()},
       {"goal_error_deg", std::abs(geometry::WrapAngle(final_pose.z() - goal.z())) * 180.0 / M_PI},
       {"collisions", world.pepper.CollisionCount()},
+      {"collision_at", collision_at ? json::array({(*collision_at)[0], (*collision_at)[1],
+                                                   (*collision_at)[2], (*collision_at)[3]})
+                                    : json(nullptr)},
       {"nearest_obstacle_m", nearest_obstacle},
       {"localization_error_max_m", max_error},
       {"localization_error_rms_m", count ? std::sqrt(sum_sq / count) : NAN},

@@ -84,6 +84,9 @@ def main():
                 text = outcome(r) + (f", {t:.0f} s" if t is not None else "")
                 if not r.get("reached") and r.get("failure"):
                     text += f" ({r['failure'][:90]})"
+                if r.get("collision_at"):
+                    x, y, _, t = r["collision_at"]
+                    text += f" [touched at ({x:.2f}, {y:.2f}), robot time {t:.0f} s]"
                 return text
 
             err = (f"{obs['goal_error_m']:.3f} m / {obs['goal_error_deg']:.1f} deg"
