@@ -174,6 +174,13 @@ set_tests_properties(package_bundle_with_glibc_runs_on_its_own_loader PROPERTIES
 add_test(NAME demo_headless COMMAND $<TARGET_FILE:holonav-demo> --report ${CMAKE_BINARY_DIR}/artifacts/demo-report.json
          --state-dir ${CMAKE_BINARY_DIR}/test-tmp/demo)
 set_tests_properties(demo_headless PROPERTIES RUN_SERIAL TRUE TIMEOUT 600)
+# The same with four people crossing the route and two boxes the map does not have (issue 17):
+# the robot must reach the room without touching anything. At half the demo's speed, so that a
+# loaded CI machine leaves the wall-clock parts (the websocket, the servers) room.
+add_test(NAME demo_obstacles COMMAND $<TARGET_FILE:holonav-demo> --obstacles 4 --seed 5 --speed 5
+         --report ${CMAKE_BINARY_DIR}/artifacts/demo-obstacles-report.json
+         --state-dir ${CMAKE_BINARY_DIR}/test-tmp/demo-obstacles)
+set_tests_properties(demo_obstacles PROPERTIES RUN_SERIAL TRUE TIMEOUT 600)
 
 holonav_test(http_test unit/http_test.cc)
 target_link_libraries(http_test PRIVATE holonav_http holonav_sim_service)
