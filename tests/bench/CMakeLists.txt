@@ -41,4 +41,5 @@ if(HOLONAV_WITH_NAOQI)
 endif()
 
 add_executable(holonav-bench-obstacles obstacles_bench.cc)
-target_link_libraries(holonav-bench-obstacles PRIVATE holonav_planning holonav_warnings)
+target_link_libraries(holonav-bench-obstacles PRIVATE holonav_planning holonav_service holonav_sim
+  holonav_warnings)

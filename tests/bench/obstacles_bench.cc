@@ -3,7 +3,10 @@
 // after it is marked, side by side with a plan from scratch (a new planner: jump-point bits and
 // landmarks built again) and with landmarks rebuilt on the layer's costs, on the maps given:
 //   holonav-bench-obstacles MAP.yaml START_X,START_Y GOAL_X,GOAL_Y [...]
-// (60 frames along the path each; medians and p95 in milliseconds).
+// (60 frames along the path each; medians and p95 in milliseconds). Then the whole control cycle
+// as the service runs it (the lasers read from ALMemory and decoded, the frame added to the layer,
+// the layer applied, the navigator's step: the path check, a replan when it is closed, DWA),
+// driving the simulated Pepper from start to goal while four people cross the path.
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -12,8 +15,15 @@
 
 #include "costmap/costmap.h"
 #include "costmap/obstacle_layer.h"
+#include "geometry/rigid_transform.h"
 #include "map/map_io.h"
 #include "planning/grid_planner.h"
+#include "sdk/base_sensors.h"
+#include "sdk/sim/sim_base_sensors.h"
+#include "sdk/sim/sim_memory.h"
+#include "sdk/sim/sim_pepper.h"
+#include "sdk/sim/site_obstacles.h"
+#include "service/navigator.h"
 using namespace holonav;
 namespace {
 double Now() {
@@ -23,6 +33,102 @@ double Pct(std::vector<double> v, double p) {
   std::sort(v.begin(), v.end());
   return v[std::min(v.size() - 1, size_t(p * v.size()))];
 }
+/// How far the map is free from p along the unit direction (up to max_m).
+double FreeRun(const nav::OccupancyGrid& map, const Eigen::Vector2d& p, const Eigen::Vector2d& dir,
+               double max_m) {
+  for (double d = 0.0; d <= max_m; d += 0.5 * map.resolution) {
+    const auto c = map.CellAt(p.x() + d * dir.x(), p.y() + d * dir.y());
+    if (!c || map.At(*c) != nav::kFree) return d;
+  }
+  return max_m;
+}
+
+/// Drives from the path's start to its end among four people crossing it; the milliseconds of
+/// each control cycle's work (the simulation's own stepping left out).
+void DriveCycles(const nav::OccupancyGrid& map, const std::vector<Eigen::Vector2d>& path,
+                 const char* name) {
+  sim::SiteObstaclesOptions people;
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  for (int k = 0; k < 4; ++k) {
+    const std::size_t i = path.size() / 5 * (k + 1);
+    const Eigen::Vector2d d = (path[std::min(i + 1, path.size() - 1)] - path[i - 1]).normalized();
+    const Eigen::Vector2d n(-d.y(), d.x());
+    sim::Walker w;
+    w.waypoints = {path[i] + std::max(0.0, FreeRun(map, path[i], n, 2.5) - 0.3) * n,
+                   path[i] - std::max(0.0, FreeRun(map, path[i], -n, 2.5) - 0.3) * n};
+    w.speed_mps = 0.5 + 0.9 * unit(rng);
+    w.pause_s = 1.0 + 3.0 * unit(rng);
+    w.start_s = 20.0 * unit(rng);
+    people.walkers.push_back(w);
+  }
+  sim::SiteObstacles obstacles(people);
+  sim::SimMemory memory;
+  sim::SimPepperOptions po;
+  const Eigen::Vector2d d0 = path[1] - path[0];
+  po.initial_map_pose = Eigen::Vector3d(path[0].x(), path[0].y(), std::atan2(d0.y(), d0.x()));
+  sim::SimPepper* pepper_ptr = nullptr;
+  po.is_occupied = [&](double x, double y) {
+    const auto c = map.CellAt(x, y);
+    return !c || map.At(*c) != nav::kFree ||
+           obstacles.Occupied(Eigen::Vector2d(x, y), pepper_ptr->Now());
+  };
+  sim::SimPepper pepper(po, memory);
+  pepper_ptr = &pepper;
+  sim::SimBaseSensors sensors({}, sdk::BaseSensorSpec{}, map, &obstacles, pepper, memory);
+  pepper.AddStepListener([&](double now) { sensors.OnStep(now); });
+  pepper.wakeUp();
+  nav::CostmapOptions co;
+  co.inscribed_radius_m = 0.35;
+  service::Navigator navigator(map, co, nav::DwaOptions{});
+  auto pose = [&] { return geometry::ToPlanar(pepper.TrueMapTFoot()); };
+  const Eigen::Vector3d goal(path.back().x(), path.back().y(), 0.0);
+  if (!navigator.Start(pose().head<2>(), goal).ok()) {
+    std::printf("%s: no plan\n", name);
+    return;
+  }
+  std::vector<double> all_ms, replan_ms;
+  std::vector<double> last_values;
+  const char* result = "did not finish in 900 s";
+  while (pepper.Now() < 900.0) {
+    const std::vector<double> v = pepper.getRobotVelocity();
+    const Eigen::Vector3d velocity(v[0], v[1], v[2]);
+    const double t0 = Now();
+    auto values = sdk::ReadBaseSensorValues(memory);
+    if (values.ok() && *values != last_values) {  // a new frame (the service's test)
+      last_values = *values;
+      auto scan = sdk::DecodeBaseScan(*values, {});
+      if (scan.ok()) navigator.AddBaseScan(*scan, pose(), velocity, pepper.Now());
+    }
+    navigator.UpdateLayer(pepper.Now());
+    const auto cycle = navigator.Step(pose(), velocity, pepper.Now(), 0.35);
+    const double ms = 1e3 * (Now() - t0);
+    (cycle.replanned ? replan_ms : all_ms).push_back(ms);
+    if (cycle.kind == service::Navigator::Cycle::Kind::kGoalReached) {
+      result = "reached";
+      break;
+    }
+    if (cycle.kind == service::Navigator::Cycle::Kind::kBlocked) {
+      result = "blocked";
+      break;
+    }
+    if (cycle.kind == service::Navigator::Cycle::Kind::kMove) {
+      pepper.move(cycle.command.vx, cycle.command.vy, cycle.command.wz);
+    } else {
+      pepper.stopMove();
+    }
+    pepper.Advance(0.1);
+  }
+  std::printf(
+      "%s whole control cycle (lasers read + layer + path check + DWA), %zu cycles, %s after "
+      "%.0f s, %d collisions: median %.3f p95 %.3f max %.3f ms | the %zu cycles that replanned: "
+      "median %.1f p95 %.1f ms\n",
+      name, all_ms.size() + replan_ms.size(), result, pepper.Now(), pepper.CollisionCount(),
+      Pct(all_ms, 0.5), Pct(all_ms, 0.95), Pct(all_ms, 1.0), replan_ms.size(),
+      replan_ms.empty() ? 0.0 : Pct(replan_ms, 0.5),
+      replan_ms.empty() ? 0.0 : Pct(replan_ms, 0.95));
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -90,5 +196,6 @@ int main(int argc, char** argv) {
         argv[m], map->width * map->height, Pct(frame_ms, 0.5), Pct(frame_ms, 0.95),
         Pct(replan_ms, 0.5), Pct(replan_ms, 0.95), Pct(scratch_ms, 0.5), Pct(scratch_ms, 0.95),
         Pct(rebuild_ms, 0.5), Pct(rebuild_ms, 0.95));
+    DriveCycles(*map, first.path, argv[m]);
   }
 }
