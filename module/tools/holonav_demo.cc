@@ -409,10 +409,18 @@ int Main(int argc, char** argv) {
     wait_for([](const json& s) { return s["localization"]["state"] == "ok"; }, 30.0);
     driving = true;
     if (std::isnan(navigation_start)) navigation_start = world.pepper.Now();
-    if (auto r = Call(port, &cookie, bhttp::verb::post, "/api/goal",
-                      {{"x", leg.goal.x()}, {"y", leg.goal.y()}, {"yaw", leg.goal.z()}});
-        !r) {
-      failure = r.error();
+    // The localization's state can change between the poll and the tap (an encoder-noise spike
+    // while the lag is still uncertain): refused "not ok", the user taps again, for up to 30 s.
+    Result<json> sent = Error{""};
+    const double tapped = world.pepper.Now();
+    do {
+      sent = Call(port, &cookie, bhttp::verb::post, "/api/goal",
+                  {{"x", leg.goal.x()}, {"y", leg.goal.y()}, {"yaw", leg.goal.z()}});
+      if (sent || sent.error().find("localization is not ok") == std::string::npos) break;
+      wait_for([](const json& s) { return s["localization"]["state"] == "ok"; }, 1.0);
+    } while (world.pepper.Now() - tapped < 30.0);
+    if (!sent) {
+      failure = sent.error();
       break;
     }
     if (!wait_for([](const json& s) { return s["navigation"]["state"] == "idle"; }, 400.0)) {

@@ -200,6 +200,22 @@ TEST(SiteObstacles, AWalkerWalksPausesAndTurnsBack) {
   EXPECT_FALSE(obstacles.Occupied(Vector2d(1.0, 0.1), 3.0));
   EXPECT_NEAR(obstacles.RayCast(Vector2d(1.0, -2.0), Vector2d(0, 1), 5.0, 1.0, 0.04), 2.0 - 0.225,
               1e-9);
+  // With a robot standing in their way at x = 3 m: they stop 0.8 m short of it, wait, then
+  // give way (back the way they came until 1.8 m from it), and come on again.
+  sim::SiteObstacles stepped(options);
+  const Vector2d robot(3.0, 0.0);
+  double waited = 0.0, nearest = INFINITY, farthest_after = 0.0, t = 0.0;
+  for (; t < 12.0; t += 0.01) {
+    stepped.StepWalkers(0.01, robot, 0.8);
+    const double d = (stepped.BoxesAt(t).back().centre - robot).norm();  // on its own clock
+    nearest = std::min(nearest, d);
+    if (std::abs(d - 0.8) < 0.02) waited += 0.01;
+    if (waited > 2.9) farthest_after = std::max(farthest_after, d);
+  }
+  EXPECT_GT(nearest, 0.8 - 0.011);
+  EXPECT_GE(waited, sim::kWalkerPatienceS - 0.05);
+  EXPECT_GT(farthest_after, 0.8 + sim::kWalkerGiveWayM - 0.02) << "they should have given way";
+
   sim::SiteObstaclesOptions bad;
   bad.walkers.push_back(sim::Walker{});
   EXPECT_FALSE(bad.Validate().ok);

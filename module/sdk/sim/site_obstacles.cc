@@ -102,17 +102,37 @@ double SiteObstacles::WalkerClock(std::size_t i, double t) const {
 
 void SiteObstacles::StepWalkers(double dt, const Eigen::Vector2d& robot, double keep_clear_m) {
   std::lock_guard<std::mutex> lock(mutex_);
-  if (clocks_.empty()) clocks_.assign(options_.walkers.size(), 0.0);
+  if (clocks_.empty()) {
+    clocks_.assign(options_.walkers.size(), 0.0);
+    waited_s_.assign(options_.walkers.size(), 0.0);
+    giving_way_.assign(options_.walkers.size(), 0);
+  }
   for (std::size_t i = 0; i < clocks_.size(); ++i) {
     const double now = (WalkerPose(i, clocks_[i]).head<2>() - robot).norm();
+    const double back = (WalkerPose(i, std::max(0.0, clocks_[i] - dt)).head<2>() - robot).norm();
+    if (giving_way_[i]) {  // back the way they came, until well clear of the robot
+      if (now >= keep_clear_m + kWalkerGiveWayM || clocks_[i] <= 0.0) {
+        giving_way_[i] = 0;
+        waited_s_[i] = 0.0;
+      } else {
+        clocks_[i] = std::max(0.0, clocks_[i] - dt);
+      }
+      continue;
+    }
     const double next = (WalkerPose(i, clocks_[i] + dt).head<2>() - robot).norm();
     if (next >= keep_clear_m || next >= now) {
       clocks_[i] += dt;
+      waited_s_[i] = 0.0;
       continue;
     }
-    // In the robot's way: wait, and step back the way they came if it comes closer still.
-    const double back = (WalkerPose(i, std::max(0.0, clocks_[i] - dt)).head<2>() - robot).norm();
-    if (now < keep_clear_m && back > now) clocks_[i] = std::max(0.0, clocks_[i] - dt);
+    // In the robot's way: wait, and step back the way they came if it comes closer still; after
+    // kWalkerPatienceS, give way.
+    waited_s_[i] += dt;
+    if (waited_s_[i] >= kWalkerPatienceS) {
+      giving_way_[i] = 1;
+    } else if (now < keep_clear_m && back > now) {
+      clocks_[i] = std::max(0.0, clocks_[i] - dt);
+    }
   }
 }
 

@@ -5,7 +5,10 @@
 // the spatial mesh (their boxes at the time of each mesh update). A walker's position is a pure
 // function of its own clock; the clock runs with the world's except while the walker would step
 // closer than keep_clear_m to the robot (people do not walk into a robot: they wait for it, and
-// step back the way they came when it comes closer still), which StepWalkers decides. Without StepWalkers the walkers' clocks are the time asked for.
+// step back the way they came when it comes closer still; after waiting kWalkerPatienceS they
+// give way, walking back the way they came until they are kWalkerGiveWayM farther than
+// keep_clear_m from it, then go on), which StepWalkers decides. Without StepWalkers the walkers'
+// clocks are the time asked for.
 // Map frame, metres, seconds. Thread-safe (a lock around the walkers' clocks).
 
 #include <Eigen/Geometry>
@@ -46,6 +49,11 @@ struct SiteObstaclesOptions {
   bool Empty() const { return boxes.empty() && walkers.empty(); }
 };
 
+/// How long a walker waits for the robot before giving way, and how far beyond keep_clear_m
+/// from it they then step back (people in a corridor step aside or back within seconds).
+inline constexpr double kWalkerPatienceS = 3.0;
+inline constexpr double kWalkerGiveWayM = 1.0;
+
 class SiteObstacles {
  public:
   /// Options must be valid.
@@ -74,6 +82,8 @@ class SiteObstacles {
   SiteObstaclesOptions options_;
   mutable std::mutex mutex_;
   std::vector<double> clocks_;                     ///< empty until StepWalkers
+  std::vector<double> waited_s_;                   ///< how long each has waited for the robot
+  std::vector<char> giving_way_;                   ///< walking back to let the robot pass
   std::vector<std::vector<double>> cumulative_m_;  ///< per walker: path length to each waypoint
 };
 
