@@ -114,7 +114,7 @@ void SiteObstacles::StepWalkers(double dt, const Eigen::Vector2d& robot, double 
       if (now >= keep_clear_m + kWalkerGiveWayM || clocks_[i] <= 0.0) {
         giving_way_[i] = 0;
         waited_s_[i] = 0.0;
-      } else {
+      } else if (back >= now || back >= keep_clear_m) {  // never into the robot either
         clocks_[i] = std::max(0.0, clocks_[i] - dt);
       }
       continue;
