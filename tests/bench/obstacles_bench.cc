@@ -76,7 +76,12 @@ void DriveCycles(const nav::OccupancyGrid& map, const std::vector<Eigen::Vector2
   sim::SimPepper pepper(po, memory);
   pepper_ptr = &pepper;
   sim::SimBaseSensors sensors({}, sdk::BaseSensorSpec{}, map, &obstacles, pepper, memory);
-  pepper.AddStepListener([&](double now) { sensors.OnStep(now); });
+  pepper.AddStepListener([&](double now) {
+    // People wait for the robot and give way, as on the simulated site (sim::SimSite).
+    obstacles.StepWalkers(pepper.StepSeconds(), geometry::ToPlanar(pepper.TrueMapTFoot()).head<2>(),
+                          0.8);
+    sensors.OnStep(now);
+  });
   pepper.wakeUp();
   nav::CostmapOptions co;
   co.inscribed_radius_m = 0.35;
