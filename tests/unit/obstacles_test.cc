@@ -47,6 +47,18 @@ nav::OccupancyGrid TwoRooms(int w, int h, double resolution, int door_cells) {
   return g;
 }
 
+/// One person walking between `waypoints` at `speed_mps`, pausing `pause_s` at each end.
+sim::SiteObstaclesOptions OneWalker(std::vector<Vector2d> waypoints, double speed_mps,
+                                    double pause_s) {
+  sim::SiteObstaclesOptions options;
+  sim::Walker w;
+  w.waypoints = std::move(waypoints);
+  w.speed_mps = speed_mps;
+  w.pause_s = pause_s;
+  options.walkers.push_back(w);
+  return options;
+}
+
 TEST(LiveCostmap, TheWindowedUpdateEqualsAFullReinflation) {
   nav::OccupancyGrid map = Room(160, 120, 0.05);
   std::mt19937 rng(3);
@@ -184,12 +196,7 @@ TEST(ObstacleLayer, TheMeshsMarksStayWhenTheLasersPassUnderThem) {
 }
 
 TEST(SiteObstacles, AWalkerWalksPausesAndTurnsBack) {
-  sim::SiteObstaclesOptions options;
-  sim::Walker w;
-  w.waypoints = {Vector2d(0, 0), Vector2d(4, 0)};
-  w.speed_mps = 1.0;
-  w.pause_s = 2.0;
-  options.walkers.push_back(w);
+  const sim::SiteObstaclesOptions options = OneWalker({Vector2d(0, 0), Vector2d(4, 0)}, 1.0, 2.0);
   ASSERT_TRUE(options.Validate().ok);
   const sim::SiteObstacles obstacles(options);
   EXPECT_NEAR(obstacles.WalkerPose(0, 1.0).x(), 1.0, 1e-9);
@@ -343,12 +350,8 @@ struct Drive {
 TEST(Navigator, WaitsForAPersonInTheDoorwayTheRobotWantsThenGoesThrough) {
   // Two 5 x 6 m rooms, a 1 m doorway; a person walks into the doorway and stands there 12 s.
   const nav::OccupancyGrid map = TwoRooms(200, 120, 0.05, 20);
-  sim::SiteObstaclesOptions people;
-  sim::Walker w;
-  w.waypoints = {Vector2d(5.0, 1.0), Vector2d(5.0, 3.0)};  // up to the doorway's middle
-  w.speed_mps = 1.0;
-  w.pause_s = 12.0;
-  people.walkers.push_back(w);
+  // Up to the doorway's middle.
+  const auto people = OneWalker({Vector2d(5.0, 1.0), Vector2d(5.0, 3.0)}, 1.0, 12.0);
   service::NavigatorOptions options;
   options.blocked_wait_s = 30.0;
   Drive drive(map, people, Vector3d(2.0, 3.0, 0.0), options);
@@ -367,12 +370,7 @@ TEST(Navigator, GoesOnTowardsAPersonInTheCorridorStopsShortAndGoesOnWhenTheyStep
   // An 11 x 1.4 m corridor; a person steps into its middle at x = 6 m, stands there 20 s, and
   // steps back to the side (y 0.2 m, where the robot can pass).
   const nav::OccupancyGrid map = Room(220, 28, 0.05);
-  sim::SiteObstaclesOptions people;
-  sim::Walker w;
-  w.waypoints = {Vector2d(6.0, 0.2), Vector2d(6.0, 0.7)};
-  w.speed_mps = 1.0;
-  w.pause_s = 20.0;
-  people.walkers.push_back(w);
+  const auto people = OneWalker({Vector2d(6.0, 0.2), Vector2d(6.0, 0.7)}, 1.0, 20.0);
   service::NavigatorOptions options;
   options.blocked_wait_s = 40.0;
   Drive drive(map, people, Vector3d(1.0, 0.7, 0.0), options);
