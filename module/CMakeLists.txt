@@ -92,6 +92,17 @@ add_executable(holonav-localize tools/holonav_localize.cc)
 target_link_libraries(holonav-localize PRIVATE holonav_localization holonav_io holonav_tools_args
   holonav_warnings)
 
+# The floor-map tools (nav/'s libraries; the JSON and files are the tools' own).
+add_executable(holonav-plan tools/holonav_plan.cc)
+target_link_libraries(holonav-plan PRIVATE holonav_planning holonav_tools_args
+  nlohmann_json::nlohmann_json holonav_warnings)
+add_executable(holonav-align tools/holonav_align.cc)
+target_link_libraries(holonav-align PRIVATE holonav_alignment holonav_io holonav_tools_args
+  holonav_warnings)
+add_executable(holonav-map tools/holonav_map.cc)
+target_link_libraries(holonav-map PRIVATE holonav_alignment holonav_io holonav_tools_args
+  holonav_warnings)
+
 # service: the HoloNav service (state machine, calibration behavior, localization, alignment,
 # navigation) over the SDK interface; config file and status JSON.
 add_library(holonav_service

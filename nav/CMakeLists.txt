@@ -19,10 +19,6 @@ target_include_directories(holonav_planning PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_include_directories(holonav_planning SYSTEM PRIVATE ${OMPL_INCLUDE_DIRS})
 target_link_libraries(holonav_planning PUBLIC holonav_costmap PRIVATE ${HOLONAV_OMPL_LIBRARY} holonav_warnings)
 
-add_executable(holonav-plan tools/holonav_plan.cc)
-target_link_libraries(holonav-plan PRIVATE holonav_planning holonav_tools_args nlohmann_json::nlohmann_json
-  holonav_warnings)
-
 # dwa: the local planner.
 add_library(holonav_dwa dwa/dwa_controller.cc)
 target_include_directories(holonav_dwa PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
@@ -34,8 +30,3 @@ add_library(holonav_alignment alignment/alignment.cc alignment/render.cc alignme
 target_include_directories(holonav_alignment PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(holonav_alignment PUBLIC holonav_map holonav_geometry PRIVATE opencv_imgproc opencv_core
   holonav_warnings)
-
-add_executable(holonav-align tools/holonav_align.cc)
-target_link_libraries(holonav-align PRIVATE holonav_alignment holonav_io holonav_tools_args holonav_warnings)
-add_executable(holonav-map tools/holonav_map.cc)
-target_link_libraries(holonav-map PRIVATE holonav_alignment holonav_io holonav_tools_args holonav_warnings)

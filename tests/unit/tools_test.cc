@@ -39,18 +39,8 @@ CommandResult Tool(const std::string& tool, const std::string& args) {
 CommandResult Sim(const std::string& args) { return Tool("holonav-sim", args); }
 CommandResult Calib(const std::string& args) { return Tool("holonav-calib", args); }
 CommandResult Localize(const std::string& args) { return Tool("holonav-localize", args); }
-CommandResult AlignTool(const std::string& args) {
-  return Tool("../nav/holonav-align", args);  // nav/ tools live beside module/
-}
-CommandResult PlanTool(const std::string& args) {
-  const std::string command =
-      std::string(HOLONAV_BINARY_DIR) + "/nav/holonav-plan " + args + " 2>&1";
-  FILE* pipe = ::popen(command.c_str(), "r");
-  std::string output;
-  char buffer[4096];
-  while (std::size_t n = std::fread(buffer, 1, sizeof buffer, pipe)) output.append(buffer, n);
-  return {WEXITSTATUS(::pclose(pipe)), output};
-}
+CommandResult AlignTool(const std::string& args) { return Tool("holonav-align", args); }
+CommandResult PlanTool(const std::string& args) { return Tool("holonav-plan", args); }
 
 // A file in the running test's own directory.
 std::string Tmp(const std::string& name) { return holonav::testing::TestDir() + "/" + name; }
