@@ -22,7 +22,7 @@ target_link_libraries(holonav_planning PUBLIC holonav_costmap PRIVATE ${HOLONAV_
 # dwa: the local planner.
 add_library(holonav_dwa dwa/dwa_controller.cc)
 target_include_directories(holonav_dwa PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(holonav_dwa PUBLIC holonav_costmap PRIVATE holonav_warnings)
+target_link_libraries(holonav_dwa PUBLIC holonav_costmap PRIVATE opencv_imgproc opencv_core holonav_warnings)
 
 # alignment: HoloLens spatial mesh onto the floor map (render + chamfer registration).
 add_library(holonav_alignment alignment/alignment.cc alignment/render.cc alignment/map_capture.cc

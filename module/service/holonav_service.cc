@@ -516,12 +516,18 @@ Status HoloNavService::CheckHorizontalSpace() const {
   const auto pose = MapTFootNow();
   if (!pose) return Status::Failure("the robot is not localized on the map");
   const Vector3d p = geometry::ToPlanar(*pose);
-  // The base's own radius (the costmap's inscribed radius less its padding) and the clearance.
-  const double needed = options_.costmap.inscribed_radius_m - options_.footprint_padding_m +
-                        options_.calibration_clearance_m;
+  // The base's own radius and the clearance, to the obstacle cells' squares.
+  const double needed = options_.dwa.robot_radius_m + options_.calibration_clearance_m;
+  const nav::Costmap& costmap = navigator_->CostmapInUse();
   auto clear_at = [&](const Vector2d& q) {
+    const double clearance = costmap.ClearanceAt(q.x(), q.y());
+    if (clearance >= needed) return true;
+    // ClearanceAt stops at the inflation radius (less up to 0.36 cell between lattice points);
+    // beyond it, the distance between cell centres less a cell's diagonal (the wall's and the
+    // robot's offsets within their cells).
     const auto cell = map_.CellAt(q.x(), q.y());
-    return cell && navigator_->CostmapInUse().ObstacleDistance(*cell) >= needed;
+    return clearance >= costmap.Options().inflation_radius_m - 0.5 * map_.resolution && cell &&
+           costmap.ObstacleDistance(*cell) - std::sqrt(2.0) * map_.resolution >= needed;
   };
   if (!clear_at(p.head<2>()))
     return Status::Failure("no room to spin here: move the robot at least " +

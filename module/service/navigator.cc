@@ -74,6 +74,7 @@ Result<nav::Plan> Navigator::Start(const Eigen::Vector2d& start, const Eigen::Ve
   if (!plan.found() && !(live_may_block && !layer_->MarkedCells().empty()))
     return Error{plan.reason};
   dwa_ = std::make_unique<nav::DwaController>(*costmap_, dwa_options_);
+  dwa_->SetSensedPoints(last_returns_);
   dwa_->SetPath(plan.path, goal.z());
   goal_ = goal;
   path_ = plan.path;
@@ -143,6 +144,9 @@ void Navigator::AddBaseScan(const sdk::BaseScan& scan, const Eigen::Vector3d& ma
     rays.push_back(ray);
   }
   layer_->AddRays(rays, now_s);
+  // DWA keeps the footprint off the returns themselves too: they are right relative to the
+  // robot when its localized pose is off, and the layer leaves those near the map's walls out.
+  dwa_->SetSensedPoints(last_returns_);
 }
 
 void Navigator::AddMesh(const geometry::TriangleMesh& mesh_in_world,
@@ -253,25 +257,23 @@ std::optional<Eigen::Vector2d> Navigator::BackAway(const Eigen::Vector3d& pose) 
   }
   if (!std::isfinite(nearest) || nearest <= 0.0) return std::nullopt;
   // Straight away from it, or (a wall behind the robot) up to 90 deg to either side of that:
-  // the first direction whose every step 0.2 m out is free of obstacles, keeps the robot's
-  // centre outside the map's inscribed radius and, within 0.1 m of that, comes no nearer the
-  // map's walls.
+  // the first direction whose every step 0.2 m out keeps the robot's centre out of the map's
+  // inscribed cells (where a plan could not start) and DWA's footprint and clearance from every
+  // obstacle cell's square (the walls', the person's), or, while it is nearer than that, no
+  // nearer than the step before.
   const double away_yaw = std::atan2(robot.y() - from.y(), robot.x() - from.x());
-  auto wall_distance = [&](const Eigen::Vector2d& p) {
-    const auto cell = map_.CellAt(p.x(), p.y());
-    return cell ? costmap_->StaticObstacleDistance(*cell) : 0.0;
-  };
-  const double inscribed = costmap_->Options().inscribed_radius_m;
+  const double required = dwa_options_.robot_radius_m + dwa_options_.clearance_m;
   for (const double turn : {0.0, 0.5, -0.5, 1.0, -1.0, 1.5, -1.5}) {  // rad
     const Eigen::Vector2d away(std::cos(away_yaw + turn), std::sin(away_yaw + turn));
-    double previous = wall_distance(robot);
+    double previous = costmap_->ClearanceAt(robot.x(), robot.y());
     bool open = true;
     for (double d = 0.05; d <= 0.2 + 1e-9 && open; d += 0.05) {
       const Eigen::Vector2d p = robot + d * away;
-      const double wall = wall_distance(p);
-      open = costmap_->CostAt(p.x(), p.y()) < nav::kLethalCost && wall > inscribed &&
-             (wall >= previous - 1e-6 || wall > inscribed + 0.1);
-      previous = wall;
+      const auto cell = map_.CellAt(p.x(), p.y());
+      const double clearance = costmap_->ClearanceAt(p.x(), p.y());
+      open = cell && costmap_->StaticData()[costmap_->Index(*cell)] < nav::kInscribedCost &&
+             (clearance >= required || clearance >= previous - 1e-6);
+      previous = clearance;
     }
     if (!open) continue;
     const double speed = std::min(0.1, dwa_options_.max_speed);

@@ -13,7 +13,9 @@
 // "blocked: ..." with where the way is closed. While it waits it goes on along the path to
 // approach_stop_m short of where the way is closed, and it goes on at once when the path is
 // free again. When a person stepped up so close that no plan
-// can start, the robot backs away from them at 0.1 m/s while the way out is free.
+// can start, the robot backs away from them at 0.1 m/s while the way out is free. DWA keeps the
+// base off the lasers' latest returns as well as off the costmap (a localized pose some
+// centimetres off moves the map's walls, not what the lasers see).
 // Not thread-safe: its owner serialises calls (the service holds its lock around them), except
 // CheckGoal, which reads only the static layer (never written after construction).
 

@@ -149,6 +149,7 @@ Result<HoloNavConfig> ConfigFromJson(const json& j, const std::string& base_dir)
     HOLONAV_TRY(r.Number("radius_m", 0.05, 1.0, &radius_m));
     HOLONAV_TRY(r.Number("footprint_padding_m", 0.0, 0.5, &c.service.footprint_padding_m));
     c.service.costmap.inscribed_radius_m = radius_m + c.service.footprint_padding_m;
+    c.service.dwa.robot_radius_m = radius_m;
     HOLONAV_TRY(r.Number("inflation_radius_m", 0.05, 3.0, &c.service.costmap.inflation_radius_m));
     HOLONAV_TRY(r.Number("max_speed", 0.05, 0.55, &c.service.dwa.max_speed));
     HOLONAV_TRY(r.Number("max_angular_speed", 0.1, 2.0, &c.service.dwa.max_wz));

@@ -1,6 +1,7 @@
 #include "service/service_options.h"
 
 #include <cmath>
+#include <string>
 
 #include "geometry/rigid_transform.h"
 
@@ -20,6 +21,12 @@ Status ServiceOptions::Validate() const {
   if (calibration_path.empty()) return Status::Failure("calibration_file: must not be empty");
   if (Status s = costmap.Validate(); !s.ok) return s;
   if (Status s = dwa.Validate(); !s.ok) return s;
+  if (std::abs(costmap.inscribed_radius_m - footprint_padding_m - dwa.robot_radius_m) > 1e-9)
+    return Status::Failure(
+        "the costmap's inscribed radius must be the robot's radius plus footprint_padding_m");
+  if (dwa.robot_radius_m + dwa.clearance_m > costmap.inflation_radius_m + 1e-9)
+    return Status::Failure("robot.inflation_radius_m must be at least robot.radius_m + " +
+                           std::to_string(dwa.clearance_m) + " m (the controller's clearance)");
   if (Status s = motions.Validate(); !s.ok) return s;
   if (Status s = calibration.Validate(); !s.ok) return s;
   if (Status s = localizer.Validate(); !s.ok) return s;

@@ -29,12 +29,13 @@ struct ServiceOptions {
       "holonav-calibration.json";  ///< loaded on start, written atomically
   Eigen::Isometry3d nominal_head_T_device = NominalHeadTDevice();
 
-  /// Pepper's radius 0.25 m plus 0.10 m of padding (Nav2's footprint_padding): the costmap
-  /// measures between cell centres and an obstacle fills its cell, so at willow's 0.10 m cells a
-  /// robot in the first cell the costmap calls clear can be 0.07 m nearer the obstacle's edge
-  /// than the radius says, and the localized pose is 1-3 cm off the true one. With 0.25 m the
-  /// simulated base touched lone map pixels on routes around furniture (and 0.30 m left 0 cm).
-  /// Doorways of 0.7 m and more stay open at 0.10 m cells. Inflation 0.55 m.
+  /// Pepper's radius 0.25 m (dwa.robot_radius_m) plus 0.10 m of padding (Nav2's
+  /// footprint_padding) for the planner: the costmap measures between cell centres and an
+  /// obstacle fills its cell, so at willow's 0.10 m cells a robot in the first cell the costmap
+  /// calls clear can be 0.14 m nearer the obstacle's edge than the radius says. The padding keeps
+  /// planned paths where DWA's own check (the radius plus dwa.clearance_m, to the cells' squares)
+  /// leaves room to follow them. Doorways of 0.7 m and more stay open at 0.10 m cells.
+  /// Inflation 0.55 m.
   nav::CostmapOptions costmap = [] {
     nav::CostmapOptions o;
     o.inscribed_radius_m = 0.35;

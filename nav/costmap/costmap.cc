@@ -2,6 +2,7 @@
 
 #include <atomic>
 #include <cmath>
+#include <cstring>
 #include <opencv2/imgproc.hpp>
 
 namespace holonav::nav {
@@ -46,10 +47,35 @@ cv::Mat DistanceTransform(const cv::Mat& free_mask) {
   return distance;
 }
 
+/// Distances (half cells) from the points of the half-cell lattice over cells [x0, x1] x [y0, y1]
+/// (lattice columns 2 x0 .. 2 x1 + 2, rows likewise: each cell's corners, edge midpoints and
+/// centre) to the nearest square of a cell where `is_obstacle(cell index)`. Exact: a square's
+/// sides lie on lattice lines, so its point nearest to a lattice point (the point clamped into
+/// the square) is a lattice point of the square, and those are the ones zeroed.
+template <class IsObstacle>
+cv::Mat LatticeDistance(int x0, int y0, int x1, int y1, int map_width, IsObstacle is_obstacle) {
+  const int w = 2 * (x1 - x0 + 1) + 1, h = 2 * (y1 - y0 + 1) + 1;
+  cv::Mat free_mask(h, w, CV_8UC1, cv::Scalar(255));
+  for (int y = y0; y <= y1; ++y) {
+    for (int x = x0; x <= x1; ++x) {
+      if (!is_obstacle(static_cast<std::size_t>(y) * map_width + x)) continue;
+      const int u = 2 * (x - x0), v = 2 * (y - y0);
+      for (int dv = 0; dv < 3; ++dv) std::memset(free_mask.ptr<std::uint8_t>(v + dv) + u, 0, 3);
+    }
+  }
+  return DistanceTransform(free_mask);
+}
+
 }  // namespace
 
 Costmap::Costmap(const OccupancyGrid& map, const CostmapOptions& options)
-    : map_(map), options_(options), width_(map.width), height_(map.height) {
+    : map_(map),
+      options_(options),
+      width_(map.width),
+      height_(map.height),
+      lattice_width_(2 * map.width + 1),
+      origin_cos_(std::cos(map.origin.z())),
+      origin_sin_(std::sin(map.origin.z())) {
   const std::size_t n = static_cast<std::size_t>(width_) * height_;
   static_obstacle_.assign(n, 0);
   runtime_obstacle_.assign(n, 0);
@@ -102,6 +128,16 @@ void Costmap::Reinflate() {
       distance_m_[i] = static_cast<float>(metres);
       cost_[i] = CellCost(i, metres);
     }
+  }
+  const cv::Mat lattice =
+      LatticeDistance(0, 0, width_ - 1, height_ - 1, width_, [&](std::size_t i) {
+        return static_obstacle_[i] || runtime_obstacle_[i] || live_obstacle_[i];
+      });
+  clearance_m_.resize(static_cast<std::size_t>(lattice.rows) * lattice.cols);
+  const float* l = lattice.ptr<float>();
+  const double half_cell = 0.5 * map_.resolution, cap = options_.inflation_radius_m;
+  for (std::size_t i = 0; i < clearance_m_.size(); ++i) {
+    clearance_m_[i] = static_cast<float>(std::min(l[i] * half_cell, cap));
   }
   dirty_.reset();
   changes_.clear();
@@ -158,6 +194,20 @@ std::size_t Costmap::UpdateLive() {
       cost_[i] = live_obstacle_[i] ? kLethalCost : CellCost(i, metres);
     }
   }
+  // The clearance at the core's lattice points, from the window's obstacles: exact up to the
+  // inflation radius (every obstacle that near is in the window), capped there as everywhere.
+  const cv::Mat lattice =
+      LatticeDistance(window.x0, window.y0, window.x1, window.y1, width_, [&](std::size_t i) {
+        return static_obstacle_[i] || runtime_obstacle_[i] || live_obstacle_[i];
+      });
+  const double half_cell = 0.5 * map_.resolution, cap = options_.inflation_radius_m;
+  for (int j = 2 * core.y0; j <= 2 * core.y1 + 2; ++j) {
+    const float* row = lattice.ptr<float>(j - 2 * window.y0);
+    float* out = &clearance_m_[static_cast<std::size_t>(j) * lattice_width_];
+    for (int i = 2 * core.x0; i <= 2 * core.x1 + 2; ++i) {
+      out[i] = static_cast<float>(std::min(row[i - 2 * window.x0] * half_cell, cap));
+    }
+  }
   const std::uint64_t from = revision_;
   revision_ = NextRevision();
   changes_.push_back({from, revision_, core});
@@ -189,6 +239,26 @@ std::optional<Costmap::Box> Costmap::ChangedSince(std::uint64_t revision) const 
 std::uint8_t Costmap::CostAt(double x, double y) const {
   const auto cell = map_.CellAt(x, y);
   return cell ? Cost(*cell) : kLethalCost;
+}
+
+double Costmap::ClearanceAt(double x, double y) const {
+  const double dx = x - map_.origin.x(), dy = y - map_.origin.y();
+  // Lattice coordinates: twice the cell coordinates in the grid's own axes.
+  const double u = 2.0 * (origin_cos_ * dx + origin_sin_ * dy) / map_.resolution;
+  const double v = 2.0 * (-origin_sin_ * dx + origin_cos_ * dy) / map_.resolution;
+  if (!(u >= 0.0 && v >= 0.0 && u < 2.0 * width_ && v < 2.0 * height_)) return 0.0;
+  // Each of the 4 lattice points around (u, v) bounds the distance from below by its own less
+  // the way to it (the distance is 1-Lipschitz); the best of them is the tightest.
+  const int i = static_cast<int>(u), j = static_cast<int>(v);
+  const double fu = u - i, fv = v - j, half_cell = 0.5 * map_.resolution;
+  const float* row0 = &clearance_m_[static_cast<std::size_t>(j) * lattice_width_ + i];
+  const float* row1 = row0 + lattice_width_;
+  const double gu = 1.0 - fu, gv = 1.0 - fv;
+  const double best = std::max(std::max(row0[0] - half_cell * std::sqrt(fu * fu + fv * fv),
+                                        row0[1] - half_cell * std::sqrt(gu * gu + fv * fv)),
+                               std::max(row1[0] - half_cell * std::sqrt(fu * fu + gv * gv),
+                                        row1[1] - half_cell * std::sqrt(gu * gu + gv * gv)));
+  return std::max(0.0, best);
 }
 
 void Costmap::AddObstacleDisc(double x, double y, double radius_m) {

@@ -10,6 +10,10 @@
 // re-inflates only the window it can reach (UpdateLive), so a laser frame costs a window's work.
 // The costs without the live layer (StaticData) stay available: every live obstacle only raises
 // costs above them, so bounds built on them (the planner's landmarks) stay admissible.
+// Costs measure between cell centres, as Nav2's do, which on coarse cells is up to a cell's
+// diagonal more than the room there is (the wall may be at a cell's corner, the robot at the
+// other corner of its own): the controller's collision check uses ClearanceAt instead, measured
+// to the obstacle cells' squares.
 
 #include <cstdint>
 #include <optional>
@@ -58,6 +62,14 @@ class Costmap {
   /// Distance (m) from a cell to the nearest obstacle of the static and run-time layers (the
   /// live layer left out): what tells a return off the map's wall from one off a new obstacle.
   double StaticObstacleDistance(const Cell& c) const { return static_distance_m_[Index(c)]; }
+  /// A lower bound (m) on the distance from the map point (x, y) to the nearest obstacle cell of
+  /// any layer, measured to the cell's square (the wall may be anywhere in it), not to its centre
+  /// as ObstacleDistance is; at most the inflation radius; 0 in an obstacle cell and off the map.
+  /// Exact on the lattice of the cells' centres, corners and edge midpoints (half a cell apart);
+  /// between its points, the best of the 4 around of its value less the distance to it: at most
+  /// 0.71 of a cell below the true distance, typically a few hundredths of a cell. A
+  /// circular robot of radius r centred at (x, y) touches no obstacle cell when this is >= r.
+  double ClearanceAt(double x, double y) const;
 
   /// Run-time obstacle layer: a disc on the map (metres); Reinflate() applies it.
   void AddObstacleDisc(double x, double y, double radius_m);
@@ -102,6 +114,12 @@ class Costmap {
   std::vector<std::uint8_t> static_cost_;
   std::vector<float> distance_m_;
   std::vector<float> static_distance_m_;
+  /// ClearanceAt's exact distances (m, capped at the inflation radius) at the points of the
+  /// half-cell lattice: (2 width + 1) columns by (2 height + 1) rows, point (i, j) at cell
+  /// coordinates (i / 2, j / 2) from the map's corner; cell (x, y)'s centre is (2x + 1, 2y + 1).
+  std::vector<float> clearance_m_;
+  int lattice_width_ = 0;
+  double origin_cos_ = 1.0, origin_sin_ = 0.0;  ///< the map origin's yaw
   std::uint64_t revision_ = 0;
   std::uint64_t static_revision_ = 0;
   std::optional<Box> dirty_;  ///< live cells changed since the last UpdateLive

@@ -1,7 +1,9 @@
 #include "dwa/dwa_controller.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
+#include <opencv2/imgproc.hpp>
 
 namespace holonav::nav {
 
@@ -20,6 +22,18 @@ double SegmentDistance(const Eigen::Vector2d& p, const Eigen::Vector2d& a,
   return (a + s * ab - p).norm();
 }
 
+/// A lower bound (m) on the distance from any point of a cell of cost 0 to the nearest obstacle
+/// cell's square. Cost 0 puts the cell's centre beyond the inflation radius from the nearest
+/// obstacle centre, or where 252 exp(-k (d - r_inscribed)) rounds down to 0, whichever is
+/// nearer; a point in the cell is at least that less sqrt(2) cells from the nearest obstacle
+/// square (half a diagonal each way).
+double FreeCellClearance(const Costmap& costmap) {
+  const CostmapOptions& o = costmap.Options();
+  const double zero_cost_beyond = std::min(
+      o.inflation_radius_m, o.inscribed_radius_m + std::log(252.0) / o.cost_scaling_factor);
+  return zero_cost_beyond - std::sqrt(2.0) * costmap.Resolution();
+}
+
 }  // namespace
 
 Status DwaOptions::Validate() const {
@@ -34,11 +48,70 @@ Status DwaOptions::Validate() const {
   if (!(goal_tolerance_m > 0 && goal_tolerance_rad > 0))
     return Status::Failure("DWA goal tolerances must be > 0");
   if (!(stop_margin_m >= 0)) return Status::Failure("DWA stop_margin_m must be >= 0");
+  if (!(robot_radius_m > 0 && clearance_m >= 0 && std::isfinite(robot_radius_m + clearance_m)))
+    return Status::Failure("DWA robot_radius_m must be > 0 and clearance_m >= 0");
   return Status::Ok();
 }
 
 DwaController::DwaController(const Costmap& costmap, const DwaOptions& options)
-    : costmap_(costmap), options_(options), axis_aligned_(costmap.Map().origin.z() == 0.0) {}
+    : costmap_(costmap),
+      options_(options),
+      axis_aligned_(costmap.Map().origin.z() == 0.0),
+      free_is_clear_(FreeCellClearance(costmap) >= options.robot_radius_m + options.clearance_m) {}
+
+bool DwaController::Touches(double x, double y, std::uint8_t cost, double floor_m,
+                            double sensed_floor_m) const {
+  if (cost >= kLethalCost) return true;  // lethal, or unknown space that is not an obstacle
+  if (sensed_grid_.size > 0 && SensedDistance(x, y) < sensed_floor_m) return true;
+  if (cost == kFreeCost && free_is_clear_) return false;
+  return costmap_.ClearanceAt(x, y) < floor_m;
+}
+
+void DwaController::SetSensedPoints(std::vector<Eigen::Vector2d> points_in_map) {
+  sensed_ = std::move(points_in_map);
+}
+
+void DwaController::BuildSensedGrid(const Eigen::Vector2d& robot) {
+  SensedGrid& g = sensed_grid_;
+  g.size = 0;
+  // A roll-out's centre stays within reach of the robot; a point farther than reach + the
+  // footprint and clearance from it cannot touch any of them.
+  const double reach = options_.max_speed * options_.sim_time_s + options_.robot_radius_m +
+                       options_.clearance_m + 2.0 * g.resolution;
+  std::vector<Eigen::Vector2d> near;
+  for (const Eigen::Vector2d& p : sensed_) {
+    if ((p - robot).squaredNorm() <= reach * reach) near.push_back(p);
+  }
+  if (near.empty()) return;
+  // Cells on a lattice fixed in the map frame, not centred on the robot: distances that move
+  // with the robot from cycle to cycle would let "no nearer than the start" creep closer.
+  g.size = 2 * static_cast<int>(std::ceil(reach / g.resolution)) + 2;
+  const Eigen::Vector2d low = robot - Eigen::Vector2d::Constant(0.5 * g.size * g.resolution);
+  g.corner = (low / g.resolution).array().floor() * g.resolution;
+  cv::Mat free_mask(g.size, g.size, CV_8UC1, cv::Scalar(255));
+  for (const Eigen::Vector2d& p : near) {
+    const int i = static_cast<int>(std::floor((p.x() - g.corner.x()) / g.resolution));
+    const int j = static_cast<int>(std::floor((p.y() - g.corner.y()) / g.resolution));
+    if (i >= 0 && j >= 0 && i < g.size && j < g.size) free_mask.at<std::uint8_t>(j, i) = 0;
+  }
+  cv::Mat distance;
+  cv::distanceTransform(free_mask, distance, cv::DIST_L2, cv::DIST_MASK_PRECISE, CV_32F);
+  g.distance_m.resize(static_cast<std::size_t>(g.size) * g.size);
+  const float* d = distance.ptr<float>();
+  for (std::size_t k = 0; k < g.distance_m.size(); ++k) {
+    g.distance_m[k] = static_cast<float>(d[k] * g.resolution);
+  }
+}
+
+double DwaController::SensedDistance(double x, double y) const {
+  const SensedGrid& g = sensed_grid_;
+  const int i = static_cast<int>(std::floor((x - g.corner.x()) / g.resolution));
+  const int j = static_cast<int>(std::floor((y - g.corner.y()) / g.resolution));
+  if (i < 0 || j < 0 || i >= g.size || j >= g.size) return INFINITY;
+  // Between the cells' centres, less half a cell's diagonal at each end (the roll-out's centre
+  // and the point may be anywhere in their cells).
+  return g.distance_m[static_cast<std::size_t>(j) * g.size + i] - std::sqrt(2.0) * g.resolution;
+}
 
 void DwaController::SetPath(const std::vector<Eigen::Vector2d>& path, double goal_yaw) {
   path_ = path;
@@ -153,6 +226,14 @@ DwaCommand DwaController::Compute(const Eigen::Vector3d& pose, const Eigen::Vect
       sin_table[k * steps + s] = std::sin(yaw);
     }
   }
+  // A roll-out touches where it comes nearer an obstacle than the footprint and clearance allow
+  // or, from a start already nearer than that (a localization correction), nearer than the start.
+  const double required_m = options_.robot_radius_m + options_.clearance_m;
+  const double floor_m = std::min(required_m, costmap_.ClearanceAt(position.x(), position.y()));
+  BuildSensedGrid(position);
+  const double sensed_floor_m =
+      sensed_grid_.size > 0 ? std::min(required_m, SensedDistance(position.x(), position.y()))
+                            : 0.0;
   double best_score = std::numeric_limits<double>::infinity();
   const std::size_t path_to = std::min(path_.size() - 1, carrot_segment + 1);
   // The costliest cell the global path itself crosses up to the carrot: following the path
@@ -183,7 +264,7 @@ DwaCommand DwaController::Compute(const Eigen::Vector3d& pose, const Eigen::Vect
           const double c = cos_table[k * steps + s], sn = sin_table[k * steps + s];
           const double nx = x + (c * vx - sn * vy) * dt, ny = y + (sn * vx + c * vy) * dt;
           const std::uint8_t cost = CostAt(nx, ny);
-          if (cost >= kInscribedCost) {
+          if (Touches(nx, ny, cost, floor_m, sensed_floor_m)) {
             free_steps = s;
             break;
           }
@@ -200,7 +281,7 @@ DwaCommand DwaController::Compute(const Eigen::Vector3d& pose, const Eigen::Vect
           const double free_distance = speed * free_steps * dt;
           const double braking = speed * speed / (2.0 * options_.linear_accel);
           if (free_steps == 0 || free_distance < braking + options_.stop_margin_m) continue;
-          worst = kInscribedCost - 1;  // scored as the costliest free cell
+          worst = std::max<std::uint8_t>(worst, kInscribedCost - 1);  // as the costliest free cell
         }
         const Eigen::Vector2d end(x, y);
         const double yaw_end = pose.z() + wz * options_.sim_time_s;

@@ -6,7 +6,8 @@
 For each seed: `holonav-demo --seed S` (no obstacles) and `holonav-demo --obstacles N --seed S`,
 one after the other (each uses both cores' worth of threads). Prints a Markdown table: the
 outcome of each, the navigation time (robot seconds from the first goal to the end; the same
-calibration and alignment come before it in both runs) and its ratio, the goal error, and a
+calibration and alignment come before it in both runs) and its ratio, the goal error, each
+run's largest localization error (the localized foot against the truth), and a
 summary against issue 17's targets (every run reaches the room or ends blocked, 0 collisions,
 goal within 0.10 m / 5 deg, navigation time <= 1.5x the obstacle-free run's).
 """
@@ -67,7 +68,7 @@ def main():
     demo = os.path.join(a.build, "module", "holonav-demo")
     if not os.access(demo, os.X_OK):
         sys.exit(f"demo_obstacles.py: {demo} is not built")
-    rows, ratios, counts = [], [], {}
+    rows, ratios, counts, loc_max = [], [], {}, []
     with tempfile.TemporaryDirectory() as workdir:
         for seed in seeds_of(a.seeds):
             free = run(demo, seed, 0, a.speed, workdir)
@@ -95,11 +96,17 @@ def main():
                         f"{ratio:.2f} |" if ratio is not None else
                         f"| {seed} | {cell(free)} | {cell(obs)} | - |")
             rows[-1] += f" {err} | {obs.get('nearest_obstacle_m') or 0:.2f} m |"
+            loc = [r.get("localization_error_max_m") for r in (free, obs)]
+            rows[-1] += " " + " / ".join(f"{e:.3f}" if e is not None else "-" for e in loc) + " m |"
+            for e in loc:
+                if e is not None:
+                    loc_max.append(e)
             print(rows[-1], file=sys.stderr, flush=True)
     print(f"holonav-demo --obstacles {a.obstacles}, seeds {a.seeds}, speed {a.speed:g}: "
           "navigation time (robot s, first goal to end)\n")
-    print("| seed | without obstacles | with them | time ratio | goal error | nearest obstacle |")
-    print("|---|---|---|---|---|---|")
+    print("| seed | without obstacles | with them | time ratio | goal error | nearest obstacle "
+          "| localization error, max (without / with) |")
+    print("|---|---|---|---|---|---|---|")
     print("\n".join(rows))
     n = sum(counts.values())
     print()
@@ -107,6 +114,10 @@ def main():
     if ratios:
         print(f"time ratio over the {len(ratios)} reached: median {statistics.median(ratios):.2f}, "
               f"max {max(ratios):.2f}, {sum(r > 1.5 for r in ratios)} above 1.5")
+    if loc_max:
+        print(f"localization error, each run's max: median {statistics.median(loc_max):.3f} m, "
+              f"max {max(loc_max):.3f} m, {sum(e > 0.10 for e in loc_max)} of {len(loc_max)} "
+              "runs above the demo's 0.10 m")
 
 
 if __name__ == "__main__":

@@ -2,8 +2,10 @@
 // validity, expected failures as statuses, OMPL planners, and DWA on the simulated Pepper.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <limits>
 #include <random>
 
 #include "costmap/costmap.h"
@@ -78,6 +80,65 @@ TEST(Costmap, InflationFollowsTheNav2Formula) {
     }
   }
   EXPECT_EQ(InflationCost(0.30, o), static_cast<std::uint8_t>(252.0 * std::exp(-3.0 * 0.05)));
+}
+
+/// The distance (m) from a map point to the nearest lethal cell's square, by brute force.
+double DistanceToLethalSquares(const Costmap& costmap, double x, double y) {
+  const OccupancyGrid& map = costmap.Map();
+  const double c = std::cos(map.origin.z()), s = std::sin(map.origin.z());
+  // The point in the grid's own axes (metres from the corner of cell (0, 0)).
+  const double u = c * (x - map.origin.x()) + s * (y - map.origin.y());
+  const double v = -s * (x - map.origin.x()) + c * (y - map.origin.y());
+  double best = std::numeric_limits<double>::infinity();
+  for (int cy = 0; cy < map.height; ++cy) {
+    for (int cx = 0; cx < map.width; ++cx) {
+      if (costmap.Cost({cx, cy}) != kLethalCost) continue;
+      const double u0 = cx * map.resolution, v0 = cy * map.resolution;
+      const double du = std::max({u0 - u, 0.0, u - (u0 + map.resolution)});
+      const double dv = std::max({v0 - v, 0.0, v - (v0 + map.resolution)});
+      best = std::min(best, std::hypot(du, dv));
+    }
+  }
+  return best;
+}
+
+TEST(Costmap, ClearanceIsALowerBoundOnTheDistanceToTheObstacleSquaresAndTight) {
+  // Random walls and posts on a rotated map with coarse cells: at random points the clearance
+  // never exceeds the true distance to the obstacle cells' squares (capped at the inflation
+  // radius), falls short of it by at most 0.71 of a cell, and is exact at cell corners.
+  std::mt19937 rng(11);
+  for (const double yaw : {0.0, 0.4}) {
+    std::vector<std::string> rows(40, std::string(50, '.'));
+    for (int k = 0; k < 40; ++k) rows[rng() % 40][rng() % 50] = '#';
+    for (int x = 10; x < 30; ++x) rows[20][x] = '#';
+    OccupancyGrid grid = Grid(rows, 0.1);
+    grid.origin = {1.5, -2.0, yaw};
+    const Costmap costmap(grid, CostmapOptions{});
+    const double cap = costmap.Options().inflation_radius_m;
+    std::uniform_real_distribution<double> cell_u(0.0, 50.0), cell_v(0.0, 40.0);
+    for (int k = 0; k < 3000; ++k) {
+      // A point in the grid's axes; every 3rd on a cell corner.
+      double u = cell_u(rng), v = cell_v(rng);
+      if (k % 3 == 0) {
+        u = std::floor(u);
+        v = std::floor(v);
+      }
+      u *= 0.1;
+      v *= 0.1;
+      const double x = grid.origin.x() + std::cos(yaw) * u - std::sin(yaw) * v;
+      const double y = grid.origin.y() + std::sin(yaw) * u + std::cos(yaw) * v;
+      if (!grid.CellAt(x, y)) continue;
+      const double truth = std::min(cap, DistanceToLethalSquares(costmap, x, y));
+      const double clearance = costmap.ClearanceAt(x, y);
+      ASSERT_LE(clearance, truth + 1e-5) << u << "," << v << " yaw " << yaw;
+      ASSERT_GE(clearance, truth - 0.71 * 0.1 - 1e-5) << u << "," << v << " yaw " << yaw;
+      if (k % 3 == 0) {
+        ASSERT_NEAR(clearance, truth, 1e-5) << u << "," << v << " yaw " << yaw;
+      }
+    }
+  }
+  const Costmap empty(Grid({"...", "..."}, 0.1), CostmapOptions{});
+  EXPECT_EQ(empty.ClearanceAt(-0.01, 0.05), 0.0);  // off the map
 }
 
 TEST(Costmap, RuntimeObstaclesInflateToo) {
@@ -415,11 +476,33 @@ TEST(OmplPlanner, EveryPlannerFindsAValidPath) {
   EXPECT_FALSE(OmplPlannerFromName("ompl-astar").has_value());
 }
 
+/// The distance (m) from the robot's centre to the nearest map obstacle cell's square within
+/// 1 m (infinity when none), searched cell by cell; the map's origin has no yaw.
+double NearbyWallDistance(const Costmap& costmap, const Eigen::Vector3d& pose) {
+  const OccupancyGrid& map = costmap.Map();
+  const double r = map.resolution;
+  const int cx = static_cast<int>(std::floor((pose.x() - map.origin.x()) / r));
+  const int cy = static_cast<int>(std::floor((pose.y() - map.origin.y()) / r));
+  const int n = static_cast<int>(std::ceil(1.0 / r));
+  double best = std::numeric_limits<double>::infinity();
+  for (int y = cy - n; y <= cy + n; ++y) {
+    for (int x = cx - n; x <= cx + n; ++x) {
+      if (!costmap.Contains({x, y}) || costmap.Cost({x, y}) != kLethalCost) continue;
+      const double x0 = map.origin.x() + x * r, y0 = map.origin.y() + y * r;
+      const double dx = std::max({x0 - pose.x(), 0.0, pose.x() - (x0 + r)});
+      const double dy = std::max({y0 - pose.y(), 0.0, pose.y() - (y0 + r)});
+      best = std::min(best, std::hypot(dx, dy));
+    }
+  }
+  return best;
+}
+
 /// Drives the simulated Pepper with DWA on `costmap` (true pose as localization), replanning
 /// when blocked. Returns the final pose.
 struct DriveResult {
   bool reached = false;
   int collisions = 0;
+  double min_clearance_m = std::numeric_limits<double>::infinity();  ///< true, to wall squares
   Eigen::Vector3d pose;
   double seconds = 0.0;
 };
@@ -454,6 +537,8 @@ DriveResult Drive(const Costmap& costmap, const Eigen::Vector3d& start, const Ei
     }
     pepper.move(command.vx, command.vy, command.wz);
     pepper.Advance(0.1);
+    const Eigen::Vector3d p = pose_now();
+    result.min_clearance_m = std::min(result.min_clearance_m, NearbyWallDistance(costmap, p));
   }
   pepper.stopMove();
   pepper.Advance(1.0);
@@ -463,14 +548,28 @@ DriveResult Drive(const Costmap& costmap, const Eigen::Vector3d& start, const Ei
   return result;
 }
 
+/// The service's costmap: Pepper's 0.25 m base plus 0.10 m of padding for the planner.
+CostmapOptions PepperCostmap() {
+  CostmapOptions o;
+  o.inscribed_radius_m = 0.35;
+  return o;
+}
+
+// DWA keeps the base robot_radius_m + clearance_m (0.28 m) from the walls' cells, less what
+// the base's acceleration limits make it stray from a roll-out within a cycle (1 cm allowed).
+// Checked against inscribed cells instead (distances between cell centres), the base came
+// within 0.2 m of willow's walls here and touched them.
+constexpr double kMinWallClearanceM = 0.25 + 0.03 - 0.01;
+
 TEST(Dwa, DrivesPepperFromACorridorIntoAWillowRoom) {
   auto grid = LoadMapServerMap(kData + "/maps/willow-2010-02-18-0.10.yaml");
   ASSERT_TRUE(grid.ok());
-  const Costmap costmap(*grid, CostmapOptions{});
+  const Costmap costmap(*grid, PepperCostmap());
   const Eigen::Vector2d goal(25.0, 18.0);
   const DriveResult r = Drive(costmap, {33.0, 29.0, -2.0}, goal, M_PI / 2);
   EXPECT_TRUE(r.reached);
   EXPECT_EQ(r.collisions, 0);
+  EXPECT_GE(r.min_clearance_m, kMinWallClearanceM);
   EXPECT_LT((r.pose.head<2>() - goal).norm(), 0.10 + 0.02);  // 0.10 m, plus braking after "reached"
   EXPECT_LT(std::abs(geometry::WrapAngle(r.pose.z() - M_PI / 2)), 0.1 + 0.02);
 }
@@ -485,7 +584,110 @@ TEST(Dwa, ThreadsTwoDoorwaysFromTheRoomIntoTheWestWing) {
   const DriveResult r = Drive(costmap, {25.0, 18.0, M_PI / 2}, goal, M_PI);
   EXPECT_TRUE(r.reached) << "ended at " << r.pose.transpose() << " after " << r.seconds << " s";
   EXPECT_EQ(r.collisions, 0);
+  EXPECT_GE(r.min_clearance_m, kMinWallClearanceM);
   EXPECT_LT((r.pose.head<2>() - goal).norm(), 0.10 + 0.02);
+}
+
+TEST(Dwa, EveryStepKeepsTheFootprintAndClearanceFromTheObstacleSquares) {
+  // A post of one 0.10 m cell; the robot beside it at random (where the costmap sees it clear),
+  // moving, its path straight on past it. The next step of every command DWA gives keeps the
+  // robot's centre robot_radius_m + clearance_m (0.28 m) from the post's square, by brute force.
+  // Checked against the costmap's inscribed cells instead (0.35 m between cell centres), one step
+  // came nearer (0.278 m).
+  std::vector<std::string> rows(40, std::string(40, '.'));
+  rows[19][20] = '#';  // cell (20, 20): the square [2.0, 2.1] x [2.0, 2.1]
+  const Costmap costmap(Grid(rows, 0.1), PepperCostmap());
+  const DwaOptions options;
+  const double required = options.robot_radius_m + options.clearance_m;
+  auto post_distance = [](const Eigen::Vector2d& p) {
+    const double dx = std::max({2.0 - p.x(), 0.0, p.x() - 2.1});
+    const double dy = std::max({2.0 - p.y(), 0.0, p.y() - 2.1});
+    return std::hypot(dx, dy);
+  };
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  int moving = 0, near = 0;
+  double closest = std::numeric_limits<double>::infinity();
+  for (int k = 0; k < 800; ++k) {
+    const double bearing = 2.0 * M_PI * unit(rng);
+    const Eigen::Vector2d robot =
+        Eigen::Vector2d(2.05, 2.05) +
+        (0.31 + 0.1 * unit(rng)) * Eigen::Vector2d(std::cos(bearing), std::sin(bearing));
+    if (costmap.ClearanceAt(robot.x(), robot.y()) < required) continue;  // starts clear
+    // Heading past the post: off the bearing to it by 60-120 deg either way.
+    const double side = unit(rng) < 0.5 ? 1.0 : -1.0;
+    const double yaw = bearing + M_PI + side * (M_PI / 3.0 + M_PI / 3.0 * unit(rng));
+    const Eigen::Vector2d ahead(std::cos(yaw), std::sin(yaw));
+    DwaController dwa(costmap, options);
+    dwa.SetPath({robot, robot + 2.0 * ahead}, yaw);
+    const DwaCommand c = dwa.Compute({robot.x(), robot.y(), yaw}, {0.25, 0.0, 0.0}, true);
+    if (c.status != DwaCommand::Status::kMoving) continue;
+    ++moving;
+    // The step as DWA rolls it out: one sim_step_s at the mid-step heading.
+    const double t = options.sim_step_s, mid = yaw + 0.5 * c.wz * t;
+    const Eigen::Vector2d next =
+        robot + t * Eigen::Vector2d(std::cos(mid) * c.vx - std::sin(mid) * c.vy,
+                                    std::sin(mid) * c.vx + std::cos(mid) * c.vy);
+    closest = std::min(closest, post_distance(next));
+    if (post_distance(next) < required + 0.02) ++near;
+    EXPECT_GE(post_distance(next), required - 1e-6)
+        << "from " << robot.transpose() << " yaw " << yaw << ": " << c.vx << " " << c.vy << " "
+        << c.wz;
+  }
+  EXPECT_GT(moving, 300);
+  EXPECT_GT(near, 10) << "the test must pass near the post; closest " << closest;
+}
+
+TEST(Dwa, KeepsOffAWallTheSensorsSeeWhereTheMapHasNone) {
+  // A room the map has empty; in the world a wall (a shelf, or the map's wall where a pose 10
+  // cm off puts it) runs along y = 0.65 m, 0.2 m from the path's 4 m at y = 0.85 m. Given
+  // what a laser sees of it every cycle, DWA keeps the base off it and reaches the goal;
+  // without, it drives into it along the path.
+  std::vector<std::string> rows(30, std::string(70, '.'));
+  for (int c = 0; c < 70; ++c) rows[0][c] = rows[29][c] = '#';
+  for (int r = 0; r < 30; ++r) rows[r][0] = rows[r][69] = '#';
+  const Costmap costmap(Grid(rows, 0.1), PepperCostmap());
+  auto run = [&](bool sensed) {
+    sim::SimPepperOptions options;
+    options.initial_map_pose = {0.6, 1.1, 0.0};
+    options.is_occupied = [&](double x, double y) {
+      return costmap.Map().IsOccupiedAt(x, y, 65) || (y >= 0.55 && y <= 0.65 && x > 1.0);
+    };
+    sim::SimMemory memory;
+    sim::SimPepper pepper(options, memory);
+    pepper.wakeUp();
+    DwaController dwa(costmap);
+    dwa.SetPath({{0.6, 1.1}, {1.2, 0.85}, {5.0, 0.85}, {6.0, 1.1}}, 0.0);
+    DriveResult result;
+    for (int cycle = 0; cycle < 400; ++cycle) {
+      const Eigen::Vector3d p = geometry::ToPlanar(pepper.TrueMapTFoot());
+      if (sensed) {  // the wall's face every 2 cm within 3 m, as the side laser returns it
+        std::vector<Eigen::Vector2d> points;
+        for (double x = 1.0; x <= 7.0; x += 0.02) {
+          if (std::abs(x - p.x()) < 3.0) points.emplace_back(x, 0.65);
+        }
+        dwa.SetSensedPoints(points);
+      }
+      const auto v = pepper.getRobotVelocity();
+      const DwaCommand command = dwa.Compute(p, {v[0], v[1], v[2]}, true);
+      if (command.status == DwaCommand::Status::kGoalReached) {
+        result.reached = true;
+        break;
+      }
+      pepper.move(command.vx, command.vy, command.wz);
+      pepper.Advance(0.1);
+      const Eigen::Vector3d q = geometry::ToPlanar(pepper.TrueMapTFoot());
+      if (q.x() > 1.0) result.min_clearance_m = std::min(result.min_clearance_m, q.y() - 0.65);
+    }
+    result.collisions = pepper.CollisionCount();
+    return result;
+  };
+  const DriveResult with = run(true);
+  EXPECT_TRUE(with.reached);
+  EXPECT_EQ(with.collisions, 0);
+  EXPECT_GE(with.min_clearance_m, kMinWallClearanceM);
+  const DriveResult without = run(false);
+  EXPECT_GT(without.collisions, 0);  // the test's wall is where the path would hit it
 }
 
 TEST(Dwa, StopsAtOnceWhenLocalizationIsLost) {

@@ -89,6 +89,15 @@ TEST(LiveCostmap, TheWindowedUpdateEqualsAFullReinflation) {
         }
       }
     }
+    // The clearance at every point of the half-cell lattice (corners, edge midpoints, centres).
+    for (int j = 0; j <= 2 * map.height; ++j) {
+      for (int i = 0; i <= 2 * map.width; ++i) {
+        const double x = std::min(i, 2 * map.width - 1) * 0.5 * map.resolution;
+        const double y = std::min(j, 2 * map.height - 1) * 0.5 * map.resolution;
+        ASSERT_NEAR(live.ClearanceAt(x, y), full.ClearanceAt(x, y), 1e-6)
+            << i << "," << j << " round " << round;
+      }
+    }
   }
   EXPECT_EQ(live.StaticRevision(), static_revision);  // the static costs never changed
   EXPECT_EQ(live.UpdateLive(), 0u);                   // nothing new: nothing re-costed
