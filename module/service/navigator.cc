@@ -42,6 +42,8 @@ Status NavigatorOptions::Validate() const {
         std::isfinite(surface_max_height_m)))
     return Status::Failure("navigation surface heights: 0 <= min < max");
   if (!non_negative(surface_radius_m)) return Status::Failure("navigation surface_radius_m >= 0");
+  if (!(non_negative(wall_return_memory_s) && wall_return_memory_s <= 30.0))
+    return Status::Failure("navigation wall_return_memory_s must be in [0, 30] s");
   return Status::Ok();
 }
 
@@ -74,7 +76,7 @@ Result<nav::Plan> Navigator::Start(const Eigen::Vector2d& start, const Eigen::Ve
   if (!plan.found() && !(live_may_block && !layer_->MarkedCells().empty()))
     return Error{plan.reason};
   dwa_ = std::make_unique<nav::DwaController>(*costmap_, dwa_options_);
-  dwa_->SetSensedPoints(last_returns_);
+  dwa_->SetSensedPoints(SensedPoints());
   dwa_->SetPath(plan.path, goal.z());
   goal_ = goal;
   path_ = plan.path;
@@ -146,7 +148,24 @@ void Navigator::AddBaseScan(const sdk::BaseScan& scan, const Eigen::Vector3d& ma
   layer_->AddRays(rays, now_s);
   // DWA keeps the footprint off the returns themselves too: they are right relative to the
   // robot when its localized pose is off, and the layer leaves those near the map's walls out.
-  dwa_->SetSensedPoints(last_returns_);
+  std::vector<Eigen::Vector2d> near_walls;
+  for (const Eigen::Vector2d& p : last_returns_) {
+    const auto cell = map_.CellAt(p.x(), p.y());
+    if (cell && costmap_->StaticObstacleDistance(*cell) <= layer_->WallMargin())
+      near_walls.push_back(p);
+  }
+  wall_returns_.emplace_back(now_s, std::move(near_walls));
+  while (!wall_returns_.empty() &&
+         wall_returns_.front().first < now_s - options_.wall_return_memory_s)
+    wall_returns_.pop_front();
+  dwa_->SetSensedPoints(SensedPoints());
+}
+
+std::vector<Eigen::Vector2d> Navigator::SensedPoints() const {
+  std::vector<Eigen::Vector2d> points = last_returns_;
+  for (const auto& frame : wall_returns_)
+    points.insert(points.end(), frame.second.begin(), frame.second.end());
+  return points;
 }
 
 void Navigator::AddMesh(const geometry::TriangleMesh& mesh_in_world,

@@ -20,9 +20,11 @@
 // CheckGoal, which reads only the static layer (never written after construction).
 
 #include <Eigen/Geometry>
+#include <deque>
 #include <memory>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "common/result.h"
@@ -63,6 +65,13 @@ struct NavigatorOptions {
   /// beyond, the ray only clears up to there. (Leaving turning frames out instead left the
   /// robot blind while it turned, and it met a person who had stepped in meanwhile.)
   double turn_tolerance_m = 0.05;
+  /// DWA keeps the base off the lasers' latest returns and, for this long, off the earlier ones
+  /// the layer took for the map's walls: the three lasers' 60 deg fields leave gaps (30-70 deg
+  /// to either side, and behind), and a wall corner or a lone post the robot turned into a gap
+  /// stays checked where the lasers saw it (not where the map has it: the pose may be some cm
+  /// off). Returns off what the map lacks are left out: the layer tracks those, and a person's
+  /// trail would close the way behind them.
+  double wall_return_memory_s = 2.0;
   /// A sonar echo marks only when it is this close and nearer than the floor map explains by
   /// sonar_explained_m (the nearest wall in the cone): a 60 deg cone cannot say where in the
   /// cone the echo came from, and a wall at 30 deg would otherwise block the corridor ahead.
@@ -177,6 +186,10 @@ class Navigator {
   Eigen::Vector3d goal_ = Eigen::Vector3d::Zero();
   std::vector<Eigen::Vector2d> path_;
   std::vector<Eigen::Vector2d> last_returns_;
+  /// Returns near the map's walls (map frame) by the time they were seen, newest last.
+  std::deque<std::pair<double, std::vector<Eigen::Vector2d>>> wall_returns_;
+  /// What DWA keeps off: last_returns_ and wall_returns_.
+  std::vector<Eigen::Vector2d> SensedPoints() const;
   std::optional<double> waiting_since_;  ///< the way has been closed since
   double next_replan_s_ = 0.0;
   Eigen::Vector2d closed_at_ = Eigen::Vector2d::Zero();  ///< where the way was closed

@@ -1,5 +1,6 @@
 #include "alignment/reanchoring.h"
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 
@@ -60,11 +61,18 @@ Reanchorer::Attempt Reanchorer::Update(double now, const Eigen::Vector2d& device
   };
   const double moved = (on_map(result) - on_map(guess)).norm();
   const double turned = std::abs(std::remainder(result.z() - guess.z(), 2.0 * M_PI));
-  if (moved > options_.max_correction_m || turned > options_.max_correction_yaw_rad) {
+  const double away = (device - anchor_).norm();
+  const double max_moved = std::min(
+      options_.max_correction_m, options_.max_correction_base_m + options_.max_drift_per_m * away);
+  const double max_turned =
+      std::min(options_.max_correction_yaw_rad,
+               options_.max_correction_base_yaw_rad + options_.max_yaw_drift_per_m * away);
+  if (moved > max_moved || turned > max_turned) {
     std::ostringstream why;
     why.precision(2);
     why << std::fixed << "re-anchoring refused: the correction (" << moved << " m, "
-        << turned * 180 / M_PI << " deg) is beyond its bounds";
+        << turned * 180 / M_PI << " deg) is more than drift over " << away << " m explains ("
+        << max_moved << " m, " << max_turned * 180 / M_PI << " deg)";
     attempt.reason = why.str();
     return attempt;
   }

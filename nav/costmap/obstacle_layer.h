@@ -86,15 +86,16 @@ class ObstacleLayer {
   std::vector<Cell> MarkedCells() const;
   const ObstacleLayerOptions& Options() const { return options_; }
 
+  /// How near a static obstacle's cell centre a return is that obstacle (not marked):
+  /// static_margin_m and half a cell's diagonal.
+  double WallMargin() const {
+    return options_.static_margin_m + 0.5 * std::sqrt(2.0) * costmap_.Map().resolution;
+  }
+
  private:
   static constexpr float kNever = -1e30f;
   /// The time origin of the stored times (the first now_s seen).
   double Epoch(double now_s);
-  /// How near a static obstacle's cell centre a return is that obstacle: static_margin_m and
-  /// half a cell's diagonal.
-  double WallMargin() const {
-    return options_.static_margin_m + 0.5 * std::sqrt(2.0) * costmap_.Map().resolution;
-  }
   void Touch(std::size_t index);  ///< remember the cell for the next Apply
   /// `t`: seconds since the epoch.
   bool Marked(std::size_t index, double t) const {

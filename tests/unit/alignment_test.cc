@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include "alignment/map_capture.h"
+#include "alignment/reanchoring.h"
 #include "geometry/rigid_transform.h"
 #include "map/map_io.h"
 #include "sdk/sim/spatial_mesh.h"
@@ -61,6 +62,40 @@ TEST(Alignment, RecoversARandomPlacementFromARoughGuess) {
   ASSERT_TRUE(r.accepted) << r.reason;
   EXPECT_LT(std::hypot(r.x - truth.x(), r.y - truth.y()), 0.05);
   EXPECT_LT(std::abs(std::remainder(r.yaw - truth.z(), 2 * M_PI)), 0.5 * M_PI / 180.0);
+}
+
+TEST(Reanchoring, ACorrectionTheDriftCannotExplainIsRefused) {
+  // The device 2.6 m from its anchor in willow's corridor, the alignment in use `offset` off the
+  // mesh's truth. A drift-sized correction (0.08 m) is taken; 0.3 m, which drift over 2.6 m
+  // cannot explain (what a wrong match among people looks like), is refused with the reason.
+  const OccupancyGrid map = Willow();
+  const ChamferField field(map);
+  const Vector3d truth(3.0, -2.0, 2.1);  // map_T_world, planar
+  const geometry::TriangleMesh mesh = MeshOf(map, truth, 5);
+  const Isometry3d map_T_world = geometry::FromPlanar(truth.x(), truth.y(), truth.z());
+  auto in_world = [&](double x, double y) {
+    return Eigen::Vector2d((map_T_world.inverse() * Vector3d(x, y, 0.0)).head<2>());
+  };
+  ReanchorOptions options;
+  options.distance_m = 2.5;  // the service's
+  for (const double offset : {0.08, 0.3}) {
+    Reanchorer reanchorer(field, options);
+    Isometry3d in_use = geometry::FromPlanar(truth.x() + offset, truth.y(), truth.z());
+    in_use.translation().z() = 1.2;
+    reanchorer.SetAnchor(in_use, in_world(40.0, 45.0), 0.0);
+    const Eigen::Vector2d device =
+        in_world(40.0 + 2.6 * std::cos(-1.98), 45.0 + 2.6 * std::sin(-1.98));
+    const Reanchorer::Attempt a = reanchorer.Update(10.0, device, mesh, kFloor);
+    ASSERT_TRUE(a.attempted);
+    ASSERT_TRUE(a.alignment.accepted) << a.alignment.reason;  // the match itself is right
+    if (offset < 0.1) {
+      EXPECT_TRUE(a.accepted) << a.reason;
+    } else {
+      EXPECT_FALSE(a.accepted);
+      EXPECT_NE(a.reason.find("more than drift over 2.60 m explains"), std::string::npos)
+          << a.reason;
+    }
+  }
 }
 
 TEST(Alignment, AGuessBeyondTheBasinIsRefusedNotAcceptedWrongly) {

@@ -312,10 +312,13 @@ struct Drive {
     navigator = std::make_unique<service::Navigator>(map_, costmap, nav::DwaOptions{}, options);
   }
   Vector3d Pose() const { return geometry::ToPlanar(pepper->TrueMapTFoot()); }
+  /// What the navigator is told: the true pose plus `pose_error` (a localization that is off).
+  Vector3d Localized() const { return Pose() + pose_error; }
+  Vector3d pose_error = Vector3d::Zero();
   /// Drives until the goal ends (reached or blocked) or `timeout_s`; every cycle's kind.
   std::vector<service::Navigator::Cycle> Run(const Vector3d& goal, double timeout_s) {
     std::vector<service::Navigator::Cycle> cycles;
-    EXPECT_TRUE(navigator->Start(Pose().head<2>(), goal).ok());
+    EXPECT_TRUE(navigator->Start(Localized().head<2>(), goal).ok());
     const double end = pepper->Now() + timeout_s;
     while (pepper->Now() < end) {
       cycles.push_back(Cycle());
@@ -334,10 +337,10 @@ struct Drive {
     auto values = sdk::ReadBaseSensorValues(memory);
     if (values.ok()) {
       auto scan = sdk::DecodeBaseScan(*values, {});
-      if (scan.ok()) navigator->AddBaseScan(*scan, Pose(), velocity, pepper->Now());
+      if (scan.ok()) navigator->AddBaseScan(*scan, Localized(), velocity, pepper->Now());
     }
     navigator->UpdateLayer(pepper->Now());
-    const service::Navigator::Cycle c = navigator->Step(Pose(), velocity, pepper->Now(), 0.35);
+    const service::Navigator::Cycle c = navigator->Step(Localized(), velocity, pepper->Now(), 0.35);
     if (c.kind == service::Navigator::Cycle::Kind::kMove) {
       pepper->move(c.command.vx, c.command.vy, c.command.wz);
     } else {
@@ -410,6 +413,30 @@ TEST(Navigator, GoesOnTowardsAPersonInTheCorridorStopsShortAndGoesOnWhenTheyStep
   // and a control period or two, not at the next replanning.
   ASSERT_FALSE(std::isnan(moved_again_s));
   EXPECT_LT(moved_again_s, 21.1 + 0.5);
+}
+
+TEST(Navigator, KeepsOffAPostWhenItsPoseIsOffTowardsIt) {
+  // A 1 m corridor with a post of one map cell in it, leaving 0.7 m; the localized pose 0.10 m
+  // off the truth (the demo's bound), towards the post. Against the map alone the base passes
+  // 0.10 m nearer the post than DWA's 0.28 m, inside its own 0.25 m radius; against what the
+  // lasers return (right relative to the robot) it keeps off, and the way is still wide enough.
+  nav::OccupancyGrid map = Room(80, 12, 0.1);  // free y: [0.1, 1.1]
+  map.At({40, 3}) = nav::kOccupied;            // the post: [4.0, 4.1] x [0.3, 0.4]
+  Drive drive(map, {}, Vector3d(1.0, 0.65, 0.0), service::NavigatorOptions{});
+  drive.pose_error = Vector3d(0.0, 0.10, 0.0);  // it believes it is 0.10 m further from the post
+  const Vector3d goal(7.0, 0.75, 0.0);          // localized
+  double nearest = INFINITY;
+  bool reached = false;
+  ASSERT_TRUE(drive.navigator->Start(drive.Localized().head<2>(), goal).ok());
+  for (int i = 0; i < 600 && !reached; ++i) {
+    reached = drive.Cycle().kind == service::Navigator::Cycle::Kind::kGoalReached;
+    const Vector2d p = drive.Pose().head<2>();
+    nearest = std::min(nearest, std::hypot(std::max({4.0 - p.x(), 0.0, p.x() - 4.1}),
+                                           std::max({0.3 - p.y(), 0.0, p.y() - 0.4})));
+  }
+  EXPECT_TRUE(reached);
+  EXPECT_EQ(drive.pepper->CollisionCount(), 0);
+  EXPECT_GE(nearest, 0.25 + 0.01) << "the base came within " << nearest << " m of the post";
 }
 
 TEST(Navigator, ABoxAcrossTheOnlyDoorwayEndsTheGoalBlockedWithWhere) {
