@@ -150,8 +150,10 @@ TEST(Service, TwoRotationCalibrationOnTheRobotMeetsTheTarget) {
 }
 
 TEST(Service, HorizontalCalibrationChecksFreeSpaceThenMeetsTheTarget) {
-  // Facing so that after the two spins (2 x 1.5 rad) the drives go down the corridor.
-  Fixture f("horizontal", 6, Vector3d(40.0, 45.0, -1.98 - 3.0));
+  // Facing so that after the two spins (2 x 1.5 rad) the drives go down the corridor, where it
+  // leaves 0.5 m to the walls' cells along the drives (the check needs 0.35 m: the 0.25 m base
+  // and 0.10 m; at (40, 45) the 1 m drive passes 0.39 m from a wall, too close to rely on).
+  Fixture f("horizontal", 6, Vector3d(40.0, 44.5, -1.98 - 3.0));
   f.Start();
   const Status before = f.service().Calibrate("horizontal");
   EXPECT_FALSE(before.ok);
