@@ -150,9 +150,7 @@ void Navigator::AddBaseScan(const sdk::BaseScan& scan, const Eigen::Vector3d& ma
   // robot when its localized pose is off, and the layer leaves those near the map's walls out.
   std::vector<Eigen::Vector2d> near_walls;
   for (const Eigen::Vector2d& p : last_returns_) {
-    const auto cell = map_.CellAt(p.x(), p.y());
-    if (cell && costmap_->StaticObstacleDistance(*cell) <= layer_->WallMargin())
-      near_walls.push_back(p);
+    if (layer_->IsMapWall(p)) near_walls.push_back(p);
   }
   wall_returns_.emplace_back(now_s, std::move(near_walls));
   while (!wall_returns_.empty() &&

@@ -106,7 +106,7 @@ void ObstacleLayer::AddRays(const std::vector<ObstacleRay>& rays, double now_s) 
     }
     if (ray.hit && length <= options_.max_mark_range_m) {
       const auto cell = map.CellAt(ray.end.x(), ray.end.y());
-      if (cell && costmap_.StaticObstacleDistance(*cell) > WallMargin() &&
+      if (cell && !IsMapWall(ray.end) &&
           costmap_.StaticData()[costmap_.Index(*cell)] != kLethalCost) {
         const int r = static_cast<int>(std::ceil(options_.mark_padding_m / map.resolution));
         for (int dy = -r; dy <= r; ++dy) {
@@ -145,7 +145,7 @@ void ObstacleLayer::SetSurfaces(const std::vector<Eigen::Vector2d>& points,
   for (const Eigen::Vector2d& p : points) {
     if (!p.allFinite() || (p - centre).norm() > radius_m) continue;
     const auto cell = map.CellAt(p.x(), p.y());
-    if (!cell || costmap_.StaticObstacleDistance(*cell) <= WallMargin()) continue;
+    if (!cell || IsMapWall(p)) continue;
     const std::size_t i = costmap_.Index(*cell);
     if (costmap_.StaticData()[i] == kLethalCost) continue;
     surface_seen_[i] = t;

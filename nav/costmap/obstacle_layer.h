@@ -86,10 +86,12 @@ class ObstacleLayer {
   std::vector<Cell> MarkedCells() const;
   const ObstacleLayerOptions& Options() const { return options_; }
 
-  /// How near a static obstacle's cell centre a return is that obstacle (not marked):
-  /// static_margin_m and half a cell's diagonal.
-  double WallMargin() const {
-    return options_.static_margin_m + 0.5 * std::sqrt(2.0) * costmap_.Map().resolution;
+  /// Whether a return at `p` (map frame) is the map's own wall, not marked: on the map and
+  /// within static_margin_m and half a cell's diagonal of a static obstacle's cell centre.
+  bool IsMapWall(const Eigen::Vector2d& p) const {
+    const auto cell = costmap_.Map().CellAt(p.x(), p.y());
+    return cell && costmap_.StaticObstacleDistance(*cell) <=
+                       options_.static_margin_m + 0.5 * std::sqrt(2.0) * costmap_.Map().resolution;
   }
 
  private:
