@@ -214,21 +214,10 @@ std::vector<Eigen::Vector2d> Navigator::ObstacleCells() const {
 Navigator::PathCheck Navigator::CheckPath(const Eigen::Vector2d& robot) const {
   PathCheck check;
   if (path_.size() < 2) return check;
-  // The segment nearest the robot, then along the path from the robot's projection on it.
-  std::size_t nearest = 0;
-  double best = INFINITY, best_t = 0.0;
-  for (std::size_t i = 0; i + 1 < path_.size(); ++i) {
-    const Eigen::Vector2d ab = path_[i + 1] - path_[i];
-    const double t = ab.squaredNorm() > 0
-                         ? std::clamp((robot - path_[i]).dot(ab) / ab.squaredNorm(), 0.0, 1.0)
-                         : 0.0;
-    const double dist = (path_[i] + t * ab - robot).norm();
-    if (dist < best) {
-      best = dist;
-      nearest = i;
-      best_t = t;
-    }
-  }
+  // Along the path from the robot's projection on it.
+  const OnPath on = Project(robot);
+  const std::size_t nearest = on.segment;
+  const double best_t = on.t;
   const double skip = costmap_->Options().inscribed_radius_m;
   const double step = 0.5 * map_.resolution;
   bool free_so_far = costmap_->CostAt(robot.x(), robot.y()) < nav::kInscribedCost;
@@ -302,19 +291,27 @@ std::optional<Eigen::Vector2d> Navigator::BackAway(const Eigen::Vector3d& pose) 
   return std::nullopt;
 }
 
-double Navigator::RemainingLength(const Eigen::Vector2d& robot) const {
-  if (path_.size() < 2) return INFINITY;
-  std::size_t nearest = 0;
-  double best = INFINITY;
-  for (std::size_t i = 0; i < path_.size(); ++i) {
-    const double d = (path_[i] - robot).norm();
-    if (d < best) {
-      best = d;
-      nearest = i;
-    }
+Navigator::OnPath Navigator::Project(const Eigen::Vector2d& robot) const {
+  OnPath best;
+  for (std::size_t i = 0; i + 1 < path_.size(); ++i) {
+    const Eigen::Vector2d ab = path_[i + 1] - path_[i];
+    const double t = ab.squaredNorm() > 0
+                         ? std::clamp((robot - path_[i]).dot(ab) / ab.squaredNorm(), 0.0, 1.0)
+                         : 0.0;
+    const double distance = (path_[i] + t * ab - robot).norm();
+    if (distance < best.distance) best = {i, t, distance};
   }
-  double length = best;
-  for (std::size_t i = nearest; i + 1 < path_.size(); ++i)
+  return best;
+}
+
+double Navigator::RemainingLength(const Eigen::Vector2d& robot) const {
+  // From the projection, not the nearest vertex: a smoothed path's vertices are metres apart,
+  // and the nearest one may lie behind the robot (or a leg ahead), which made a detour look
+  // short enough to take at once.
+  if (path_.size() < 2) return INFINITY;
+  const OnPath on = Project(robot);
+  double length = on.distance + (1.0 - on.t) * (path_[on.segment + 1] - path_[on.segment]).norm();
+  for (std::size_t i = on.segment + 1; i + 1 < path_.size(); ++i)
     length += (path_[i + 1] - path_[i]).norm();
   return length;
 }
@@ -385,9 +382,13 @@ Navigator::Cycle Navigator::Step(const Eigen::Vector3d& pose, const Eigen::Vecto
     next_replan_s_ = now_s + options_.replan_period_s;
     const nav::Plan plan = Replan(robot);
     const double remaining = RemainingLength(robot);
-    const bool detour = plan.found() && std::isfinite(remaining) &&
-                        plan.length > options_.detour_factor * remaining + options_.detour_margin_m;
-    if (plan.found() && !(detour && now_s - *waiting_since_ < options_.detour_wait_s)) {
+    // Wait as long as the way round would add (the ski-rental rule, NavigatorOptions).
+    const double detour_wait_s =
+        plan.found() && std::isfinite(remaining)
+            ? std::max(0.0, plan.length - remaining) / std::max(dwa_options_.max_speed, 1e-3)
+            : 0.0;
+    const bool detour = now_s - *waiting_since_ < detour_wait_s;
+    if (plan.found() && !detour) {
       dwa_->SetPath(plan.path, goal_.z());
       path_ = plan.path;
       cycle.replanned = true;
@@ -403,22 +404,26 @@ Navigator::Cycle Navigator::Step(const Eigen::Vector3d& pose, const Eigen::Vecto
       return cycle;
     }
     if (detour) {
-      char text[160];
+      char text[192];
       std::snprintf(text, sizeof text,
-                    "waiting: the way is closed at %s; the way around is %.0f m, not %.0f m",
-                    Where(closed_at_).c_str(), plan.length, remaining);
+                    "waiting: the way is closed at %s; the way around is %.0f m, not %.0f m "
+                    "(taken after %.0f s)",
+                    Where(closed_at_).c_str(), plan.length, remaining, detour_wait_s);
       wait_reason_ = text;
-    } else if (plan.status == nav::PlanStatus::kStartOccupied) {
-      // Too close to something the map does not have (a person stepped up to the robot): back
-      // away from it, slowly, so that a plan can start again.
-      if (auto away = BackAway(pose)) {
-        cycle.kind = Cycle::Kind::kMove;
-        cycle.command.status = nav::DwaCommand::Status::kMoving;
-        cycle.command.vx = away->x();
-        cycle.command.vy = away->y();
-        next_replan_s_ = now_s;  // plan again as soon as there is room
-        cycle.reason = "waiting: backing away from an obstacle next to the robot";
-        return cycle;
+    } else {
+      wait_reason_.clear();  // no way round (any more): waiting for the way itself
+      if (plan.status == nav::PlanStatus::kStartOccupied) {
+        // Too close to something the map does not have (a person stepped up to the robot):
+        // back away from it, slowly, so that a plan can start again.
+        if (auto away = BackAway(pose)) {
+          cycle.kind = Cycle::Kind::kMove;
+          cycle.command.status = nav::DwaCommand::Status::kMoving;
+          cycle.command.vx = away->x();
+          cycle.command.vy = away->y();
+          next_replan_s_ = now_s;  // plan again as soon as there is room
+          cycle.reason = "waiting: backing away from an obstacle next to the robot";
+          return cycle;
+        }
       }
     }
     if (!detour && now_s - *waiting_since_ >= options_.blocked_wait_s) {

@@ -7,8 +7,9 @@
 // (a stalled sensor slows the robot); the navigator decides how.
 //
 // Every control cycle the rest of the global path is checked against the costmap; when
-// something now stands on it, the path is planned again from the robot. When no path exists
-// (a person in a doorway, a box across a corridor) the robot waits, replanning every
+// something now stands on it, the path is planned again from the robot. A way round that is
+// longer is taken once the robot has waited as long as it adds (NavigatorOptions). When no path
+// exists (a person in a doorway, a box across a corridor) the robot waits, replanning every
 // replan_period_s, for up to blocked_wait_s (the person may step aside), then the goal ends
 // "blocked: ..." with where the way is closed. While it waits it goes on along the path to
 // approach_stop_m short of where the way is closed, and it goes on at once when the path is
@@ -43,12 +44,14 @@ struct NavigatorOptions {
   /// A goal whose way stays closed this long ends "blocked" (a person may step aside first).
   double blocked_wait_s = 20.0;
   double replan_period_s = 1.0;  ///< while waiting, plan again this often
-  /// A way around that is this much longer than the rest of the closed path (factor x + metres)
-  /// is taken only after waiting detour_wait_s for the way to open (a person crossing a
-  /// corridor is gone in seconds; the way round the building takes minutes).
-  double detour_factor = 1.5;
-  double detour_margin_m = 5.0;
-  double detour_wait_s = 8.0;
+  // A way round that is longer than the rest of the closed path is taken only once the robot
+  // has waited as long as it would add (its extra length at DWA's max_speed; a way round no
+  // longer is taken at once). That is the ski-rental rule: whenever the way opens (a person
+  // crossing a corridor is gone in seconds, a crowd in a minute, a cabinet never), the robot
+  // arrives at most twice as late as the better of waiting and going round would have had it.
+  // (Before, a way round up to 1.5x + 5 m longer was taken at once and a longer one after 8 s:
+  // the robot circled a block among people who would have stepped aside, and went 70 m round
+  // the building for three people who stood in a corridor for 20 s.)
   /// While the way is closed ahead, the robot goes on along the path and stops this far (path
   /// length) before the first point where its centre would be within the inscribed radius of
   /// the obstacle: with a 0.5 m person and the 0.10 m mark padding, about 1 m from the person's
@@ -157,7 +160,16 @@ class Navigator {
   /// away, else turned by up to 90 deg) when the live layer alone hems the robot in and such a
   /// way out is free; nullopt otherwise.
   std::optional<Eigen::Vector2d> BackAway(const Eigen::Vector3d& pose) const;
-  /// The length of the path from the robot's nearest point on it to its end.
+  /// The robot's nearest point on the path: segment i (from path_[i] to path_[i + 1]) at
+  /// fraction t, and its distance from the robot. The path has at least two points.
+  struct OnPath {
+    std::size_t segment = 0;
+    double t = 0.0;
+    double distance = INFINITY;
+  };
+  OnPath Project(const Eigen::Vector2d& robot) const;
+  /// The length of the path from the robot's nearest point on it to its end, plus the distance
+  /// to that point (infinite without a path).
   double RemainingLength(const Eigen::Vector2d& robot) const;
   /// The rest of the path against the costmap, from the robot's projection on it.
   struct PathCheck {

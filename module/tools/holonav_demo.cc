@@ -8,7 +8,7 @@
 //                [--obstacles N]
 // --speed: times the wall clock (default 10; 1 = real time). --obstacles: N people cross the
 // route and two boxes the map does not have stand on it (RouteObstacles). Report keys: reached,
-// goal_error_m, goal_error_deg, collisions, localization_error_max_m,
+// goal_error_m, goal_error_deg, collisions, localization_error_max_m (and _at: [x, y, robot time]),
 // localization_error_rms_m, calibration_error_mm, calibration_error_mrad, alignment_error_m,
 // alignment_error_deg, duration_s (robot time), navigation_s (robot time from the first goal
 // to the end), collision_at ([x, y, yaw, robot time] of the first, or null), wall_s. Exit status: 0
@@ -253,6 +253,7 @@ int Main(int argc, char** argv) {
   });
   std::atomic<bool> driving{false};
   double max_error = 0.0, sum_sq = 0.0;
+  Eigen::Vector3d max_error_at = Eigen::Vector3d::Constant(NAN);  // where (map x, y), robot time
   std::size_t count = 0;                // ok poses matched to the truth (scored)
   std::size_t emitted = 0, not_ok = 0;  // every pose while driving, and those not ok
   system.Service().AddFootPoseListener([&](const localization::FootPose& foot) {
@@ -267,6 +268,10 @@ int Main(int argc, char** argv) {
     auto it = truth_at.lower_bound(foot.device_stamp - 1e-3);
     if (it == truth_at.end() || std::abs(it->first - foot.device_stamp) > 1e-3) return;
     const double e = (foot.map_T_foot.translation() - it->second.translation()).head<2>().norm();
+    if (e > max_error) {
+      const Eigen::Vector3d p = it->second.translation();
+      max_error_at = Eigen::Vector3d(p.x(), p.y(), world.pepper.Now());
+    }
     max_error = std::max(max_error, e);
     sum_sq += e * e;
     ++count;
@@ -314,11 +319,21 @@ int Main(int argc, char** argv) {
                         b.centre.y(), b.length_m, b.width_m, d);
           near += text;
         }
-        if (auto s = state())
-          std::fprintf(stderr, "t %.1f at %.2f %.2f %.2f %s | %s | %s |%s\n", world.pepper.Now(),
-                       p.x(), p.y(), p.z(), (*s)["state"].dump().c_str(),
+        if (auto s = state()) {
+          // The rest of the path's length and the replans so far: a replan that turns the
+          // robot round shows as a jump in the first.
+          double path_m = 0.0;
+          const json& path = (*s)["navigation"]["path"];
+          for (std::size_t i = 1; i < path.size(); ++i)
+            path_m += std::hypot(path[i][0].get<double>() - path[i - 1][0].get<double>(),
+                                 path[i][1].get<double>() - path[i - 1][1].get<double>());
+          std::fprintf(stderr,
+                       "t %.1f at %.2f %.2f %.2f %s | %s | %s | path %.1f m, %d replans |%s\n",
+                       world.pepper.Now(), p.x(), p.y(), p.z(), (*s)["state"].dump().c_str(),
                        (*s)["navigation"]["waiting"].dump().c_str(),
-                       (*s)["localization"]["state"].dump().c_str(), near.c_str());
+                       (*s)["localization"]["state"].dump().c_str(), path_m,
+                       (*s)["navigation"]["replans"].get<int>(), near.c_str());
+        }
       }
       std::this_thread::sleep_for(std::chrono::milliseconds(50));
     }
@@ -460,6 +475,10 @@ int Main(int argc, char** argv) {
                                     : json(nullptr)},
       {"nearest_obstacle_m", nearest_obstacle},
       {"localization_error_max_m", max_error},
+      {"localization_error_max_at",
+       std::isnan(max_error_at.x())
+           ? json(nullptr)
+           : json::array({max_error_at.x(), max_error_at.y(), max_error_at.z()})},
       {"localization_error_rms_m", count ? std::sqrt(sum_sq / count) : NAN},
       {"localization_samples", count},
       {"localization_poses", emitted},

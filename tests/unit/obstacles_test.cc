@@ -439,6 +439,86 @@ TEST(Navigator, KeepsOffAPostWhenItsPoseIsOffTowardsIt) {
   EXPECT_GE(nearest, 0.25 + 0.01) << "the base came within " << nearest << " m of the post";
 }
 
+/// A 12 x 8 m room round a 8 x 5 m block: a 1.45 m corridor along the bottom (the short way,
+/// y 0.05-1.5 m) and the long way round the block's other three sides.
+nav::OccupancyGrid RoundTheBlock() {
+  nav::OccupancyGrid g = Room(240, 160, 0.05);
+  for (int y = 30; y < 130; ++y)
+    for (int x = 40; x < 200; ++x) g.At({x, y}) = nav::kOccupied;
+  return g;
+}
+
+/// Drives from (3, 0.75) to (9, 0.75) along the corridor or round the block.
+struct RoundTrip {
+  bool reached = false;
+  double arrived_s = NAN;         ///< when the goal ended
+  double waited_from_s = NAN;     ///< the first cycle that waited for the way
+  double took_way_round_s = NAN;  ///< the first replan after the way round was weighed
+  double went_round_s = NAN;      ///< when the robot first went up the block's side
+  double max_y = 0.0;             ///< (m) the furthest up it went
+  /// The last reason that named the way round before it was taken (the robot's wait for it
+  /// grows as it goes on towards where the way is closed: the way round starts further back).
+  std::string detour_reason;
+};
+RoundTrip DriveRoundTheBlock(const sim::SiteObstaclesOptions& obstacles) {
+  const nav::OccupancyGrid map = RoundTheBlock();
+  Drive drive(map, obstacles, Vector3d(3.0, 0.75, 0.0), service::NavigatorOptions{});
+  RoundTrip trip;
+  EXPECT_TRUE(drive.navigator->Start(drive.Pose().head<2>(), Vector3d(9.0, 0.75, 0.0)).ok());
+  while (drive.pepper->Now() < 300.0 && !trip.reached) {
+    const auto c = drive.Cycle();
+    EXPECT_NE(c.kind, service::Navigator::Cycle::Kind::kBlocked) << c.reason;
+    if (c.kind == service::Navigator::Cycle::Kind::kBlocked) break;
+    trip.reached = c.kind == service::Navigator::Cycle::Kind::kGoalReached;
+    if (std::isnan(trip.waited_from_s) && c.waiting) trip.waited_from_s = drive.pepper->Now();
+    if (std::isnan(trip.took_way_round_s) && c.replanned && !trip.detour_reason.empty())
+      trip.took_way_round_s = drive.pepper->Now();
+    if (std::isnan(trip.took_way_round_s) &&
+        c.reason.find("the way around is") != std::string::npos)
+      trip.detour_reason = c.reason;
+    const Vector3d p = drive.Pose();
+    trip.max_y = std::max(trip.max_y, p.y());
+    if (std::isnan(trip.went_round_s) && p.y() > 1.7) trip.went_round_s = drive.pepper->Now();
+  }
+  trip.arrived_s = drive.pepper->Now();
+  EXPECT_EQ(drive.pepper->CollisionCount(), 0);
+  return trip;
+}
+
+TEST(Navigator, WaitsForAPersonInTheCorridorRatherThanGoRoundTheBlock) {
+  // A person stands in the corridor's middle at x = 6 m for 30 s, then steps to its side. The
+  // way round is about 20 m (57 s) longer: the robot waits (before, it went round after 8 s).
+  sim::SiteObstaclesOptions person = OneWalker({Vector2d(6.0, 0.75), Vector2d(6.0, 1.3)}, 1.0, 1e4);
+  person.walkers[0].start_s = 30.0;
+  const RoundTrip trip = DriveRoundTheBlock(person);
+  EXPECT_TRUE(trip.reached);
+  ASSERT_FALSE(trip.detour_reason.empty()) << "the robot never weighed the way round";
+  EXPECT_TRUE(std::isnan(trip.went_round_s)) << "went round at " << trip.went_round_s << " s";
+  EXPECT_LT(trip.max_y, 1.5);
+  EXPECT_LT(trip.arrived_s, 30.0 + 6.0 / 0.35 + 10.0);  // the wait, the drive, turning and braking
+}
+
+TEST(Navigator, GoesRoundTheBlockWhenABoxStaysAsLongAsTheWayRoundWouldAdd) {
+  // A trolley across the corridor for good: the robot waits as long as the way round adds
+  // (its extra length at 0.35 m/s, the reason says how long), then goes round.
+  sim::SiteObstaclesOptions trolley;
+  trolley.boxes.push_back({Vector2d(6.0, 0.75), 0.5, 1.45, 0.0, 1.0});
+  const RoundTrip trip = DriveRoundTheBlock(trolley);
+  EXPECT_TRUE(trip.reached);
+  ASSERT_FALSE(trip.detour_reason.empty());
+  const auto after = trip.detour_reason.find("taken after ");
+  ASSERT_NE(after, std::string::npos) << trip.detour_reason;
+  const double wait_s = std::stod(trip.detour_reason.substr(after + 12));
+  EXPECT_GT(wait_s, 45.0) << trip.detour_reason;  // about 20 m at 0.35 m/s
+  EXPECT_LT(wait_s, 75.0) << trip.detour_reason;
+  ASSERT_FALSE(std::isnan(trip.went_round_s));
+  // It took the way round that long after it began to wait (plans come every 1 s), then went
+  // up the side 2 m behind the start.
+  EXPECT_NEAR(trip.took_way_round_s - trip.waited_from_s, wait_s, 1.5);
+  EXPECT_GT(trip.went_round_s, trip.took_way_round_s);
+  EXPECT_GT(trip.max_y, 6.5);  // along the top
+}
+
 TEST(Navigator, ABoxAcrossTheOnlyDoorwayEndsTheGoalBlockedWithWhere) {
   const nav::OccupancyGrid map = TwoRooms(200, 120, 0.05, 20);
   sim::SiteObstaclesOptions boxes;
