@@ -519,6 +519,30 @@ TEST(Navigator, GoesRoundTheBlockWhenABoxStaysAsLongAsTheWayRoundWouldAdd) {
   EXPECT_GT(trip.max_y, 6.5);  // along the top
 }
 
+TEST(Navigator, TurnsRoundAPersonAtACornerWithoutTouchingThemInTheLasersGap) {
+  // An L: a corridor east along the top, then south down the right, 3.5 m and 2.5 m wide; a
+  // person standing near the inside of the corner (6 places), where the turn brings them into
+  // the gap between the front and right lasers' fields (30-70 deg), the localized pose 0.06 m
+  // off in a direction that changes with the place.
+  nav::OccupancyGrid map = Room(160, 160, 0.05);
+  for (int y = 0; y < 110; ++y)
+    for (int x = 0; x < 90; ++x) map.At({x, y}) = nav::kOccupied;
+  for (double px = 4.7; px < 5.6; px += 0.4) {
+    for (double py = 5.7; py < 6.2; py += 0.4) {
+      SCOPED_TRACE(::testing::Message() << "person at " << px << ", " << py);
+      const auto person = OneWalker({Vector2d(px, py), Vector2d(px, py + 0.01)}, 1.0, 1e4);
+      Drive drive(map, person, Vector3d(1.0, 6.5, 0.0), service::NavigatorOptions{});
+      const double a = 7.0 * px + 3.0 * py;
+      drive.pose_error = Vector3d(0.06 * std::cos(a), 0.06 * std::sin(a), 0.0);
+      const auto cycles = drive.Run(Vector3d(6.0, 1.0, -M_PI / 2), 120.0);
+      ASSERT_FALSE(cycles.empty());
+      EXPECT_EQ(cycles.back().kind, service::Navigator::Cycle::Kind::kGoalReached)
+          << cycles.back().reason;
+      EXPECT_EQ(drive.pepper->CollisionCount(), 0);
+    }
+  }
+}
+
 TEST(Navigator, ABoxAcrossTheOnlyDoorwayEndsTheGoalBlockedWithWhere) {
   const nav::OccupancyGrid map = TwoRooms(200, 120, 0.05, 20);
   sim::SiteObstaclesOptions boxes;
