@@ -81,6 +81,7 @@ Result<nav::Plan> Navigator::Start(const Eigen::Vector2d& start, const Eigen::Ve
   goal_ = goal;
   path_ = plan.path;
   waiting_since_.reset();
+  closed_since_.reset();
   next_replan_s_ = 0.0;
   closed_at_ = start;
   replans_ = 0;
@@ -355,6 +356,10 @@ Navigator::Cycle Navigator::Step(const Eigen::Vector3d& pose, const Eigen::Vecto
         cycle.kind = Cycle::Kind::kMove;  // open (again: the person stepped aside): go on
         cycle.command = Capped(cycle.command, max_speed_mps);
         waiting_since_.reset();
+        // The wait for a way round counts on until the robot has got on while the way is open
+        // (one that opens for a moment and closes before the robot is through has not opened).
+        if (closed_since_ && RemainingLength(robot) < remaining_when_closed_ - kProgressM)
+          closed_since_.reset();
         return cycle;
       case nav::DwaCommand::Status::kStopped:
         cycle.kind = Cycle::Kind::kWait;
@@ -373,6 +378,8 @@ Navigator::Cycle Navigator::Step(const Eigen::Vector3d& pose, const Eigen::Vecto
     next_replan_s_ = path_.empty() ? now_s + options_.replan_period_s : now_s;
     wait_reason_.clear();
   }
+  if (!closed_since_) closed_since_ = now_s;
+  remaining_when_closed_ = RemainingLength(robot);  // where the robot was while it was closed
   if (check.closed_at) closed_at_ = *check.closed_at;
   if (dwa_blocked) closed_at_ = robot;
   cycle.command = nav::DwaCommand{};
@@ -387,13 +394,14 @@ Navigator::Cycle Navigator::Step(const Eigen::Vector3d& pose, const Eigen::Vecto
         plan.found() && std::isfinite(remaining)
             ? std::max(0.0, plan.length - remaining) / std::max(dwa_options_.max_speed, 1e-3)
             : 0.0;
-    const bool detour = now_s - *waiting_since_ < detour_wait_s;
+    const bool detour = now_s - *closed_since_ < detour_wait_s;
     if (plan.found() && !detour) {
       dwa_->SetPath(plan.path, goal_.z());
       path_ = plan.path;
       cycle.replanned = true;
       cycle.waiting = false;
       waiting_since_.reset();
+      if (detour_wait_s > 0.0) closed_since_.reset();  // the wait is over: the way round it is
       cycle.reason = "replanned around an obstacle at " + Where(closed_at_);
       // On along the new path at once (stopping for a cycle would make the base jerk).
       const nav::DwaCommand command = dwa_->Compute(pose, velocity, true);

@@ -203,6 +203,12 @@ class Navigator {
   /// What DWA keeps off: last_returns_ and wall_returns_.
   std::vector<Eigen::Vector2d> SensedPoints() const;
   std::optional<double> waiting_since_;  ///< the way has been closed since
+  /// The ski-rental clock: since the way closed, kept through moments it opens until the robot,
+  /// with the way open, has got kProgressM nearer the goal than it was while it was closed (or
+  /// took the way round).
+  std::optional<double> closed_since_;
+  double remaining_when_closed_ = INFINITY;  ///< RemainingLength at the last closed cycle
+  static constexpr double kProgressM = 1.0;
   double next_replan_s_ = 0.0;
   Eigen::Vector2d closed_at_ = Eigen::Vector2d::Zero();  ///< where the way was closed
   std::string wait_reason_;  ///< why it waits, when more is known than where (a long detour)

@@ -519,6 +519,42 @@ TEST(Navigator, GoesRoundTheBlockWhenABoxStaysAsLongAsTheWayRoundWouldAdd) {
   EXPECT_GT(trip.max_y, 6.5);  // along the top
 }
 
+TEST(Navigator, AWayThatOpensForAMomentDoesNotRestartTheWaitForTheWayRound) {
+  // The robot stands in the corridor at x = 4.5 m; a person across it at x = 6 m for 5 s at a
+  // time, then out of the way for one laser frame (their marks cleared), then back. The way
+  // round adds about 20 m (57 s): the robot takes it after that long in all, not never (each
+  // moment open had restarted the wait).
+  const nav::OccupancyGrid map = RoundTheBlock();
+  nav::CostmapOptions costmap;
+  costmap.inscribed_radius_m = 0.35;
+  service::Navigator navigator(map, costmap, {});
+  const Vector3d pose(4.5, 0.75, 0.0);
+  ASSERT_TRUE(navigator.Start(pose.head<2>(), Vector3d(9.0, 0.75, 0.0)).ok());
+  double took_way_round_s = NAN;
+  std::string reason;
+  for (double t = 0.0; t < 120.0 && std::isnan(took_way_round_s); t += 0.1) {
+    const bool open = std::fmod(t, 5.0) > 4.85;  // one frame in 5 s
+    sdk::BaseScan scan;                          // foot frame; the robot at `pose` faces +x
+    for (double y = -0.65; y <= 0.65 + 1e-9; y += 0.05) {
+      sdk::SensorRay ray;
+      ray.origin = Vector2d(0.056, 0.0);
+      ray.end = Vector2d(open ? 2.5 : 1.5, y);
+      ray.hit = !open;
+      scan.rays.push_back(ray);
+    }
+    navigator.AddBaseScan(scan, pose, Vector3d::Zero(), t);
+    navigator.UpdateLayer(t);
+    const auto c = navigator.Step(pose, Vector3d::Zero(), t, 0.35);
+    ASSERT_NE(c.kind, service::Navigator::Cycle::Kind::kBlocked) << c.reason;
+    if (c.reason.find("the way around is") != std::string::npos) reason = c.reason;
+    if (c.replanned && !reason.empty()) took_way_round_s = t;
+  }
+  ASSERT_FALSE(std::isnan(took_way_round_s)) << "never went round; last: " << reason;
+  const auto after = reason.find("taken after ");
+  ASSERT_NE(after, std::string::npos) << reason;
+  EXPECT_NEAR(took_way_round_s, std::stod(reason.substr(after + 12)), 1.5) << reason;
+}
+
 TEST(Navigator, TurnsRoundAPersonAtACornerWithoutTouchingThemInTheLasersGap) {
   // An L: a corridor east along the top, then south down the right, 3.5 m and 2.5 m wide; a
   // person standing near the inside of the corner (6 places), where the turn brings them into
