@@ -41,7 +41,8 @@ namespace holonav::service {
 
 struct NavigatorOptions {
   nav::ObstacleLayerOptions obstacles;
-  /// A goal whose way stays closed this long ends "blocked" (a person may step aside first).
+  /// A goal whose way stays closed this long with no way round ends "blocked" (a person may
+  /// step aside first).
   double blocked_wait_s = 20.0;
   double replan_period_s = 1.0;  ///< while waiting, plan again this often
   // A way round that is longer than the rest of the closed path is taken only once the robot
