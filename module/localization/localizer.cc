@@ -231,8 +231,47 @@ std::string Localizer::InitializingReason(double t, double t_joints) const {
       (2 * kSpeedSpan);
   // The 3σ lag error; with no estimate at all the lag is within the search range.
   const double lag_error_s = std::min(3.0 * lag_.LagSigma(t), options_.lag.max_lag_s);
-  const double error_rad = lag_error_s * angular_speed;
-  const double error_m = lag_error_s * foot_speed;
+  double error_rad = lag_error_s * angular_speed;
+  double error_m = lag_error_s * foot_speed;
+  if (lag_error_s > kSpeedSpan) {
+    // Beyond the speed's span, first order is not a bound (the lag error is as long as part of
+    // a swing: at its end the speed is zero, the move over ±lag_error is not): how far
+    // head_T_foot moves to instants within ±lag_error, every kSpeedSpan. Each instant's
+    // head_T_foot is the mean over ±kSpeedSpan (the encoders' noise would otherwise pass for a
+    // move: two 2 mrad readings differ by ~1 cm at the foot), and instants past the newest
+    // encoders are carried on from there at the last speed.
+    const double oldest = robot_.front().stamp + kSpeedSpan;
+    const double newest = robot_.back().stamp - kSpeedSpan;
+    const auto centre = RobotAt(t_joints);
+    if (!centre || newest < oldest || t_joints - lag_error_s < oldest - kSpeedSpan)
+      return "head speed unknown: no encoder data around this pose";
+    const Eigen::Quaterniond reference = geometry::RotationOf(centre->head_T_foot);
+    // (rotation vector relative to `reference`, foot position in the head frame), averaged.
+    auto mean_at = [&](double instant) {
+      std::pair<Vector3d, Vector3d> mean(Vector3d::Zero(), Vector3d::Zero());
+      for (int k = -2; k <= 2; ++k) {
+        const auto r = RobotAt(
+            std::clamp(instant + 0.5 * k * kSpeedSpan, oldest - kSpeedSpan, newest + kSpeedSpan));
+        mean.first += geometry::ToRotationVector(reference.conjugate() *
+                                                 geometry::RotationOf(r->head_T_foot)) /
+                      5.0;
+        mean.second += r->head_T_foot.translation() / 5.0;
+      }
+      return mean;
+    };
+    const auto at = mean_at(std::clamp(t_joints, oldest, newest));
+    const auto last_before = mean_at(newest - kSpeedSpan), last = mean_at(newest);
+    const double last_rad_s = (last.first - last_before.first).norm() / kSpeedSpan;
+    const double last_m_s = (last.second - last_before.second).norm() / kSpeedSpan;
+    const int steps = static_cast<int>(std::ceil(2 * lag_error_s / kSpeedSpan));
+    for (int k = 0; k <= steps; ++k) {
+      const double instant = t_joints - lag_error_s + 2 * lag_error_s * k / steps;
+      const double beyond = std::max(0.0, instant - newest);
+      const auto then = mean_at(std::clamp(instant, oldest, newest));
+      error_rad = std::max(error_rad, (then.first - at.first).norm() + beyond * last_rad_s);
+      error_m = std::max(error_m, (then.second - at.second).norm() + beyond * last_m_s);
+    }
+  }
   if (error_rad > options_.max_lag_error_rad || error_m > options_.max_lag_error_m) {
     std::ostringstream reason;
     reason.precision(1);

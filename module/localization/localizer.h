@@ -12,7 +12,11 @@
 //     head_T_foot by δ times its rate of change, so the pose waits while 3·σ_lag times the
 //     head's angular speed relative to the foot (encoders, ±kSpeedSpan about the joints'
 //     instant: a pose waits that much longer for them) exceeds max_lag_error_rad, or 3·σ_lag
-//     times the foot's speed in the head frame exceeds max_lag_error_m. A still head needs no lag;
+//     times the foot's speed in the head frame exceeds max_lag_error_m. When 3σ_lag is longer
+//     than that span (the prior, before a window is measured), first order is no bound: at the
+//     end of a swing the speed is zero and the move over ±3σ is not, so the pose waits while
+//     head_T_foot at any instant within ±3σ_lag (every kSpeedSpan; past the newest encoders,
+//     their last speed carries on) is farther than those limits. A still head needs no lag;
 //     a shaking one needs it measured (σ_lag from EncoderLagEstimator, which starts from the prior;
 //     with no estimate at all, 3σ is the whole search range, lag.max_lag_s).
 //   - Health: lost when the newest device pose is older than stale_after_s, when tracking is

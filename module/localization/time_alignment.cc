@@ -147,6 +147,7 @@ void EncoderLagEstimator::MaybeUpdate(double now) {
   constexpr std::size_t kSlope = 5;
   double residual2 = 0, slope2 = 0;
   std::size_t used = 0;
+  std::vector<double> score(n, 0.0);  ///< slope x residual: the delay's score, per grid step
   for (std::size_t i = kSlope; i + kSlope < n; ++i) {
     const double e = encoder_at(i + shift);
     if (std::isnan(x[i]) || std::isnan(x[i - kSlope]) || std::isnan(x[i + kSlope]) || std::isnan(e))
@@ -154,6 +155,7 @@ void EncoderLagEstimator::MaybeUpdate(double now) {
     const double r = e - a * x[i] - b;
     const double slope = a * (x[i + kSlope] - x[i - kSlope]) / (2.0 * kSlope * dt);
     residual2 += r * r, slope2 += slope * slope, ++used;
+    score[i] = slope * r;
   }
   if (used < 20 || slope2 <= 0.0) return;
   // Raw samples in the window: the sparser of the two streams.
@@ -166,12 +168,25 @@ void EncoderLagEstimator::MaybeUpdate(double now) {
                                    count_in(encoders_, t_begin + lag, t_end + lag));
   const double oversampling =
       std::max(1.0, static_cast<double>(used) / std::max<std::size_t>(raw, 1));
-  const double sigma =
-      std::max(options_.min_sigma_s, std::sqrt(residual2 / (used - 2) / slope2 * oversampling));
+  const double white_sigma = std::sqrt(residual2 / (used - 2) / slope2 * oversampling);
+  // The same with the residual's own correlation (header: Newey-West, Bartlett weights).
+  const int bandwidth = static_cast<int>(std::lround(options_.residual_correlation_s / dt));
+  double long_run = 0.0;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (score[i] == 0.0) continue;
+    long_run += score[i] * score[i];
+    for (int k = 1; k <= bandwidth && i + k < n; ++k)
+      long_run += 2.0 * (1.0 - k / (bandwidth + 1.0)) * score[i] * score[i + k];
+  }
+  const double correlated_sigma = std::sqrt(std::max(0.0, long_run)) / slope2;
+  const double sigma = std::max({options_.min_sigma_s, white_sigma, correlated_sigma});
 
   // The Kalman filter (header): predict to now, gate, update.
-  const double overlap = std::max(1.0, options_.window_s / options_.update_every_s);
-  const double measured_variance = sigma * sigma * overlap;
+  // Only what came since the last accepted window is new (the header): the first window counts
+  // whole, a later one for its new span.
+  const double new_span =
+      std::clamp(t_end - last_window_end_, 0.1 * options_.window_s, options_.window_s);
+  const double measured_variance = sigma * sigma * options_.window_s / new_span;
   const double predicted = LagSigma(now) * LagSigma(now);
   if (lag_ && std::isfinite(predicted) && measurements_ > 0 &&
       std::abs(lag - *lag_) > 4.0 * std::sqrt(predicted + measured_variance)) {
@@ -186,6 +201,7 @@ void EncoderLagEstimator::MaybeUpdate(double now) {
     variance_ = (1.0 - gain) * predicted;
   }
   variance_time_ = now;
+  last_window_end_ = t_end;
   ++measurements_;
 }
 

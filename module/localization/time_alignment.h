@@ -18,12 +18,19 @@
 //     Each window's lag comes with its standard error, from the least-squares delay model
 //       e(t) = a·d(t - τ) + b + n(t),   σ_τ² = σ_n² / (a² Σ ḋ(t_i)²) · (grid samples / raw samples)
 //     (the Fisher information of a delay: the residual's variance over the signal's slope
-//     energy; the last factor because the grid oversamples what arrived). The windows feed a
-//     scalar Kalman filter on the lag, which starts from the prior (a calibration's measured lag,
-//     or the configured nominal one, with its σ) and lets the lag drift by drift_s_per_sqrt_s;
-//     overlapping windows share samples, so each window's variance is multiplied by the overlap
-//     (window_s / update_every_s). A window whose lag is more than 4σ from the filter's is an
-//     outlier (a false correlation peak) and is dropped.
+//     energy; the last factor because the grid oversamples what arrived). That holds for white
+//     n; what the two speeds do not share is not white (the torso's sway, the speed of a
+//     rotation taken between noisy samples), so the window also takes the Newey-West
+//     (heteroscedasticity and autocorrelation consistent) variance of the same estimate,
+//       σ_τ² = Σ_|k|≤L (1 - |k|/(L+1)) Σ_i g_i g_(i+k) / (a² Σ ḋ(t_i)²)²,   g_i = a·ḋ(t_i)·r_i,
+//     over L = residual_correlation_s, and keeps the larger of the two. (With the white formula
+//     alone, one stream's first window was 3.6σ off; StartUp tests.) The windows feed a scalar
+//     Kalman filter on the lag, which starts from the prior (a calibration's measured lag, or
+//     the configured nominal one, with its σ) and lets the lag drift by drift_s_per_sqrt_s.
+//     Overlapping windows share samples: a window counts only for what is new since the last
+//     accepted one (its variance times window_s / the new span); the first counts whole. A
+//     window whose lag is more than 4σ from the filter's is an outlier (a false correlation
+//     peak) and is dropped.
 
 #include <Eigen/Geometry>
 #include <cmath>
@@ -80,6 +87,10 @@ struct LagOptions {
   /// ALMemory's update), but the clock mapping it is measured against moves with the median of
   /// the transport delay; 0.1 ms/√s allows 1 ms over 100 s.
   double drift_s_per_sqrt_s = 0.0001;
+  /// How long the residual of a window's delay fit stays correlated (the Newey-West bandwidth,
+  /// header): half a period of the head's ~1 Hz swings, which covers a residual that follows
+  /// the swing (sway, a mis-modelled speed) and the grid's oversampling of the raw samples.
+  double residual_correlation_s = 0.5;
   /// Floor on a window's σ: the parabola's sub-step refinement on the 10 ms grid is good to a
   /// fiftieth of a step on smooth signals, not better.
   double min_sigma_s = 0.0002;
@@ -126,6 +137,7 @@ class EncoderLagEstimator {
   std::size_t measurements_ = 0;
   double correlation_ = 0.0;
   double last_update_ = -1e9;
+  double last_window_end_ = -INFINITY;  ///< robot time the last accepted window ended
 };
 
 }  // namespace holonav::localization

@@ -210,7 +210,14 @@ void StartUpTable(int seeds) {
       "lowest | all poses in the first 5 s: max position (cm) / heading (deg) |\n"
       "|---|---|---|---|---|---|---|\n",
       seeds);
-  for (const bool simulator : {false, true}) {
+  // 0: shake_stream as issue 16 gives it; 1: shake_stream with another recorder's rates and
+  // noise (device 30 Hz, 3 mrad, encoders 50 Hz, 3 mrad, transport 60 +- 20 ms, the shake 1.3x
+  // as wide); 2: the simulator's Fig. 6 shake.
+  const char* const kStreams[] = {"shake_stream (not the simulator)",
+                                  "shake_stream, noisier and sparser (not the simulator)",
+                                  "simulator, Fig. 6 shake"};
+  for (const int stream : {0, 1, 2}) {
+    const bool simulator = stream == 2;
     for (const double lag : {0.04, 0.06, 0.08, 0.10}) {
       double ok_position = 0, ok_heading = 0, early_position = 0, early_heading = 0;
       std::vector<double> shares;
@@ -224,6 +231,15 @@ void StartUpTable(int seeds) {
           o.seed = static_cast<std::uint64_t>(seed);
           o.seconds = 15.0;
           o.drive = seed % 2 == 0;
+          if (stream == 1) {
+            o.device_rate_hz = 30.0;
+            o.device_rotation_noise_rad = 0.003;
+            o.encoder_rate_hz = 50.0;
+            o.encoder_noise_rad = 0.003;
+            o.latency_s = 0.060;
+            o.latency_jitter_s = 0.020;
+            o.shake_scale = 1.3;
+          }
           score = testing::LocalizeShake(testing::MakeShakeStream(o), {});
         }
         std::size_t late = 0, late_ok = 0;
@@ -245,9 +261,9 @@ void StartUpTable(int seeds) {
       }
       std::sort(shares.begin(), shares.end());
       std::printf("| %s | %.0f | %.2f | %.2f | %.1f %% | %.1f %% | %.1f / %.1f |\n",
-                  simulator ? "simulator, Fig. 6 shake" : "shake_stream (not the simulator)",
-                  1000 * lag, 100 * ok_position, ok_heading * 180 / M_PI, shares[shares.size() / 2],
-                  shares.front(), 100 * early_position, early_heading * 180 / M_PI);
+                  kStreams[stream], 1000 * lag, 100 * ok_position, ok_heading * 180 / M_PI,
+                  shares[shares.size() / 2], shares.front(), 100 * early_position,
+                  early_heading * 180 / M_PI);
     }
   }
 }

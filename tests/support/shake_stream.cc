@@ -131,6 +131,11 @@ ShakeScore LocalizeShake(const ShakeStream& stream, const localization::Localize
     } else {
       localizer.AddRobotSample(stream.robot[r++]);
     }
+    if (!score.first_window_lag_s && localizer.LagMeasurements() > 0) {
+      score.first_window_lag_s = localizer.EncoderLag();
+      score.first_window_sigma_s =
+          localizer.EncoderLagSigma(stream.device[d > 0 ? d - 1 : 0].received);
+    }
     take();
   }
   score.lag_s = localizer.EncoderLag();

@@ -10,6 +10,7 @@
 // angles `encoder_lag_s` late, with noise, at encoder_rate_hz.
 
 #include <Eigen/Geometry>
+#include <cmath>
 #include <cstdint>
 #include <optional>
 #include <vector>
@@ -55,6 +56,9 @@ struct ShakeScore {
   std::vector<localization::LocalizationState> state;
   std::optional<double> lag_s;
   std::size_t lag_measurements = 0;
+  /// The lag and its standard deviation just after the first window was measured.
+  std::optional<double> first_window_lag_s;
+  double first_window_sigma_s = INFINITY;
 };
 ShakeScore LocalizeShake(const ShakeStream& stream, const localization::LocalizerOptions& options);
 

@@ -389,5 +389,61 @@ TEST(StartUp, AStillHeadIsOkOnThePriorAndATurningOneWaits) {
   EXPECT_LT(ok, moving.state.size() / 10);
 }
 
+// A window's σ must cover its error. On shake_stream's random sines the residual of the delay
+// fit is correlated over tenths of a second; with the white-noise formula alone (the first
+// window counted whole) the first window of 90 streams was up to 3.6σ off, with the Newey-West
+// term at most 2.5σ (median 0.8σ).
+TEST(TimeAlignment, TheFirstWindowsSigmaCoversItsErrorWhenTheResidualIsNotWhite) {
+  std::vector<double> z;
+  for (double lag : {0.04, 0.07, 0.1}) {
+    for (std::uint64_t seed = 1; seed <= 30; ++seed) {
+      testing::ShakeStreamOptions o;
+      o.encoder_lag_s = lag;
+      o.seed = seed;
+      o.seconds = 15.0;
+      const auto score = testing::LocalizeShake(testing::MakeShakeStream(o), LocalizerOptions{});
+      ASSERT_TRUE(score.first_window_lag_s.has_value()) << "lag " << lag << " seed " << seed;
+      // Against the clock mapping, which assumes 30 ms of transport where the stream has 45.
+      const double truth = lag - (o.latency_s - 0.030);
+      z.push_back(std::abs(*score.first_window_lag_s - truth) / score.first_window_sigma_s);
+      EXPECT_LT(z.back(), 3.0) << "lag " << lag << " seed " << seed << ": "
+                               << 1000 * *score.first_window_lag_s << " ms, sigma "
+                               << 1000 * score.first_window_sigma_s;
+    }
+  }
+  // Not so wide that it says nothing: about what a normal's |z| gives (median 0.67).
+  std::sort(z.begin(), z.end());
+  EXPECT_GT(z[z.size() / 2], 0.3);
+}
+
+// Before a lag window is measured the lag is the prior's (here 0 ± 40 ms, the encoders 85 ms
+// behind the clock mapping): at the end of a swing the head is still for an instant, but a
+// pose there is off by how far the head moves in the lag's error, which first order (3σ times
+// the speed now) calls zero. On 20 seeds, first order let 7 of 17 such poses through as ok, up
+// to 5.6 deg off.
+TEST(StartUp, AHeadAtTheEndOfASwingWaitsWhileTheLagIsUncertain) {
+  std::size_t poses = 0;
+  for (const double scale : {1.0, 1.3}) {
+    for (std::uint64_t seed = 1; seed <= 20; ++seed) {
+      testing::ShakeStreamOptions o;
+      o.encoder_lag_s = 0.1;
+      o.seed = seed;
+      o.seconds = 3.0;  // before the first window
+      o.shake_scale = scale;
+      LocalizerOptions options;
+      options.lag.prior_s = 0.0;
+      const auto score = testing::LocalizeShake(testing::MakeShakeStream(o), options);
+      poses += score.state.size();
+      for (std::size_t i = 0; i < score.state.size(); ++i) {
+        if (score.state[i] != LocalizationState::kOk) continue;
+        EXPECT_LT(score.heading_rad[i], 2.0 * M_PI / 180)
+            << "seed " << seed << " t " << score.robot_time[i];
+        EXPECT_LT(score.position_m[i], 0.02) << "seed " << seed << " t " << score.robot_time[i];
+      }
+    }
+  }
+  EXPECT_GT(poses, 2000u);
+}
+
 }  // namespace
 }  // namespace holonav::localization
