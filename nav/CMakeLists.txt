@@ -6,7 +6,7 @@ target_include_directories(holonav_map PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(holonav_map PUBLIC Eigen3::Eigen holonav_common PRIVATE holonav_warnings)
 
 # costmap: static, run-time and live (sensor) layers, inflation by a distance transform.
-add_library(holonav_costmap costmap/costmap.cc costmap/obstacle_layer.cc)
+add_library(holonav_costmap costmap/costmap.cc costmap/obstacle_layer.cc costmap/obstacle_tracks.cc)
 target_include_directories(holonav_costmap PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(holonav_costmap PUBLIC holonav_map PRIVATE opencv_imgproc opencv_core holonav_warnings)
 

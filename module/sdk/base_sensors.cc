@@ -65,6 +65,7 @@ Result<BaseScan> DecodeBaseScan(const std::vector<double>& values, const BaseSen
       const Eigen::Vector2d p(values[at], values[at + 1]);
       SensorRay ray;
       ray.origin = InFoot(m, Eigen::Vector2d::Zero());
+      ray.segment = k;
       const double range = p.norm();
       if (std::isfinite(range) && range < spec.laser_min_range_m) continue;  // not a reading
       if (!std::isfinite(range) || range > spec.laser_max_range_m) {

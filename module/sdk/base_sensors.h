@@ -63,6 +63,9 @@ struct SensorRay {
   Eigen::Vector2d end = Eigen::Vector2d::Zero();
   bool hit = false;
   bool sonar = false;
+  /// A laser ray's segment, 0 (Seg01, the field's left edge) to kLaserSegments - 1 (its right
+  /// edge); -1 for a sonar.
+  int segment = -1;
 };
 
 /// A frame of the base sensors decoded into rays. Lasers: one ray per segment (a point beyond

@@ -1,14 +1,20 @@
 #include "service/navigator.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <unordered_set>
 
+#include "geometry/rigid_transform.h"
 #include "planning/segment.h"
 
 namespace holonav::service {
 
 namespace {
+
+constexpr const char* kLookingReason =
+    "looking: turning to see where something may stand that the lasers have not seen lately";
 
 std::string Where(const Eigen::Vector2d& p) {
   char text[64];
@@ -44,6 +50,19 @@ Status NavigatorOptions::Validate() const {
   if (!non_negative(surface_radius_m)) return Status::Failure("navigation surface_radius_m >= 0");
   if (!(non_negative(wall_return_memory_s) && wall_return_memory_s <= 30.0))
     return Status::Failure("navigation wall_return_memory_s must be in [0, 30] s");
+  if (!(non_negative(blind_reach_m) && blind_reach_m <= 2.0))
+    return Status::Failure("navigation blind_reach_m must be in [0, 2] m");
+  if (!(non_negative(blind_after_s) && blind_after_s <= 30.0))
+    return Status::Failure("navigation blind_after_s must be in [0, 30] s");
+  if (!(non_negative(look_s) && look_s <= 30.0))
+    return Status::Failure("navigation look_s must be in [0, 30] s");
+  if (!(non_negative(edge_extension_m) && edge_extension_m <= 2.0))
+    return Status::Failure("navigation edge_extension_m must be in [0, 2] m");
+  if (!(non_negative(give_way_after_s) && give_way_after_s <= 600.0))
+    return Status::Failure("navigation give_way_after_s must be in [0, 600] s");
+  if (!(non_negative(give_way_m) && give_way_m <= 3.0))
+    return Status::Failure("navigation give_way_m must be in [0, 3] m");
+  if (Status s = tracks.Validate(); !s.ok) return s;
   return Status::Ok();
 }
 
@@ -55,7 +74,8 @@ Navigator::Navigator(const nav::OccupancyGrid& map, const nav::CostmapOptions& c
       costmap_(std::make_unique<nav::Costmap>(map, costmap)),
       layer_(std::make_unique<nav::ObstacleLayer>(*costmap_, options.obstacles)),
       planner_(std::make_unique<nav::GridPlanner>(*costmap_)),
-      dwa_(std::make_unique<nav::DwaController>(*costmap_, dwa)) {}
+      dwa_(std::make_unique<nav::DwaController>(*costmap_, dwa)),
+      tracks_(std::make_unique<nav::ObstacleTracks>(options.tracks)) {}
 
 Status Navigator::CheckGoal(double x, double y) const {
   if (!std::isfinite(x) || !std::isfinite(y)) return Status::Failure("the goal must be finite");
@@ -76,12 +96,13 @@ Result<nav::Plan> Navigator::Start(const Eigen::Vector2d& start, const Eigen::Ve
   if (!plan.found() && !(live_may_block && !layer_->MarkedCells().empty()))
     return Error{plan.reason};
   dwa_ = std::make_unique<nav::DwaController>(*costmap_, dwa_options_);
-  dwa_->SetSensedPoints(SensedPoints());
+  dwa_->SetSensedPoints(SensedPoints(last_scan_s_));
   dwa_->SetPath(plan.path, goal.z());
   goal_ = goal;
   path_ = plan.path;
   waiting_since_.reset();
   closed_since_.reset();
+  looking_since_.reset();
   next_replan_s_ = 0.0;
   closed_at_ = start;
   replans_ = 0;
@@ -107,6 +128,18 @@ bool Navigator::MapExplainsEcho(const Eigen::Vector2d& origin, double yaw, doubl
   return range >= nearest - options_.sonar_explained_m;
 }
 
+bool Navigator::LasersExplainEcho(const Eigen::Vector2d& origin, double yaw, double range) const {
+  // The lasers come before the sonars in a scan: last_returns_ holds this frame's.
+  for (const Eigen::Vector2d& p : last_returns_) {
+    const Eigen::Vector2d to = p - origin;
+    if (std::abs(to.norm() - range) <= options_.sonar_explained_m &&
+        std::abs(geometry::WrapAngle(std::atan2(to.y(), to.x()) - yaw)) <=
+            0.5 * sensor_spec_.sonar_cone_rad)
+      return true;
+  }
+  return false;
+}
+
 void Navigator::AddBaseScan(const sdk::BaseScan& scan, const Eigen::Vector3d& map_pose_at_read,
                             const Eigen::Vector3d& velocity, double now_s) {
   // Where the robot was when the frame was taken: back along its velocity by the latency.
@@ -119,6 +152,7 @@ void Navigator::AddBaseScan(const sdk::BaseScan& scan, const Eigen::Vector3d& ma
   std::vector<nav::ObstacleRay> rays;
   rays.reserve(scan.rays.size());
   last_returns_.clear();
+  edge_points_.clear();
   // How far a return is placed well enough while turning (see turn_tolerance_m).
   const double turn = std::abs(velocity.z()) * std::max(dt, 1e-3);
   const double trusted_m = turn > 0.0 ? options_.turn_tolerance_m / turn : INFINITY;
@@ -138,15 +172,44 @@ void Navigator::AddBaseScan(const sdk::BaseScan& scan, const Eigen::Vector3d& ma
       // clears (it cannot say where in its cone the echo was not).
       const double range = (r.end - r.origin).norm();
       const Eigen::Vector2d d = ray.end - ray.origin;
+      const double yaw = std::atan2(d.y(), d.x());
       if (!r.hit || range > options_.sonar_mark_range_m ||
-          MapExplainsEcho(ray.origin, std::atan2(d.y(), d.x()), range))
+          MapExplainsEcho(ray.origin, yaw, range) || LasersExplainEcho(ray.origin, yaw, range))
         continue;
       ray.clears = false;
     }
-    if (r.hit && !r.sonar) last_returns_.push_back(ray.end);
+    if (r.hit && !r.sonar) {
+      last_returns_.push_back(ray.end);
+      // Something at a field's edge may go on beyond it, into the gap: a body's width on.
+      const bool left_edge = r.segment == 0, right_edge = r.segment == sdk::kLaserSegments - 1;
+      if ((left_edge || right_edge) && !layer_->IsMapWall(ray.end)) {
+        const Eigen::Vector2d along = (ray.end - ray.origin).normalized();
+        const Eigen::Vector2d out = left_edge ? Eigen::Vector2d(-along.y(), along.x())
+                                              : Eigen::Vector2d(along.y(), -along.x());
+        for (double d = 0.05; d <= options_.edge_extension_m + 1e-9; d += 0.05)
+          edge_points_.push_back(ray.end + d * out);
+      }
+    }
     rays.push_back(ray);
   }
   layer_->AddRays(rays, now_s);
+  last_scan_s_ = now_s;
+  // The movers the lasers see (not the map's walls), once per laser frame (a read may bring a
+  // new sonar value with the same laser frame).
+  std::vector<Eigen::Vector2d> laser_ends;
+  for (const sdk::SensorRay& r : scan.rays)
+    if (!r.sonar) laser_ends.push_back(r.end);
+  if (options_.follow_movers && laser_ends != last_laser_ends_) {
+    last_laser_ends_ = std::move(laser_ends);
+    std::vector<Eigen::Vector2d> off_map;
+    for (const Eigen::Vector2d& p : last_returns_) {
+      const auto cell = map_.CellAt(p.x(), p.y());
+      if (cell && costmap_->StaticObstacleDistance(*cell) > options_.track_wall_margin_m)
+        off_map.push_back(p);
+    }
+    tracks_->Update(off_map, now_s,
+                    [&](const Eigen::Vector2d& p) { return InLasersView(pose, p); });
+  }
   // DWA keeps the footprint off the returns themselves too: they are right relative to the
   // robot when its localized pose is off, and the layer leaves those near the map's walls out.
   std::vector<Eigen::Vector2d> near_walls;
@@ -157,13 +220,156 @@ void Navigator::AddBaseScan(const sdk::BaseScan& scan, const Eigen::Vector3d& ma
   while (!wall_returns_.empty() &&
          wall_returns_.front().first < now_s - options_.wall_return_memory_s)
     wall_returns_.pop_front();
-  dwa_->SetSensedPoints(SensedPoints());
+  blind_cells_ = BlindCells(map_pose_at_read.head<2>(), now_s);
+  dwa_->SetSensedPoints(SensedPoints(now_s));
 }
 
-std::vector<Eigen::Vector2d> Navigator::SensedPoints() const {
+std::vector<nav::Cell> Navigator::BlindCells(const Eigen::Vector2d& robot, double now_s) const {
+  std::vector<nav::Cell> blind;
+  const double reach = options_.blind_reach_m;
+  if (reach <= 0.0) return blind;
+  // Only near enough to matter within one roll-out (DWA looks no further).
+  const double horizon = dwa_options_.max_speed * dwa_options_.sim_time_s +
+                         dwa_options_.robot_radius_m + dwa_options_.clearance_m;
+  const int r = static_cast<int>(std::ceil(reach / map_.resolution));
+  const std::uint8_t* static_costs = costmap_->StaticData();
+  // In sight of the robot past the map's walls (what is round a corner no look can see, and
+  // the robot must come round the corner, in sight of it, before it can get there).
+  auto in_sight = [&](const Eigen::Vector2d& p) { return InSight(robot, p); };
+  // On a lattice of ~0.1 m (every `stride` cells): DWA keeps its footprint and clearance off
+  // each point, so what lies between neighbours is covered to within 0.07 m; a new stamp per
+  // call marks the lattice cells already taken.
+  const int stride = std::max(1, static_cast<int>(std::lround(0.1 / map_.resolution)));
+  if (blind_stamp_.size() != static_cast<std::size_t>(costmap_->Width()) * costmap_->Height())
+    blind_stamp_.assign(static_cast<std::size_t>(costmap_->Width()) * costmap_->Height(), 0);
+  if (++blind_call_ == 0) {  // wrapped: start the stamps afresh
+    std::fill(blind_stamp_.begin(), blind_stamp_.end(), 0);
+    blind_call_ = 1;
+  }
+  auto aligned = [&](int v) { return v - ((v % stride) + stride) % stride; };
+  std::unordered_set<std::size_t> marks_taken;  // one mark per lattice cell is enough
+  for (const nav::Cell& mark : layer_->MarkedCells()) {
+    const Eigen::Vector2d centre = map_.CellCenter(mark);
+    if ((centre - robot).norm() > horizon + reach) continue;
+    // A mark the lasers see still (or its shadow) is where it is; one they have not seen for a
+    // while may have moved: round it.
+    if (layer_->SecondsSinceObserved(mark, now_s) < options_.blind_after_s) continue;
+    if (!marks_taken.insert(costmap_->Index({aligned(mark.x), aligned(mark.y)})).second) continue;
+    for (int y = aligned(mark.y - r); y <= mark.y + r; y += stride) {
+      for (int x = aligned(mark.x - r); x <= mark.x + r; x += stride) {
+        const nav::Cell c{x, y};
+        if (!costmap_->Contains(c)) continue;
+        const std::size_t i = costmap_->Index(c);
+        if (blind_stamp_[i] == blind_call_) continue;
+        blind_stamp_[i] = blind_call_;
+        const Eigen::Vector2d p = map_.CellCenter(c);
+        // Not the map's own obstacles (the costmap's), nor under the robot (nothing can be).
+        if ((p - centre).norm() > reach || (p - robot).norm() > horizon ||
+            (p - robot).norm() < dwa_options_.robot_radius_m || static_costs[i] >= nav::kLethalCost)
+          continue;
+        if (layer_->SecondsSinceObserved(c, now_s) < options_.blind_after_s) continue;
+        if (in_sight(p)) blind.push_back(c);
+      }
+    }
+  }
+  return blind;
+}
+
+std::optional<nav::DwaCommand> Navigator::Look(const Eigen::Vector3d& pose,
+                                               const Eigen::Vector3d& velocity, double now_s) {
+  const std::vector<Eigen::Vector2d> unseen = UnseenPoints(now_s);
+  if (unseen.empty()) {
+    looking_since_.reset();
+    return std::nullopt;
+  }
+  // Only when it is the unseen that hold the robot: without them DWA would move (asked when a
+  // look would begin: a look then goes on until it has seen them, or for look_s).
+  if (!looking_since_) {
+    dwa_->SetSensedPoints(SeenPoints(now_s));
+    const bool held = !Stands(dwa_->Compute(pose, velocity, true));
+    dwa_->SetSensedPoints(SensedPoints(now_s));
+    if (!held) {
+      looking_since_.reset();
+      return std::nullopt;
+    }
+  }
+  if (!looking_since_) looking_since_ = now_s;
+  if (now_s - *looking_since_ >= options_.look_s) {
+    // Looked: what no laser can see from here counts as seen (for as long as a mark lasts).
+    layer_->MarkObserved(blind_cells_, now_s + layer_->Options().decay_s);
+    blind_cells_.clear();
+    tracks_->Clear();
+    dwa_->SetSensedPoints(SensedPoints(now_s));
+    looking_since_.reset();
+    return std::nullopt;
+  }
+  const Eigen::Vector2d robot = pose.head<2>();
+  Eigen::Vector2d nearest = unseen.front();
+  for (const Eigen::Vector2d& p : unseen)
+    if ((p - robot).squaredNorm() < (nearest - robot).squaredNorm()) nearest = p;
+  const Eigen::Vector2d to = nearest - robot;
+  const double bearing = geometry::WrapAngle(std::atan2(to.y(), to.x()) - pose.z());
+  nav::DwaCommand command;
+  command.status = nav::DwaCommand::Status::kMoving;
+  // Towards it, slowing as it comes in front (at least 0.3 rad/s: the lasers need a frame).
+  command.wz =
+      std::copysign(std::clamp(1.5 * std::abs(bearing), 0.3, dwa_options_.max_wz), bearing);
+  return command;
+}
+
+bool Navigator::Stands(const nav::DwaCommand& command) const {
+  const double period = dwa_options_.control_period_s;
+  return command.status != nav::DwaCommand::Status::kMoving ||
+         (std::hypot(command.vx, command.vy) < 0.5 * dwa_options_.linear_accel * period &&
+          std::abs(command.wz) < 0.5 * dwa_options_.angular_accel * period);
+}
+
+bool Navigator::InSight(const Eigen::Vector2d& from, const Eigen::Vector2d& p) const {
+  const int n = static_cast<int>(std::ceil((p - from).norm() / (0.5 * map_.resolution)));
+  for (int k = 1; k < n; ++k) {
+    const Eigen::Vector2d q = from + (p - from) * (static_cast<double>(k) / n);
+    const auto cell = map_.CellAt(q.x(), q.y());
+    if (!cell || costmap_->StaticData()[costmap_->Index(*cell)] >= nav::kLethalCost) return false;
+  }
+  return true;
+}
+
+bool Navigator::InLasersView(const Eigen::Vector3d& pose, const Eigen::Vector2d& p) const {
+  const double half_field = 0.5 * 15 * sensor_spec_.segment_width_rad;
+  for (const sdk::SensorMount& laser : sensor_spec_.lasers) {
+    const Eigen::Vector2d origin = InMap(pose, Eigen::Vector2d(laser.x_m, laser.y_m));
+    const Eigen::Vector2d to = p - origin;
+    const double range = to.norm();
+    if (range < sensor_spec_.laser_min_range_m || range > sensor_spec_.laser_max_range_m) continue;
+    if (std::abs(geometry::WrapAngle(std::atan2(to.y(), to.x()) - pose.z() - laser.yaw_rad)) >
+        half_field)
+      continue;
+    if (InSight(origin, p)) return true;
+  }
+  return false;
+}
+
+std::vector<Eigen::Vector2d> Navigator::UnseenPoints(double now_s) const {
+  std::vector<Eigen::Vector2d> points =
+      tracks_->Phantoms(now_s, nav::ObstacleTracks::Which::kUnseen);
+  for (const nav::Cell& c : blind_cells_) points.push_back(map_.CellCenter(c));
+  return points;
+}
+
+std::vector<Eigen::Vector2d> Navigator::SeenPoints(double now_s) const {
   std::vector<Eigen::Vector2d> points = last_returns_;
+  points.insert(points.end(), edge_points_.begin(), edge_points_.end());
   for (const auto& frame : wall_returns_)
     points.insert(points.end(), frame.second.begin(), frame.second.end());
+  const auto bodies = tracks_->Phantoms(now_s, nav::ObstacleTracks::Which::kSeen);
+  points.insert(points.end(), bodies.begin(), bodies.end());
+  return points;
+}
+
+std::vector<Eigen::Vector2d> Navigator::SensedPoints(double now_s) const {
+  std::vector<Eigen::Vector2d> points = SeenPoints(now_s);
+  const std::vector<Eigen::Vector2d> unseen = UnseenPoints(now_s);
+  points.insert(points.end(), unseen.begin(), unseen.end());
   return points;
 }
 
@@ -241,14 +447,15 @@ Navigator::PathCheck Navigator::CheckPath(const Eigen::Vector2d& robot) const {
   return check;
 }
 
-std::optional<Eigen::Vector2d> Navigator::BackAway(const Eigen::Vector3d& pose) const {
+std::optional<Eigen::Vector2d> Navigator::BackAway(const Eigen::Vector3d& pose,
+                                                   double reach_m) const {
   const Eigen::Vector2d robot = pose.head<2>();
   const auto here = map_.CellAt(robot.x(), robot.y());
   // Only when it is the live layer that hems the robot in (the map's walls are the planner's).
   if (!here || costmap_->StaticData()[costmap_->Index(*here)] >= nav::kInscribedCost)
     return std::nullopt;
   // The nearest live cell within reach, and the way directly away from it.
-  const int reach = static_cast<int>(std::ceil(0.6 / map_.resolution));
+  const int reach = static_cast<int>(std::ceil(reach_m / map_.resolution));
   double nearest = INFINITY;
   Eigen::Vector2d from = robot;
   for (int dy = -reach; dy <= reach; ++dy) {
@@ -256,7 +463,7 @@ std::optional<Eigen::Vector2d> Navigator::BackAway(const Eigen::Vector3d& pose) 
       const nav::Cell c{here->x + dx, here->y + dy};
       if (!costmap_->Contains(c) || !costmap_->Live(c)) continue;
       const double d = (map_.CellCenter(c) - robot).norm();
-      if (d < nearest) {
+      if (d < nearest && d <= reach_m) {
         nearest = d;
         from = map_.CellCenter(c);
       }
@@ -353,6 +560,17 @@ Navigator::Cycle Navigator::Step(const Eigen::Vector3d& pose, const Eigen::Vecto
         waiting_since_.reset();
         return cycle;
       case nav::DwaCommand::Status::kMoving:
+        if (Stands(cycle.command)) {
+          if (const auto look = Look(pose, velocity, now_s)) {
+            cycle.kind = Cycle::Kind::kMove;
+            cycle.command = *look;
+            cycle.waiting = true;
+            cycle.reason = kLookingReason;
+            return cycle;
+          }
+        } else {
+          looking_since_.reset();
+        }
         cycle.kind = Cycle::Kind::kMove;  // open (again: the person stepped aside): go on
         cycle.command = Capped(cycle.command, max_speed_mps);
         waiting_since_.reset();
@@ -367,6 +585,14 @@ Navigator::Cycle Navigator::Step(const Eigen::Vector3d& pose, const Eigen::Vecto
         if (cycle.waiting) cycle.reason = "waiting: the way is closed at " + Where(closed_at_);
         return cycle;
       case nav::DwaCommand::Status::kBlocked:
+        // Kept off where the lasers have not looked lately: look there first.
+        if (const auto look = Look(pose, velocity, now_s)) {
+          cycle.kind = Cycle::Kind::kMove;
+          cycle.command = *look;
+          cycle.waiting = true;
+          cycle.reason = kLookingReason;
+          return cycle;
+        }
         dwa_blocked = true;  // something right at the robot
         break;
     }
@@ -423,7 +649,7 @@ Navigator::Cycle Navigator::Step(const Eigen::Vector3d& pose, const Eigen::Vecto
       if (plan.status == nav::PlanStatus::kStartOccupied) {
         // Too close to something the map does not have (a person stepped up to the robot):
         // back away from it, slowly, so that a plan can start again.
-        if (auto away = BackAway(pose)) {
+        if (auto away = BackAway(pose, kBackAwayReachM)) {
           cycle.kind = Cycle::Kind::kMove;
           cycle.command.status = nav::DwaCommand::Status::kMoving;
           cycle.command.vx = away->x();
@@ -449,6 +675,21 @@ Navigator::Cycle Navigator::Step(const Eigen::Vector3d& pose, const Eigen::Vecto
                      ? wait_reason_
                      : "waiting: the way is closed at " + Where(closed_at_) +
                            " (an obstacle the map does not have; waiting for it to move)";
+  // Waited a while for something that stands near: it may be a person waiting for the robot
+  // to make room (in a corridor neither can pass the other): back off to give_way_m from it.
+  if (options_.give_way_after_s > 0.0 && now_s - *waiting_since_ >= options_.give_way_after_s) {
+    if (auto away = BackAway(pose, options_.give_way_m)) {
+      gave_way_in_wait_ = *waiting_since_;
+      cycle.kind = Cycle::Kind::kMove;
+      cycle.command = nav::DwaCommand{};
+      cycle.command.status = nav::DwaCommand::Status::kMoving;
+      cycle.command.vx = away->x();
+      cycle.command.vy = away->y();
+      cycle.reason = "waiting: giving way (backing off) at " + Where(closed_at_);
+      return cycle;
+    }
+  }
+  if (gave_way_in_wait_ == waiting_since_) return cycle;  // not towards it again in this wait
   // Meanwhile, on along the path towards where it is closed, braking to stop approach_stop_m
   // short of its first blocked point (v^2 = 2 a d, less the distance one control period covers);
   // not when the robot itself stands too near something.
@@ -457,7 +698,12 @@ Navigator::Cycle Navigator::Step(const Eigen::Vector3d& pose, const Eigen::Vecto
                         std::hypot(velocity.x(), velocity.y()) * dwa_options_.control_period_s;
     if (room > 0.0) {
       const nav::DwaCommand command = dwa_->Compute(pose, velocity, true);
-      if (command.status == nav::DwaCommand::Status::kMoving) {
+      const auto look = Stands(command) ? Look(pose, velocity, now_s) : std::nullopt;
+      if (look) {
+        cycle.kind = Cycle::Kind::kMove;
+        cycle.command = *look;
+      } else if (command.status == nav::DwaCommand::Status::kMoving) {
+        if (!Stands(command)) looking_since_.reset();
         cycle.kind = Cycle::Kind::kMove;
         cycle.command = Capped(
             command, std::min(max_speed_mps, std::sqrt(2.0 * dwa_options_.linear_accel * room)));

@@ -31,6 +31,7 @@
 #include "common/result.h"
 #include "costmap/costmap.h"
 #include "costmap/obstacle_layer.h"
+#include "costmap/obstacle_tracks.h"
 #include "dwa/dwa_controller.h"
 #include "geometry/triangle_mesh.h"
 #include "map/occupancy_grid.h"
@@ -41,6 +42,13 @@ namespace holonav::service {
 
 struct NavigatorOptions {
   nav::ObstacleLayerOptions obstacles;
+  /// Movers followed into the lasers' gaps (nav/costmap/obstacle_tracks.h); false: not.
+  bool follow_movers = true;
+  nav::ObstacleTrackOptions tracks;
+  /// Returns this close to the map's walls are not followed: with the pose some cm off, the
+  /// wall's own returns fall off the map's wall, and their blob slides along it as the robot
+  /// drives (a mover at its speed). A person's side facing the robot is farther out.
+  double track_wall_margin_m = 0.3;
   /// A goal whose way stays closed this long with no way round ends "blocked" (a person may
   /// step aside first).
   double blocked_wait_s = 20.0;
@@ -76,7 +84,34 @@ struct NavigatorOptions {
   /// off). Returns off what the map lacks are left out: the layer tracks those, and a person's
   /// trail would close the way behind them.
   double wall_return_memory_s = 2.0;
-  /// A sonar echo marks only when it is this close and nearer than the floor map explains by
+  /// What the lasers have not seen for blind_after_s within blind_reach_m of a live mark (where
+  /// a person or box was last seen), in sight of the robot on the floor map, DWA keeps off as it
+  /// does off a return: a person can step there unseen in the lasers' gaps (30-70 deg to either
+  /// side, and behind). In demo runs a person seen ahead stood in the gap on the inside of a
+  /// bend as the robot came round it, 0.35 m from where the front laser had last seen them,
+  /// and the robot turned into them. 0.5 m: a step; 1.0 s: longer than the 0.5-0.8 s a cell
+  /// beside the robot's way spends in a gap at 0.35 m/s (so that driving past what was seen
+  /// stays free), shorter than a person takes for a step. 0: off.
+  double blind_reach_m = 0.5;
+  double blind_after_s = 1.0;
+  /// When DWA finds no motion and such unseen cells are near, the base turns on the spot
+  /// towards the nearest (at up to DWA's max_wz) until a laser has seen them: at most look_s,
+  /// after which what it still cannot see counts as seen for the layer's decay_s (a look
+  /// brings the gap's 40 deg into the front laser's field in about a second).
+  double look_s = 3.0;
+  /// After waiting this long for a way that something the map lacks closes, the robot backs
+  /// off until the nearest such thing is give_way_m away (then waits there): a person facing
+  /// the robot in a corridor may be waiting for it to make room (in the demo two people and the
+  /// robot stood 0.6-0.8 m apart for good). 3 s: the patience the simulated people have (an
+  /// assumption there too); 1.2 m: room to pass. 0: never.
+  /// A return at a laser field's edge segment may be the side of something that goes on into
+  /// the gap beside the field: DWA keeps off this much of it beyond the edge too (a person is
+  /// 0.45 m wide; in the demo one seen only at the field's edge was hit with the part the lasers
+  /// did not see). 0: not.
+  double edge_extension_m = 0.45;
+  double give_way_after_s = 3.0;
+  double give_way_m = 1.2;  /// A sonar echo marks only when it is this close and nearer than the
+                            /// floor map explains by
   /// sonar_explained_m (the nearest wall in the cone): a 60 deg cone cannot say where in the
   /// cone the echo came from, and a wall at 30 deg would otherwise block the corridor ahead.
   double sonar_mark_range_m = 1.0;
@@ -160,7 +195,8 @@ class Navigator {
   /// The velocity (robot frame, 0.1 m/s) away from the nearest live obstacle cell (straight
   /// away, else turned by up to 90 deg) when the live layer alone hems the robot in and such a
   /// way out is free; nullopt otherwise.
-  std::optional<Eigen::Vector2d> BackAway(const Eigen::Vector3d& pose) const;
+  std::optional<Eigen::Vector2d> BackAway(const Eigen::Vector3d& pose, double reach_m) const;
+  static constexpr double kBackAwayReachM = 0.6;  ///< a start hemmed in: live cells this near
   /// The robot's nearest point on the path: segment i (from path_[i] to path_[i + 1]) at
   /// fraction t, and its distance from the robot. The path has at least two points.
   struct OnPath {
@@ -187,6 +223,9 @@ class Navigator {
   nav::Plan Replan(const Eigen::Vector2d& from);
   /// Does the floor map explain a sonar echo at `range` from `origin` along `yaw`?
   bool MapExplainsEcho(const Eigen::Vector2d& origin, double yaw, double range) const;
+  /// Does a laser return of the same frame, in the sonar's cone, explain the echo (within
+  /// sonar_explained_m of its range)? Then it is what the lasers already mark, where they say.
+  bool LasersExplainEcho(const Eigen::Vector2d& origin, double yaw, double range) const;
 
   const nav::OccupancyGrid& map_;
   nav::DwaOptions dwa_options_;
@@ -199,11 +238,44 @@ class Navigator {
   Eigen::Vector3d goal_ = Eigen::Vector3d::Zero();
   std::vector<Eigen::Vector2d> path_;
   std::vector<Eigen::Vector2d> last_returns_;
+  /// Beyond the returns at a laser field's edge (off what the map has), edge_extension_m on
+  /// into the gap: what DWA keeps off as well.
+  std::vector<Eigen::Vector2d> edge_points_;
   /// Returns near the map's walls (map frame) by the time they were seen, newest last.
   std::deque<std::pair<double, std::vector<Eigen::Vector2d>>> wall_returns_;
-  /// What DWA keeps off: last_returns_ and wall_returns_.
-  std::vector<Eigen::Vector2d> SensedPoints() const;
+  /// The cells near live marks the lasers have not seen lately (blind_*) that DWA could reach
+  /// in one roll-out from the robot at `robot` (map frame) at `now_s`, in its sight on the map.
+  std::vector<nav::Cell> BlindCells(const Eigen::Vector2d& robot, double now_s) const;
+  std::vector<nav::Cell> blind_cells_;
+  /// BlindCells' stamps (which lattice cells a call took), one per cell of the map.
+  mutable std::vector<std::uint32_t> blind_stamp_;
+  mutable std::uint32_t blind_call_ = 0;
+  /// A turn on the spot towards the nearest blind cell (NavigatorOptions::look_s); none when
+  /// there is none, or when the look is over (its cells then count as seen).
+  std::optional<nav::DwaCommand> Look(const Eigen::Vector3d& pose, const Eigen::Vector3d& velocity,
+                                      double now_s);
+  /// DWA found no motion, or one slower than half of what a control period can add (it stands).
+  bool Stands(const nav::DwaCommand& command) const;
+  std::optional<double> looking_since_;
+  /// Movers followed into the lasers' gaps (nav/costmap/obstacle_tracks.h).
+  std::unique_ptr<nav::ObstacleTracks> tracks_;
+  std::vector<Eigen::Vector2d> last_laser_ends_;  ///< the last laser frame (foot frame)
+  double last_scan_s_ = 0.0;                      ///< when the last base scan was taken
+  /// Is `p` in sight of `from` on the floor map (no static obstacle between)?
+  bool InSight(const Eigen::Vector2d& from, const Eigen::Vector2d& p) const;
+  /// Would a laser see map point `p` with the robot at `pose` (a field, its range, in sight)?
+  bool InLasersView(const Eigen::Vector3d& pose, const Eigen::Vector2d& p) const;
+  /// Where something may be that no laser sees now: the unseen tracks' phantoms, the blind
+  /// cells.
+  std::vector<Eigen::Vector2d> UnseenPoints(double now_s) const;
+  /// What the lasers see now: last_returns_, wall_returns_, the followed obstacles' bodies.
+  std::vector<Eigen::Vector2d> SeenPoints(double now_s) const;
+  /// What DWA keeps off: SeenPoints and UnseenPoints.
+  std::vector<Eigen::Vector2d> SensedPoints(double now_s) const;
   std::optional<double> waiting_since_;  ///< the way has been closed since
+  /// The wait (its waiting_since_) in which the robot gave way: it does not go on towards the
+  /// obstacle again until the way opens.
+  std::optional<double> gave_way_in_wait_;
   /// The ski-rental clock: since the way closed, kept through moments it opens until the robot,
   /// with the way open, has got kProgressM nearer the goal than it was while it was closed (or
   /// took the way round).

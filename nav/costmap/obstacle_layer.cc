@@ -17,6 +17,8 @@ Status ObstacleLayerOptions::Validate() const {
     return Status::Failure("obstacles static_margin_m must be >= 0");
   if (!(std::isfinite(mark_padding_m) && mark_padding_m >= 0.0 && mark_padding_m <= 1.0))
     return Status::Failure("obstacles mark_padding_m must be in [0, 1] m");
+  if (!(std::isfinite(occluded_depth_m) && occluded_depth_m >= 0.0 && occluded_depth_m <= 2.0))
+    return Status::Failure("obstacles occluded_depth_m must be in [0, 2] m");
   return Status::Ok();
 }
 
@@ -58,6 +60,7 @@ ObstacleLayer::ObstacleLayer(Costmap& costmap, const ObstacleLayerOptions& optio
   const std::size_t n = static_cast<std::size_t>(costmap.Width()) * costmap.Height();
   ray_seen_.assign(n, kNever);
   surface_seen_.assign(n, kNever);
+  observed_.assign(n, kNever);
   touched_.assign(n, 0);
 }
 
@@ -97,12 +100,31 @@ void ObstacleLayer::AddRays(const std::vector<ObstacleRay>& rays, double now_s) 
         const Cell c{x, y};
         if (!costmap_.Contains(c)) return true;  // outside the map: nothing to clear there
         const std::size_t i = costmap_.Index(c);
+        observed_[i] = t;
         if (ray_seen_[i] != kNever) {
           ray_seen_[i] = kNever;
           Touch(i);
         }
         return true;
       });
+    }
+    // Behind a hit: seen (the obstacle's body, or hidden by it), neither cleared nor marked.
+    if (ray.hit && ends_on_hit && options_.occluded_depth_m > 0.0) {
+      for (int l = 0; l < lines && length > 0.0; ++l) {
+        const double angle =
+            lines == 1 ? heading : heading + width * (double(l) / (lines - 1) - 0.5);
+        const Eigen::Vector2d direction(std::cos(angle), std::sin(angle));
+        const Eigen::Vector2d from = GridCoordinates(map, ray.origin + length * direction);
+        const Eigen::Vector2d to =
+            GridCoordinates(map, ray.origin + (length + options_.occluded_depth_m) * direction);
+        TraceLine(static_cast<int>(std::floor(from.x())), static_cast<int>(std::floor(from.y())),
+                  static_cast<int>(std::floor(to.x())), static_cast<int>(std::floor(to.y())),
+                  [&](int x, int y) {
+                    const Cell c{x, y};
+                    if (costmap_.Contains(c)) observed_[costmap_.Index(c)] = t;
+                    return true;
+                  });
+      }
     }
     if (ray.hit && length <= options_.max_mark_range_m) {
       const auto cell = map.CellAt(ray.end.x(), ray.end.y());
@@ -124,9 +146,15 @@ void ObstacleLayer::AddRays(const std::vector<ObstacleRay>& rays, double now_s) 
     }
   }
   for (const std::size_t i : marks) {
-    ray_seen_[i] = t;
+    ray_seen_[i] = observed_[i] = t;
     Touch(i);
   }
+}
+
+void ObstacleLayer::MarkObserved(const std::vector<Cell>& cells, double now_s) {
+  const float t = static_cast<float>(now_s - Epoch(now_s));
+  for (const Cell& c : cells)
+    if (costmap_.Contains(c)) observed_[costmap_.Index(c)] = t;
 }
 
 void ObstacleLayer::SetSurfaces(const std::vector<Eigen::Vector2d>& points,

@@ -49,6 +49,10 @@ struct ObstacleLayerOptions {
   /// localization (1-3 cm), the frame's unknown age (up to 0.15 s x 0.35 m/s) and the cell
   /// (2.5 cm); the static layer's walls are where the map says and get no padding.
   double mark_padding_m = 0.10;
+  /// Behind a return, this far along the ray counts as seen (SecondsSinceObserved), not as
+  /// free: it is the obstacle's own body (a person is ~0.3 m deep) or hidden by it, and nothing
+  /// there can reach the robot without passing what the ray sees.
+  double occluded_depth_m = 0.5;
   Status Validate() const;
 };
 
@@ -84,6 +88,15 @@ class ObstacleLayer {
 
   /// The cells marked now (either source).
   std::vector<Cell> MarkedCells() const;
+  /// Seconds from the last time a ray swept the cell (clearing it), marked it or was stopped
+  /// within occluded_depth_m before it, to `now_s`; +infinity if none ever did. What no ray
+  /// reaches (the lasers' blind sectors, behind a wall) grows old here.
+  double SecondsSinceObserved(const Cell& cell, double now_s) const {
+    const float t = observed_[costmap_.Index(cell)];
+    return epoch_ && t != kNever ? now_s - *epoch_ - t : INFINITY;
+  }
+  /// Counts `cells` as seen at `now_s` (the caller looked there and no ray can reach them).
+  void MarkObserved(const std::vector<Cell>& cells, double now_s);
   const ObstacleLayerOptions& Options() const { return options_; }
 
   /// Whether a return at `p` (map frame) is the map's own wall, not marked: on the map and
@@ -109,6 +122,7 @@ class ObstacleLayer {
   ObstacleLayerOptions options_;
   std::vector<float> ray_seen_;      ///< time a ray last marked the cell (kNever: not marked)
   std::vector<float> surface_seen_;  ///< likewise for the surfaces
+  std::vector<float> observed_;      ///< time a ray last swept or marked the cell (kNever)
   std::vector<std::uint8_t> touched_;
   std::vector<std::uint32_t> touched_list_;  ///< cells whose state may change at the next Apply
   std::vector<std::uint32_t> marked_list_;   ///< cells marked at the last Apply (for decay)

@@ -10,6 +10,7 @@
 
 #include "costmap/costmap.h"
 #include "costmap/obstacle_layer.h"
+#include "costmap/obstacle_tracks.h"
 #include "geometry/rigid_transform.h"
 #include "planning/grid_planner.h"
 #include "sdk/base_sensors.h"
@@ -166,6 +167,99 @@ TEST(ObstacleLayer, ARayClearsWhatItPassesAndMarksWhatItHits) {
   EXPECT_TRUE(costmap.Live(*map.CellAt(2.0, 2.5)));
   layer.Apply(1.0 + options.decay_s + 0.1);
   EXPECT_FALSE(costmap.Live(*map.CellAt(2.0, 2.5)));
+}
+
+TEST(ObstacleLayer, KnowsWhatTheRaysHaveNotSeenLately) {
+  const nav::OccupancyGrid map = Room(100, 100, 0.05);
+  nav::Costmap costmap(map, {});
+  nav::ObstacleLayer layer(costmap);  // occluded depth 0.5 m
+  const Vector2d robot(1.0, 2.5);
+  const auto since = [&](double x, double y, double now) {
+    return layer.SecondsSinceObserved(*map.CellAt(x, y), now);
+  };
+  EXPECT_TRUE(std::isinf(since(2.0, 2.5, 0.0))) << "nothing seen yet";
+  // A person 2 m east: the ray's cells, the person's and 0.5 m behind them are seen; beside the
+  // ray and beyond the shadow, nothing.
+  layer.AddRays({{robot, Vector2d(3.0, 2.5), true}}, 0.0);
+  EXPECT_EQ(since(2.0, 2.5, 1.0), 1.0);
+  EXPECT_EQ(since(3.0, 2.5, 1.0), 1.0);
+  EXPECT_EQ(since(3.4, 2.5, 1.0), 1.0) << "behind them: their own body, or hidden by it";
+  EXPECT_TRUE(std::isinf(since(3.7, 2.5, 1.0)));
+  EXPECT_TRUE(std::isinf(since(2.0, 3.0, 1.0)));
+  // Ages as time passes with no ray there; a later ray renews it.
+  layer.AddRays({{robot, Vector2d(4.9, 2.5), false}}, 2.0);
+  EXPECT_EQ(since(2.0, 2.5, 2.5), 0.5);
+  EXPECT_EQ(since(3.7, 2.5, 2.5), 0.5);
+  // What the caller looked at and no ray can reach counts as seen from the time it gives.
+  layer.MarkObserved({*map.CellAt(2.0, 3.0)}, 3.0);
+  EXPECT_EQ(since(2.0, 3.0, 4.0), 1.0);
+  EXPECT_LT(since(2.0, 3.0, 2.5), 0.0) << "seen until 3.0: not unseen before then";
+}
+
+/// A person's returns: their near side, 0.3 m wide, facing -y, centred at `at`.
+std::vector<Vector2d> PersonReturns(const Vector2d& at) {
+  std::vector<Vector2d> r;
+  for (double dx = -0.15; dx <= 0.15 + 1e-9; dx += 0.05) r.push_back(at + Vector2d(dx, -0.1));
+  return r;
+}
+
+TEST(ObstacleTracks, FollowAMoverIntoABlindSectorUntilTheLasersSeeWhereItMayBe) {
+  const nav::ObstacleTrackOptions options;  // predict 2 s
+  nav::ObstacleTracks tracks(options);
+  const double r = options.body_radius_m;
+  // Seen from y < 0; what lies at x >= 3 no laser sees (a gap) until `look`.
+  bool look = false;
+  auto in_view = [&](const Vector2d& p) { return look || p.x() < 3.0; };
+  // Walks east at 1 m/s for 1 s (7 frames at 6.66 Hz), seen.
+  double t = 0.0;
+  for (; t < 1.0; t += 0.15) tracks.Update(PersonReturns(Vector2d(2.0 + t, 1.0)), t, in_view);
+  ASSERT_EQ(tracks.Size(), 1u);
+  using Which = nav::ObstacleTracks::Which;
+  EXPECT_TRUE(tracks.Phantoms(t - 0.15, Which::kUnseen).empty()) << "in view: the lasers have them";
+  for (const Vector2d& p : tracks.Phantoms(t - 0.15, Which::kSeen))
+    EXPECT_LE((p - Vector2d(2.0 + t - 0.15, 0.9)).norm(), r + 1e-9)
+        << "their body round the blob";
+  // Into the gap: no returns any more. Somewhere from where last seen (x 2.9) on at 1 m/s.
+  for (; t < 2.0; t += 0.15) tracks.Update({}, t, in_view);
+  const auto phantoms = tracks.Phantoms(t, Which::kUnseen);
+  ASSERT_FALSE(phantoms.empty());
+  double x_lo = INFINITY, x_hi = -INFINITY;
+  for (const Vector2d& p : phantoms) x_lo = std::min(x_lo, p.x()), x_hi = std::max(x_hi, p.x());
+  EXPECT_NEAR(x_lo, 2.9 - r, 0.1) << "from where last seen, less the body radius";
+  EXPECT_NEAR(x_hi, 2.9 + 1.0 * (t - 0.9) + r, 0.25) << "to where they would be now";
+  // It moves on for at most predict_s: a person who stopped is inside the capsule.
+  for (; t < 6.0; t += 0.15) tracks.Update({}, t, in_view);
+  double x_far = -INFINITY;
+  for (const Vector2d& p : tracks.Phantoms(t, Which::kUnseen)) x_far = std::max(x_far, p.x());
+  EXPECT_NEAR(x_far, 2.9 + options.predict_s + r, 0.25);
+  // The lasers see all of the capsule and nothing there: gone.
+  look = true;
+  tracks.Update({}, t, in_view);
+  EXPECT_EQ(tracks.Size(), 0u);
+  EXPECT_TRUE(tracks.Phantoms(t).empty());
+}
+
+TEST(ObstacleTracks, AStandingThingAndAWallsSideAreNoMovers) {
+  nav::ObstacleTracks tracks;
+  auto blind = [](const Vector2d&) { return false; };
+  // A box seen for 2 s, its blob's centre wandering by 2 cm; then out of view: its body stays
+  // where it was, it does not move on.
+  double t = 0.0;
+  for (int k = 0; t < 2.0; t += 0.15, ++k)
+    tracks.Update(PersonReturns(Vector2d(2.0 + 0.02 * (k % 2), 1.0)), t, blind);
+  tracks.Update({}, t, blind);
+  const auto body = tracks.Phantoms(t + 1.0, nav::ObstacleTracks::Which::kUnseen);
+  ASSERT_FALSE(body.empty());
+  for (const Vector2d& p : body)
+    EXPECT_LE((p - Vector2d(2.0, 0.9)).norm(), nav::ObstacleTrackOptions{}.body_radius_m + 0.03);
+  // A wall's side seen at 1.5 m wide, sliding along with the robot: no track at all.
+  nav::ObstacleTracks wall;
+  for (t = 0.0; t < 2.0; t += 0.15) {
+    std::vector<Vector2d> side;
+    for (double x = 0.0; x <= 1.5; x += 0.05) side.push_back(Vector2d(x + 0.35 * t, 2.0));
+    wall.Update(side, t, blind);
+  }
+  EXPECT_EQ(wall.Size(), 0u);
 }
 
 TEST(ObstacleLayer, AReturnNextToAnEarlierMarkIsMarkedWithItsPadding) {
@@ -388,12 +482,13 @@ TEST(Navigator, GoesOnTowardsAPersonInTheCorridorStopsShortAndGoesOnWhenTheyStep
   Drive drive(map, people, Vector3d(1.0, 0.7, 0.0), options);
   ASSERT_TRUE(drive.navigator->Start(drive.Pose().head<2>(), Vector3d(10.0, 0.7, 0.0)).ok());
   // Where the robot stood while the person stood in its way, and when it moved again.
-  double x_while_blocked = NAN, moved_again_s = NAN, t = 0.0;
+  double x_while_blocked = NAN, moved_again_s = NAN, t = 0.0, nearest_x = 0.0;
   bool reached = false;
   for (; t < 60.0 && !reached; t = drive.pepper->Now()) {
     const auto c = drive.Cycle();
     reached = c.kind == service::Navigator::Cycle::Kind::kGoalReached;
     ASSERT_NE(c.kind, service::Navigator::Cycle::Kind::kBlocked) << c.reason;
+    if (t < 20.5) nearest_x = std::max(nearest_x, drive.Pose().x());
     if (t > 18.0 && t < 20.5) {
       EXPECT_TRUE(c.waiting) << "t " << t << ": " << c.reason;
       x_while_blocked = drive.Pose().x();
@@ -406,9 +501,13 @@ TEST(Navigator, GoesOnTowardsAPersonInTheCorridorStopsShortAndGoesOnWhenTheyStep
   // It went on from where it first saw the person (up to the lasers' 3 m) to about 1 m from
   // their centre: approach_stop_m short of the blocked point, which is the robot's inscribed
   // radius and the marks' padding (0.45 m) beyond the person's 0.15 m half depth.
+  EXPECT_GT(6.0 - nearest_x, 0.8) << "too close to the person";
+  EXPECT_LT(6.0 - nearest_x, 1.4) << "the robot stopped where it first saw the person";
+  // After give_way_after_s it backed off to give_way_m from the nearest mark (the person's
+  // near side and its padding, 0.25 m before their centre), and waited there.
   const double gap = 6.0 - x_while_blocked;
-  EXPECT_GT(gap, 0.8) << "too close to the person";
-  EXPECT_LT(gap, 1.4) << "the robot stopped where it first saw the person";
+  EXPECT_GT(gap, options.give_way_m) << "did not give way";
+  EXPECT_LT(gap, options.give_way_m + 0.4) << "backed off further than giving way needs";
   // The person is out of the way at 21.1 s (y = 0.2 m): the robot goes on within a laser frame
   // and a control period or two, not at the next replanning.
   ASSERT_FALSE(std::isnan(moved_again_s));
@@ -576,6 +675,71 @@ TEST(Navigator, TurnsRoundAPersonAtACornerWithoutTouchingThemInTheLasersGap) {
           << cycles.back().reason;
       EXPECT_EQ(drive.pepper->CollisionCount(), 0);
     }
+  }
+}
+
+/// A person the front laser sees 1 m ahead to the right, at (3.9, 4.55); the robot, at (3, 5)
+/// facing +x, turns `turn_rad` to the left on the spot (1 s), which puts them in the gap
+/// between the front and right lasers' fields, where they walk to `b` unseen; then it sets off
+/// to `goal`. Returns how near (m) the base's edge came to the person.
+double NearestToAPersonWhoWalkedInTheGap(const service::NavigatorOptions& options,
+                                         const Vector2d& b, double turn_rad, const Vector2d& goal) {
+  const nav::OccupancyGrid map = Room(200, 200, 0.05);
+  sim::SiteObstaclesOptions person = OneWalker({Vector2d(3.9, 4.55), b}, 0.5, 1e4);
+  person.walkers[0].start_s = 1.5;  // walks while the robot turns
+  Drive drive(map, person, Vector3d(3.0, 5.0, 0.0), options);
+  auto scan_and_turn = [&](double wz) {
+    const std::vector<double> v = drive.pepper->getRobotVelocity();
+    auto values = sdk::ReadBaseSensorValues(drive.memory);
+    if (values.ok()) {
+      auto scan = sdk::DecodeBaseScan(*values, {});
+      if (scan.ok())
+        drive.navigator->AddBaseScan(*scan, drive.Pose(), Vector3d(v[0], v[1], v[2]),
+                                     drive.pepper->Now());
+    }
+    drive.navigator->UpdateLayer(drive.pepper->Now());
+    drive.pepper->move(0.0, 0.0, wz);
+    drive.pepper->Advance(0.1);
+  };
+  while (drive.pepper->Now() < 1.0) scan_and_turn(0.0);       // sees them
+  while (drive.pepper->Now() < 2.0) scan_and_turn(turn_rad);  // turns them into the gap
+  while (drive.pepper->Now() < 3.0) scan_and_turn(0.0);
+  EXPECT_TRUE(
+      drive.navigator->Start(drive.Pose().head<2>(), Vector3d(goal.x(), goal.y(), 0.0)).ok());
+  double nearest = INFINITY;
+  for (int i = 0; i < 300; ++i) {
+    const auto c = drive.Cycle();
+    const Vector2d p = drive.Pose().head<2>();
+    for (const sim::BoxObstacle& box : drive.obstacles.BoxesAt(drive.pepper->Now())) {
+      const Vector2d q = p - box.centre;
+      const double cs = std::cos(box.yaw_rad), sn = std::sin(box.yaw_rad);
+      const Vector2d outside(std::abs(cs * q.x() + sn * q.y()) - 0.5 * box.length_m,
+                             std::abs(-sn * q.x() + cs * q.y()) - 0.5 * box.width_m);
+      nearest = std::min(nearest, outside.cwiseMax(0.0).norm() - 0.25);
+    }
+    if (c.kind == service::Navigator::Cycle::Kind::kGoalReached ||
+        c.kind == service::Navigator::Cycle::Kind::kBlocked)
+      break;
+  }
+  return nearest;
+}
+
+TEST(Navigator, KeepsOffWhereAPersonWalkedUnseenInTheLasersGap) {
+  // The three nearest of 72 such cases (turns 0.4-0.8 rad, 8 directions of the 0.4 m walk,
+  // 3 goals, session 11). Session 12: with none of blind_reach_m, follow_movers and
+  // edge_extension_m the base's edge came within 0.052, 0.057 and 0.068 m of the person (the
+  // walk towards the robot's side); with blind_reach_m alone 0.158, 0.127, 0.158 m; with all
+  // three (the defaults) 0.161, 0.250, 0.158 m.
+  struct Case {
+    double turn_rad, walk_dir_rad;
+    Vector2d goal;
+  };
+  for (const Case& k : {Case{0.4, 2.35, Vector2d(4.3, 3.6)}, Case{0.6, 0.0, Vector2d(5.0, 4.5)},
+                        Case{0.6, 2.35, Vector2d(4.0, 3.0)}}) {
+    SCOPED_TRACE(::testing::Message() << "turn " << k.turn_rad << ", walk " << k.walk_dir_rad);
+    const Vector2d b =
+        Vector2d(3.9, 4.55) + 0.4 * Vector2d(std::cos(k.walk_dir_rad), std::sin(k.walk_dir_rad));
+    EXPECT_GE(NearestToAPersonWhoWalkedInTheGap({}, b, k.turn_rad, k.goal), 0.08);
   }
 }
 
