@@ -259,13 +259,14 @@ std::vector<nav::Cell> Navigator::BlindCells(const Eigen::Vector2d& robot, doubl
       for (int x = aligned(mark.x - r); x <= mark.x + r; x += stride) {
         const nav::Cell c{x, y};
         if (!costmap_->Contains(c)) continue;
+        const Eigen::Vector2d p = map_.CellCenter(c);
+        if ((p - centre).norm() > reach) continue;  // this mark's; another's may reach it
         const std::size_t i = costmap_->Index(c);
         if (blind_stamp_[i] == blind_call_) continue;
         blind_stamp_[i] = blind_call_;
-        const Eigen::Vector2d p = map_.CellCenter(c);
         // Not the map's own obstacles (the costmap's), nor under the robot (nothing can be).
-        if ((p - centre).norm() > reach || (p - robot).norm() > horizon ||
-            (p - robot).norm() < dwa_options_.robot_radius_m || static_costs[i] >= nav::kLethalCost)
+        if ((p - robot).norm() > horizon || (p - robot).norm() < dwa_options_.robot_radius_m ||
+            static_costs[i] >= nav::kLethalCost)
           continue;
         if (layer_->SecondsSinceObserved(c, now_s) < options_.blind_after_s) continue;
         if (in_sight(p)) blind.push_back(c);

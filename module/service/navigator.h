@@ -94,26 +94,28 @@ struct NavigatorOptions {
   /// stays free), shorter than a person takes for a step. 0: off.
   double blind_reach_m = 0.5;
   double blind_after_s = 1.0;
-  /// When DWA finds no motion and such unseen cells are near, the base turns on the spot
-  /// towards the nearest (at up to DWA's max_wz) until a laser has seen them: at most look_s,
-  /// after which what it still cannot see counts as seen for the layer's decay_s (a look
-  /// brings the gap's 40 deg into the front laser's field in about a second).
+  /// When DWA stands and would move without the unseen places (these cells, and the phantoms
+  /// of movers followed into the gaps), the base turns on the spot towards the nearest (at up to
+  /// DWA's max_wz) until a laser has seen them: at most look_s, after which what it still cannot
+  /// see counts as seen for the layer's decay_s (a look brings the gap's 40 deg into the front
+  /// laser's field in about a second).
   double look_s = 3.0;
-  /// After waiting this long for a way that something the map lacks closes, the robot backs
-  /// off until the nearest such thing is give_way_m away (then waits there): a person facing
-  /// the robot in a corridor may be waiting for it to make room (in the demo two people and the
-  /// robot stood 0.6-0.8 m apart for good). 3 s: the patience the simulated people have (an
-  /// assumption there too); 1.2 m: room to pass. 0: never.
   /// A return at a laser field's edge segment may be the side of something that goes on into
   /// the gap beside the field: DWA keeps off this much of it beyond the edge too (a person is
   /// 0.45 m wide; in the demo one seen only at the field's edge was hit with the part the lasers
   /// did not see). 0: not.
   double edge_extension_m = 0.45;
+  /// After waiting this long for a way that something the map lacks closes, the robot backs
+  /// off until the nearest such thing is give_way_m away (then waits there): a person facing
+  /// the robot in a corridor may be waiting for it to make room (in the demo two people and the
+  /// robot stood 0.6-0.8 m apart for good). 3 s: the patience the simulated people have (an
+  /// assumption there too); 1.2 m: room to pass. 0: never.
   double give_way_after_s = 3.0;
-  double give_way_m = 1.2;  /// A sonar echo marks only when it is this close and nearer than the
-                            /// floor map explains by
-  /// sonar_explained_m (the nearest wall in the cone): a 60 deg cone cannot say where in the
-  /// cone the echo came from, and a wall at 30 deg would otherwise block the corridor ahead.
+  double give_way_m = 1.2;
+  /// A sonar echo marks only when it is this close and nearer than the floor map explains by
+  /// sonar_explained_m (the nearest wall in the cone), and no laser return of the same frame
+  /// explains it: a 60 deg cone cannot say where in the cone the echo came from, and a wall at
+  /// 30 deg would otherwise block the corridor ahead.
   double sonar_mark_range_m = 1.0;
   double sonar_explained_m = 0.2;
   /// The HoloLens mesh marks what it has between these heights above the floor (Pepper is
@@ -250,8 +252,9 @@ class Navigator {
   /// BlindCells' stamps (which lattice cells a call took), one per cell of the map.
   mutable std::vector<std::uint32_t> blind_stamp_;
   mutable std::uint32_t blind_call_ = 0;
-  /// A turn on the spot towards the nearest blind cell (NavigatorOptions::look_s); none when
-  /// there is none, or when the look is over (its cells then count as seen).
+  /// A turn on the spot towards the nearest unseen point (NavigatorOptions::look_s); none when
+  /// there is none, when they are not what holds DWA, or when the look is over (its cells then
+  /// count as seen and the tracks are dropped).
   std::optional<nav::DwaCommand> Look(const Eigen::Vector3d& pose, const Eigen::Vector3d& velocity,
                                       double now_s);
   /// DWA found no motion, or one slower than half of what a control period can add (it stands).
