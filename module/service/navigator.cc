@@ -48,20 +48,27 @@ Status NavigatorOptions::Validate() const {
         std::isfinite(surface_max_height_m)))
     return Status::Failure("navigation surface heights: 0 <= min < max");
   if (!non_negative(surface_radius_m)) return Status::Failure("navigation surface_radius_m >= 0");
-  if (!(non_negative(wall_return_memory_s) && wall_return_memory_s <= 30.0))
-    return Status::Failure("navigation wall_return_memory_s must be in [0, 30] s");
-  if (!(non_negative(blind_reach_m) && blind_reach_m <= 2.0))
-    return Status::Failure("navigation blind_reach_m must be in [0, 2] m");
-  if (!(non_negative(blind_after_s) && blind_after_s <= 30.0))
-    return Status::Failure("navigation blind_after_s must be in [0, 30] s");
-  if (!(non_negative(look_s) && look_s <= 30.0))
-    return Status::Failure("navigation look_s must be in [0, 30] s");
-  if (!(non_negative(edge_extension_m) && edge_extension_m <= 2.0))
-    return Status::Failure("navigation edge_extension_m must be in [0, 2] m");
-  if (!(non_negative(give_way_after_s) && give_way_after_s <= 600.0))
-    return Status::Failure("navigation give_way_after_s must be in [0, 600] s");
-  if (!(non_negative(give_way_m) && give_way_m <= 3.0))
-    return Status::Failure("navigation give_way_m must be in [0, 3] m");
+  // Each in [0, max], finite.
+  const struct {
+    const char* name;
+    double value, max;
+    const char* unit;
+  } ranges[] = {{"wall_return_memory_s", wall_return_memory_s, 30.0, "s"},
+                {"blind_reach_m", blind_reach_m, 2.0, "m"},
+                {"blind_after_s", blind_after_s, 30.0, "s"},
+                {"look_s", look_s, 30.0, "s"},
+                {"edge_extension_m", edge_extension_m, 2.0, "m"},
+                {"give_way_after_s", give_way_after_s, 600.0, "s"},
+                {"give_way_m", give_way_m, 3.0, "m"},
+                {"track_wall_margin_m", track_wall_margin_m, 2.0, "m"}};
+  for (const auto& r : ranges) {
+    if (!(non_negative(r.value) && r.value <= r.max)) {
+      char text[96];
+      std::snprintf(text, sizeof text, "navigation %s must be in [0, %g] %s", r.name, r.max,
+                    r.unit);
+      return Status::Failure(text);
+    }
+  }
   if (Status s = tracks.Validate(); !s.ok) return s;
   return Status::Ok();
 }
@@ -235,7 +242,6 @@ std::vector<nav::Cell> Navigator::BlindCells(const Eigen::Vector2d& robot, doubl
   const std::uint8_t* static_costs = costmap_->StaticData();
   // In sight of the robot past the map's walls (what is round a corner no look can see, and
   // the robot must come round the corner, in sight of it, before it can get there).
-  auto in_sight = [&](const Eigen::Vector2d& p) { return InSight(robot, p); };
   // On a lattice of ~0.1 m (every `stride` cells): DWA keeps its footprint and clearance off
   // each point, so what lies between neighbours is covered to within 0.07 m; a new stamp per
   // call marks the lattice cells already taken.
@@ -269,7 +275,7 @@ std::vector<nav::Cell> Navigator::BlindCells(const Eigen::Vector2d& robot, doubl
             static_costs[i] >= nav::kLethalCost)
           continue;
         if (layer_->SecondsSinceObserved(c, now_s) < options_.blind_after_s) continue;
-        if (in_sight(p)) blind.push_back(c);
+        if (InSight(robot, p)) blind.push_back(c);
       }
     }
   }
