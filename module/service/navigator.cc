@@ -240,8 +240,6 @@ std::vector<nav::Cell> Navigator::BlindCells(const Eigen::Vector2d& robot, doubl
                          dwa_options_.robot_radius_m + dwa_options_.clearance_m;
   const int r = static_cast<int>(std::ceil(reach / map_.resolution));
   const std::uint8_t* static_costs = costmap_->StaticData();
-  // In sight of the robot past the map's walls (what is round a corner no look can see, and
-  // the robot must come round the corner, in sight of it, before it can get there).
   // On a lattice of ~0.1 m (every `stride` cells): DWA keeps its footprint and clearance off
   // each point, so what lies between neighbours is covered to within 0.07 m; a new stamp per
   // call marks the lattice cells already taken.
@@ -275,6 +273,8 @@ std::vector<nav::Cell> Navigator::BlindCells(const Eigen::Vector2d& robot, doubl
             static_costs[i] >= nav::kLethalCost)
           continue;
         if (layer_->SecondsSinceObserved(c, now_s) < options_.blind_after_s) continue;
+        // In sight past the map's walls (what is round a corner no look can see, and the
+        // robot must come round the corner, in sight of it, before it can get there).
         if (InSight(robot, p)) blind.push_back(c);
       }
     }
