@@ -51,10 +51,11 @@ struct MountParameters {
 /// One noise component (noise_estimate.h): residuals that carry it alone (a group, whitened by
 /// ScaledCost) or a source inside correlated station blocks (StationNoise).
 struct NoiseComponent {
-  std::string name;    ///< CalibrationResult::noise_sigma key, e.g. "device_rotation_rad"
-  double prior_sigma;  ///< the option's value (baked into a group's functors)
-  bool estimate;       ///< false: stays at the prior
-  double sigma;        ///< current
+  std::string name;             ///< CalibrationResult::noise_sigma key, e.g. "device_rotation_rad"
+  double prior_sigma;           ///< the option's value (baked into a group's functors)
+  bool estimate;                ///< false: stays at the prior
+  double sigma;                 ///< current
+  bool at_least_prior = false;  ///< an estimate below prior_sigma is raised to it
 };
 
 /// A cost whose residuals (and Jacobian rows) are multiplied by their group's current
@@ -211,12 +212,15 @@ class MountProblem {
   }
 
   /// The index of the noise component `name` (made on first use with `prior_sigma`). Its sigma
-  /// is estimated from the residuals when `estimate` and options.estimate_noise.
-  int Component(const std::string& name, double prior_sigma, bool estimate) {
+  /// is estimated from the residuals when `estimate` and options.estimate_noise, and never below
+  /// the prior when `at_least_prior`.
+  int Component(const std::string& name, double prior_sigma, bool estimate,
+                bool at_least_prior = false) {
     for (std::size_t k = 0; k < components_.size(); ++k) {
       if (components_[k].name == name) return static_cast<int>(k);
     }
-    components_.push_back({name, prior_sigma, estimate && options_.estimate_noise, prior_sigma});
+    components_.push_back(
+        {name, prior_sigma, estimate && options_.estimate_noise, prior_sigma, at_least_prior});
     return static_cast<int>(components_.size()) - 1;
   }
 
@@ -402,8 +406,8 @@ class MountProblem {
     for (std::size_t k = 0; k < components_.size(); ++k) {
       NoiseComponent& c = components_[k];
       if (!c.estimate) continue;
-      const double updated =
-          UpdatedSigma(sums[k], c.sigma, c.prior_sigma, options_.noise_prior_dof);
+      double updated = UpdatedSigma(sums[k], c.sigma, c.prior_sigma, options_.noise_prior_dof);
+      if (c.at_least_prior) updated = std::max(updated, c.prior_sigma);
       moved |= std::abs(updated / c.sigma - 1.0) > options_.noise_tolerance;
       c.sigma = updated;
     }
@@ -723,8 +727,10 @@ CalibrationOutcome SolveTwoRotationStations(const std::vector<Station>& stations
       problem.Component("device_rotation_rad", options.sigma_device_rotation_rad, true),
       problem.Component("device_translation_m", options.sigma_device_translation_m, true),
       problem.Component("encoders_rad", options.sigma_encoder_rad, true),
-      problem.Component("floor_normal_rad", options.sigma_floor_normal_rad, true)};
-  const int height = problem.Component("floor_height_m", options.sigma_floor_height_m, true);
+      problem.Component("floor_normal_rad", options.sigma_floor_normal_rad, true,
+                        options.floor_sigmas_at_least_prior)};
+  const int height = problem.Component("floor_height_m", options.sigma_floor_height_m, true,
+                                       options.floor_sigmas_at_least_prior);
   std::size_t floor_samples = 0;
   for (std::size_t i = 0; i < stations.size(); ++i) {
     const Station& s = stations[i];

@@ -55,8 +55,15 @@ struct CalibrationOptions {
   /// the plane is refitted every ~2 s, a station records for ~1 s.
   double sigma_floor_normal_rad = 3e-3;  ///< floor normal vs the encoders' vertical
   double sigma_floor_height_m = 3e-3;    ///< f2 (eq. 19) in the station formulation
-  double base_still_m = 0.002;           ///< stations whose odom_T_foot agree within this and
-  double base_still_rad = 0.002;         ///< this share one odometry frame (see below)
+  /// The floor sigmas' estimates are never below the two above. The plane's error is shared by
+  /// the stations recorded before the app refits it, so the residuals' spread reads it low (on
+  /// the independent logs of tests/support/hand_eye_log, 5-6 stations, half of them sharing the
+  /// previous one's plane: median 2.5 for a true 3 mrad), and a floor weighed above its
+  /// documented accuracy bends the rotation (docs/benchmarks.md). A worse plane is still
+  /// estimated upwards.
+  bool floor_sigmas_at_least_prior = true;
+  double base_still_m = 0.002;    ///< stations whose odom_T_foot agree within this and
+  double base_still_rad = 0.002;  ///< this share one odometry frame (see below)
   /// Noise from the data (noise_estimate.h): the two-rotation solvers estimate each group's
   /// sigma (station rotation, station position, floor height, floor normal; or transition
   /// rotation, translation) from the residuals, starting from the sigmas above, which act as

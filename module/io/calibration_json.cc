@@ -1,5 +1,6 @@
 #include "io/calibration_json.h"
 
+#include <cmath>
 #include <ctime>
 
 #include "io/json_fields.h"
@@ -63,7 +64,7 @@ Result<std::optional<EncoderLagRecord>> EncoderLagFromCalibrationJson(const json
     return Error{"encoder_lag: expected {\"lag_s\": number, \"sigma_s\": number}"};
   }
   EncoderLagRecord r{e["lag_s"].get<double>(), e["sigma_s"].get<double>()};
-  if (!(r.lag_s >= 0.0 && r.lag_s <= 1.0)) return Error{"encoder_lag.lag_s: must be in [0, 1] s"};
+  if (!(std::abs(r.lag_s) < 1.0)) return Error{"encoder_lag.lag_s: must be within ±1 s"};
   if (!(r.sigma_s > 0.0 && r.sigma_s <= 1.0))
     return Error{"encoder_lag.sigma_s: must be in (0, 1] s"};
   return std::optional<EncoderLagRecord>(r);

@@ -40,6 +40,8 @@ Status LocalizerOptions::Validate() const {
     return Status::Failure("transport_latency_s must be >= 0");
   if (!positive(lag.max_lag_s) || lag.max_lag_s > 1.0)
     return Status::Failure("max_lag_s must be in (0, 1] s");
+  if (!(lag.min_lag_s >= -1.0 && lag.min_lag_s < lag.max_lag_s))
+    return Status::Failure("min_lag_s must be in [-1 s, max_lag_s)");
   return Status::Ok();
 }
 
@@ -230,7 +232,8 @@ std::string Localizer::InitializingReason(double t, double t_joints) const {
       (after->head_T_foot.translation() - before->head_T_foot.translation()).norm() /
       (2 * kSpeedSpan);
   // The 3σ lag error; with no estimate at all the lag is within the search range.
-  const double lag_error_s = std::min(3.0 * lag_.LagSigma(t), options_.lag.max_lag_s);
+  const double lag_error_s =
+      std::min(3.0 * lag_.LagSigma(t), options_.lag.max_lag_s - options_.lag.min_lag_s);
   double error_rad = lag_error_s * angular_speed;
   double error_m = lag_error_s * foot_speed;
   if (lag_error_s > kSpeedSpan) {

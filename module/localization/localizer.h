@@ -18,7 +18,7 @@
 //     head_T_foot at any instant within ±3σ_lag (every kSpeedSpan; past the newest encoders,
 //     their last speed carries on) is farther than those limits. A still head needs no lag;
 //     a shaking one needs it measured (σ_lag from EncoderLagEstimator, which starts from the prior;
-//     with no estimate at all, 3σ is the whole search range, lag.max_lag_s).
+//     with no estimate at all, 3σ is the whole search range, lag.max_lag_s - lag.min_lag_s).
 //   - Health: lost when the newest device pose is older than stale_after_s, when tracking is
 //     lost, or before the first pose; suspect for suspect_hold_s after a jump (the foot moved
 //     differently from what odometry says by more than jump_position_m / jump_yaw_rad). Jumps

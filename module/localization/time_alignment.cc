@@ -71,14 +71,14 @@ void EncoderLagEstimator::AddSpeed(SpeedTrack& track,
 void EncoderLagEstimator::AddDevice(double device_stamp, double clock_offset,
                                     const Quaterniond& world_q_device, double base_yaw_rate_rad_s) {
   AddSpeed(device_, last_device_, device_stamp, world_q_device, base_yaw_rate_rad_s,
-           options_.window_s + options_.max_lag_s + 1.0);
+           options_.window_s + options_.max_lag_s - options_.min_lag_s + 1.0);
   clock_offset_ = clock_offset;
   MaybeUpdate(device_stamp - clock_offset);
 }
 
 void EncoderLagEstimator::AddEncoders(double robot_time, const Quaterniond& foot_q_head) {
   AddSpeed(encoders_, last_encoders_, robot_time, foot_q_head, 0.0,
-           options_.window_s + options_.max_lag_s + 1.0);
+           options_.window_s + options_.max_lag_s - options_.min_lag_s + 1.0);
 }
 
 void EncoderLagEstimator::MaybeUpdate(double now) {
@@ -86,7 +86,8 @@ void EncoderLagEstimator::MaybeUpdate(double now) {
   if (device_.empty() || encoders_.empty()) return;
   const double dt = 1.0 / options_.rate_hz;
   // The device window ends max_lag before the newest encoder speed, so that every candidate
-  // lag finds encoder data.
+  // lag finds encoder data at its end; at its start a negative candidate may lack up to -min_lag
+  // of it on the first window (the correlation skips what is missing).
   // The device's speeds are on its clock; the window is on the robot's (today's offset).
   const double offset = clock_offset_;
   const double t_end =
@@ -94,7 +95,9 @@ void EncoderLagEstimator::MaybeUpdate(double now) {
   const double t_begin = t_end - options_.window_s;
   if (t_begin < std::max(device_.front().first - offset, encoders_.front().first)) return;
   last_update_ = now;  // an attempt on a full window (a too-early one retries at once)
-  const int lags = static_cast<int>(std::round(options_.max_lag_s * options_.rate_hz));
+  // Candidate k is the lag min_lag + k dt: y[0] is the encoders at t_begin + min_lag.
+  const int first_lag = static_cast<int>(std::round(options_.min_lag_s * options_.rate_hz));
+  const int lags = static_cast<int>(std::round(options_.max_lag_s * options_.rate_hz)) - first_lag;
   const std::size_t n = static_cast<std::size_t>(options_.window_s * options_.rate_hz);
   std::vector<double> x(n), y(n + lags);
   std::size_t hint = 0;
@@ -105,7 +108,8 @@ void EncoderLagEstimator::MaybeUpdate(double now) {
   }
   if (std::sqrt(mean_square / n) < options_.min_speed_rad_s) return;  // the head is too still
   hint = 0;
-  for (std::size_t i = 0; i < y.size(); ++i) y[i] = ValueAt(encoders_, t_begin + i * dt, hint);
+  for (std::size_t i = 0; i < y.size(); ++i)
+    y[i] = ValueAt(encoders_, t_begin + (first_lag + static_cast<double>(i)) * dt, hint);
   std::vector<double> correlation(lags + 1, -2.0);
   int best = -1;
   for (int k = 0; k <= lags; ++k) {
@@ -120,7 +124,7 @@ void EncoderLagEstimator::MaybeUpdate(double now) {
     const double denom = correlation[best - 1] - 2.0 * correlation[best] + correlation[best + 1];
     if (denom < 0.0) sub = 0.5 * (correlation[best - 1] - correlation[best + 1]) / denom;
   }
-  const double lag = (best + sub) * dt;
+  const double lag = (first_lag + best + sub) * dt;
   correlation_ = correlation[best];
 
   // The window's standard error (header): fit e = a·d + b at the lag, then the residual's

@@ -70,9 +70,15 @@ class ClockOffsetEstimator {
 };
 
 struct LagOptions {
-  double window_s = 3.0;         ///< span of the correlated signals
-  double rate_hz = 100.0;        ///< resampling grid (the peak is refined below one step)
-  double max_lag_s = 0.25;       ///< search range [0, max_lag]
+  double window_s = 3.0;   ///< span of the correlated signals
+  double rate_hz = 100.0;  ///< resampling grid (the peak is refined below one step)
+  /// Search range [min_lag, max_lag]. The lag is measured against the clock mapping, whose
+  /// nominal transport delay (ClockOffsetOptions) may be shorter than the real one: the lag
+  /// then reads the encoders' own lag minus the difference, below zero when the transport is
+  /// longer than nominal by more than the encoders' lag (a 120 ms Wi-Fi delay against 30 ms
+  /// nominal and 40 ms of encoder lag reads -50 ms). -0.1 s allows 100 ms beyond that.
+  double min_lag_s = -0.1;
+  double max_lag_s = 0.25;
   double min_speed_rad_s = 0.2;  ///< the head must turn faster than this (RMS) to estimate
   double min_correlation = 0.8;
   double update_every_s = 1.0;

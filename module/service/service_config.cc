@@ -189,7 +189,7 @@ Result<HoloNavConfig> ConfigFromJson(const json& j, const std::string& base_dir)
     HOLONAV_TRY(l.CheckKnown({"encoder_lag_s", "encoder_lag_sigma_s"}));
     auto& lag = c.service.localizer.lag;
     double prior = lag.prior_s.value_or(0.06);
-    HOLONAV_TRY(l.Number("encoder_lag_s", 0.0, lag.max_lag_s, &prior));
+    HOLONAV_TRY(l.Number("encoder_lag_s", lag.min_lag_s, lag.max_lag_s, &prior));
     lag.prior_s = prior;
     HOLONAV_TRY(l.Number("encoder_lag_sigma_s", 0.0005, 0.2, &lag.prior_sigma_s));
   }

@@ -87,8 +87,9 @@ int Main(int argc, char** argv) {
   if (args->Has("lag-prior")) {
     auto v = args->Numbers("lag-prior", 2);
     if (!v) return tools::Usage(kTool, v.error(), kUsage);
-    if (!((*v)[0] >= 0.0 && (*v)[0] <= options.lag.max_lag_s && (*v)[1] > 0.0 && (*v)[1] <= 1.0))
-      return tools::Usage(kTool, "--lag-prior: a lag in [0, 0.25] s and a sigma in (0, 1] s",
+    if (!((*v)[0] >= options.lag.min_lag_s && (*v)[0] <= options.lag.max_lag_s && (*v)[1] > 0.0 &&
+          (*v)[1] <= 1.0))
+      return tools::Usage(kTool, "--lag-prior: a lag in [-0.1, 0.25] s and a sigma in (0, 1] s",
                           kUsage);
     options.lag.prior_s = (*v)[0];
     options.lag.prior_sigma_s = (*v)[1];

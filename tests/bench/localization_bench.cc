@@ -212,11 +212,13 @@ void StartUpTable(int seeds) {
       seeds);
   // 0: shake_stream as issue 16 gives it; 1: shake_stream with another recorder's rates and
   // noise (device 30 Hz, 3 mrad, encoders 50 Hz, 3 mrad, transport 60 +- 20 ms, the shake 1.3x
-  // as wide); 2: the simulator's Fig. 6 shake.
-  const char* const kStreams[] = {"shake_stream (not the simulator)",
-                                  "shake_stream, noisier and sparser (not the simulator)",
-                                  "simulator, Fig. 6 shake"};
-  for (const int stream : {0, 1, 2}) {
+  // as wide); 2: the simulator's Fig. 6 shake; 3: shake_stream over a slow Wi-Fi link
+  // (transport 120 +- 30 ms against the clock mapping's nominal 30: the lag the localizer
+  // measures is the encoders' minus 90 ms, negative for most rows).
+  const char* const kStreams[] = {
+      "shake_stream (not the simulator)", "shake_stream, noisier and sparser (not the simulator)",
+      "simulator, Fig. 6 shake", "shake_stream, transport 120 ms (not the simulator)"};
+  for (const int stream : {0, 1, 3, 2}) {
     const bool simulator = stream == 2;
     for (const double lag : {0.04, 0.06, 0.08, 0.10}) {
       double ok_position = 0, ok_heading = 0, early_position = 0, early_heading = 0;
@@ -239,6 +241,10 @@ void StartUpTable(int seeds) {
             o.latency_s = 0.060;
             o.latency_jitter_s = 0.020;
             o.shake_scale = 1.3;
+          }
+          if (stream == 3) {
+            o.latency_s = 0.120;
+            o.latency_jitter_s = 0.030;
           }
           score = testing::LocalizeShake(testing::MakeShakeStream(o), {});
         }

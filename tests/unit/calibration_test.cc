@@ -437,11 +437,46 @@ TEST(NoiseFromTheData, TheStationSigmasFollowTheLog) {
   const double loud_sigma = Median(CalibrateGenerated(loud, "device_translation_m").sigma);
   EXPECT_GT(loud_sigma, 2.5 * quiet_sigma) << quiet_sigma << " " << loud_sigma;
   EXPECT_GT(loud_sigma, 0.8e-3);
-  const double floor_sigma = Median(CalibrateGenerated(quiet, "floor_normal_rad").sigma);
+  // The floor's estimate follows the log too when it may go below its documented accuracy.
+  CalibrationOptions free_floor;
+  free_floor.floor_sigmas_at_least_prior = false;
+  const double floor_sigma =
+      Median(CalibrateGenerated(quiet, "floor_normal_rad", free_floor).sigma);
   EXPECT_GT(floor_sigma, 1.5e-3);
   testing::HandEyeLogOptions flat = quiet;
   flat.floor_normal_noise_rad = 0.1e-3;
-  EXPECT_LT(Median(CalibrateGenerated(flat, "floor_normal_rad").sigma), 0.6 * floor_sigma);
+  EXPECT_LT(Median(CalibrateGenerated(flat, "floor_normal_rad", free_floor).sigma),
+            0.6 * floor_sigma);
+}
+
+// A plane error that stations share (the app has not refitted the plane between them) reads low
+// in the residuals: with every station's plane drawn anew the estimate is near the truth, with
+// half of them keeping the last one's it is clearly below. So by default the floor sigmas do not
+// go below the documented accuracy (the prior), and a worse plane still raises them.
+TEST(NoiseFromTheData, ASharedFloorErrorReadsLowSoTheFloorSigmaKeepsItsDocumentedAccuracy) {
+  CalibrationOptions free_floor;
+  free_floor.floor_sigmas_at_least_prior = false;
+  testing::HandEyeLogOptions fresh;
+  fresh.device_noise_m = fresh.device_noise_rad = 0.8e-3;
+  fresh.encoder_noise_rad = 0.5e-3;
+  fresh.floor_keep_probability = 0.0;
+  testing::HandEyeLogOptions shared = fresh;
+  shared.floor_keep_probability = 0.5;
+  const double fresh_sigma =
+      Median(CalibrateGenerated(fresh, "floor_normal_rad", free_floor, 100).sigma);
+  const double shared_sigma =
+      Median(CalibrateGenerated(shared, "floor_normal_rad", free_floor, 100).sigma);
+  EXPECT_GT(fresh_sigma, 0.85 * fresh.floor_normal_noise_rad) << fresh_sigma;
+  EXPECT_LT(shared_sigma, 0.9 * fresh_sigma) << shared_sigma << " " << fresh_sigma;
+
+  const GeneratedRuns kept = CalibrateGenerated(shared, "floor_normal_rad");
+  const CalibrationOptions defaults;
+  EXPECT_GE(*std::min_element(kept.sigma.begin(), kept.sigma.end()),
+            defaults.sigma_floor_normal_rad);
+  testing::HandEyeLogOptions worse = shared;
+  worse.floor_normal_noise_rad = 10e-3;
+  EXPECT_GT(Median(CalibrateGenerated(worse, "floor_normal_rad").sigma),
+            2.0 * defaults.sigma_floor_normal_rad);
 }
 
 // Estimated noise beats the fixed priors where the log is unlike them (encoders 3 mrad), and

@@ -416,6 +416,37 @@ TEST(TimeAlignment, TheFirstWindowsSigmaCoversItsErrorWhenTheResidualIsNotWhite)
   EXPECT_GT(z[z.size() / 2], 0.3);
 }
 
+// A Wi-Fi transport longer than the clock mapping's nominal 30 ms by more than the encoders'
+// own lag makes the lag the localizer measures negative (it is against the mapping): 40 ms of
+// encoder lag and 100 ms of transport read -30 ms. The search range covers it (with the range
+// starting at 0, as before: 47-76 of 377 poses ok after 5 s, and ok poses up to 2.1 deg off).
+TEST(TimeAlignment, ATransportLongerThanNominalMakesTheLagNegativeAndItIsMeasured) {
+  for (std::uint64_t seed : {1u, 2u, 3u}) {
+    testing::ShakeStreamOptions o;
+    o.encoder_lag_s = 0.04;
+    o.latency_s = 0.100;
+    o.latency_jitter_s = 0.02;
+    o.seed = seed;
+    o.seconds = 15.0;
+    const auto score = testing::LocalizeShake(testing::MakeShakeStream(o), LocalizerOptions{});
+    ASSERT_TRUE(score.lag_s.has_value()) << "seed " << seed;
+    EXPECT_GT(score.lag_measurements, 3u) << "seed " << seed;
+    EXPECT_NEAR(*score.lag_s, o.encoder_lag_s - (o.latency_s - 0.030), 0.005) << "seed " << seed;
+    std::size_t late = 0, late_ok = 0;
+    for (std::size_t i = 0; i < score.state.size(); ++i) {
+      if (score.state[i] == LocalizationState::kOk) {
+        EXPECT_LT(score.position_m[i], 0.02) << "seed " << seed << " t " << score.robot_time[i];
+        EXPECT_LT(score.heading_rad[i], 2.0 * M_PI / 180) << "seed " << seed;
+      }
+      if (score.robot_time[i] > 5.0) {
+        ++late;
+        late_ok += score.state[i] == LocalizationState::kOk ? 1 : 0;
+      }
+    }
+    EXPECT_GE(late_ok, 0.85 * late) << "seed " << seed;
+  }
+}
+
 // Before a lag window is measured the lag is the prior's (here 0 ± 40 ms, the encoders 85 ms
 // behind the clock mapping): at the end of a swing the head is still for an instant, but a
 // pose there is off by how far the head moves in the lag's error, which first order (3σ times

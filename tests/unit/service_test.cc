@@ -494,7 +494,7 @@ TEST(ServiceConfig, TheLagPriorFromTheConfigAndFromACalibrationFile) {
   ASSERT_TRUE(lag.ok() && lag->has_value());
   EXPECT_EQ((*lag)->lag_s, 0.061);
   EXPECT_EQ((*lag)->sigma_s, 0.002);
-  doc["encoder_lag"] = {{"lag_s", -1.0}, {"sigma_s", 0.002}};
+  doc["encoder_lag"] = {{"lag_s", -1.5}, {"sigma_s", 0.002}};
   EXPECT_NE(io::EncoderLagFromCalibrationJson(doc).error().find("lag_s"), std::string::npos);
   doc["encoder_lag"] = "fast";
   EXPECT_FALSE(io::EncoderLagFromCalibrationJson(doc).ok());
