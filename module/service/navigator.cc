@@ -60,7 +60,9 @@ Status NavigatorOptions::Validate() const {
                 {"edge_extension_m", edge_extension_m, 2.0, "m"},
                 {"give_way_after_s", give_way_after_s, 600.0, "s"},
                 {"give_way_m", give_way_m, 3.0, "m"},
-                {"track_wall_margin_m", track_wall_margin_m, 2.0, "m"}};
+                {"track_wall_margin_m", track_wall_margin_m, 2.0, "m"},
+                {"mover_blocked_wait_s", mover_blocked_wait_s, 3600.0, "s"},
+                {"mover_near_m", mover_near_m, 5.0, "m"}};
   for (const auto& r : ranges) {
     if (!(non_negative(r.value) && r.value <= r.max)) {
       char text[96];
@@ -216,6 +218,8 @@ void Navigator::AddBaseScan(const sdk::BaseScan& scan, const Eigen::Vector3d& ma
     }
     tracks_->Update(off_map, now_s,
                     [&](const Eigen::Vector2d& p) { return InLasersView(pose, p); });
+    if (waiting_since_ && tracks_->MovedNear(closed_at_, options_.mover_near_m, now_s))
+      mover_near_closed_s_ = now_s;
   }
   // DWA keeps the footprint off the returns themselves too: they are right relative to the
   // robot when its localized pose is off, and the layer leaves those near the map's walls out.
@@ -667,7 +671,10 @@ Navigator::Cycle Navigator::Step(const Eigen::Vector3d& pose, const Eigen::Vecto
         }
       }
     }
-    if (!detour && now_s - *waiting_since_ >= options_.blocked_wait_s) {
+    // Blocked: waited blocked_wait_s since anything moved where it is closed (the option).
+    const double still_s = now_s - std::max(*waiting_since_, mover_near_closed_s_);
+    if (!detour && (still_s >= options_.blocked_wait_s ||
+                    now_s - *waiting_since_ >= options_.mover_blocked_wait_s)) {
       cycle.kind = Cycle::Kind::kBlocked;
       cycle.waiting = false;
       char waited[32];

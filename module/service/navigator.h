@@ -50,8 +50,14 @@ struct NavigatorOptions {
   /// drives (a mover at its speed). A person's side facing the robot is farther out.
   double track_wall_margin_m = 0.3;
   /// A goal whose way stays closed this long with no way round ends "blocked" (a person may
-  /// step aside first).
+  /// step aside first), counted from when something was last seen moving within
+  /// mover_near_m of where the way is closed: people walking about a doorway are no blockage, a
+  /// box is. Up to mover_blocked_wait_s in all. (In the demo three people who crossed the way
+  /// at one place kept stepping up to the robot and back for 20 s, and the goal ended
+  /// "blocked" while they milled.)
   double blocked_wait_s = 20.0;
+  double mover_blocked_wait_s = 60.0;
+  double mover_near_m = 1.5;
   double replan_period_s = 1.0;  ///< while waiting, plan again this often
   // A way round that is longer than the rest of the closed path is taken only once the robot
   // has waited as long as it would add (its extra length at DWA's max_speed; a way round no
@@ -275,7 +281,8 @@ class Navigator {
   std::vector<Eigen::Vector2d> SeenPoints(double now_s) const;
   /// What DWA keeps off: SeenPoints and UnseenPoints.
   std::vector<Eigen::Vector2d> SensedPoints(double now_s) const;
-  std::optional<double> waiting_since_;  ///< the way has been closed since
+  std::optional<double> waiting_since_;     ///< the way has been closed since
+  double mover_near_closed_s_ = -INFINITY;  ///< when a mover was last seen near closed_at_
   /// The wait (its waiting_since_) in which the robot gave way: it does not go on towards the
   /// obstacle again until the way opens.
   std::optional<double> gave_way_in_wait_;

@@ -96,6 +96,7 @@ void ObstacleTracks::Update(const std::vector<Eigen::Vector2d>& returns, double 
     track.position = blobs[p.blob];
     track.seen_s = now_s;
     ++track.frames;
+    if (Moving(track)) track.moved_s = now_s;
   }
   // Unseen tracks: dropped when the lasers see all of where they may be and nothing there, or
   // when forgotten.
@@ -155,6 +156,12 @@ std::vector<Eigen::Vector2d> ObstacleTracks::Phantoms(double now_s, Which which)
     AddCapsule(track.position, Predicted(track, now_s), points);
   }
   return points;
+}
+
+bool ObstacleTracks::MovedNear(const Eigen::Vector2d& p, double radius_m, double since_s) const {
+  return std::any_of(tracks_.begin(), tracks_.end(), [&](const Track& track) {
+    return track.moved_s >= since_s && (track.position - p).norm() <= radius_m;
+  });
 }
 
 }  // namespace holonav::nav

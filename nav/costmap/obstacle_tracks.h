@@ -65,6 +65,9 @@ class ObstacleTracks {
   /// now (header); points every ~0.1 m.
   enum class Which { kAll, kSeen, kUnseen };  ///< seen: in the last frame
   std::vector<Eigen::Vector2d> Phantoms(double now_s, Which which = Which::kAll) const;
+  /// Whether a track was seen moving (a mover, in a frame at or after `since_s`) within
+  /// `radius_m` of `p`.
+  bool MovedNear(const Eigen::Vector2d& p, double radius_m, double since_s) const;
   std::size_t Size() const { return tracks_.size(); }
   void Clear() { tracks_.clear(); }
 
@@ -74,6 +77,7 @@ class ObstacleTracks {
     Eigen::Vector2d velocity = Eigen::Vector2d::Zero();  ///< m/s, map frame
     double seen_s = 0.0;                                 ///< when last seen
     int frames = 1;                                      ///< laser frames it was seen in
+    double moved_s = -INFINITY;  ///< the last frame it was seen in as a mover
   };
   /// Where `track` would be at `now_s` (it moves on for at most predict_s).
   Eigen::Vector2d Predicted(const Track& track, double now_s) const;

@@ -217,8 +217,7 @@ TEST(ObstacleTracks, FollowAMoverIntoABlindSectorUntilTheLasersSeeWhereItMayBe) 
   using Which = nav::ObstacleTracks::Which;
   EXPECT_TRUE(tracks.Phantoms(t - 0.15, Which::kUnseen).empty()) << "in view: the lasers have them";
   for (const Vector2d& p : tracks.Phantoms(t - 0.15, Which::kSeen))
-    EXPECT_LE((p - Vector2d(2.0 + t - 0.15, 0.9)).norm(), r + 1e-9)
-        << "their body round the blob";
+    EXPECT_LE((p - Vector2d(2.0 + t - 0.15, 0.9)).norm(), r + 1e-9) << "their body round the blob";
   // Into the gap: no returns any more. Somewhere from where last seen (x 2.9) on at 1 m/s.
   for (; t < 2.0; t += 0.15) tracks.Update({}, t, in_view);
   const auto phantoms = tracks.Phantoms(t, Which::kUnseen);
@@ -762,6 +761,39 @@ TEST(Navigator, ABoxAcrossTheOnlyDoorwayEndsTheGoalBlockedWithWhere) {
   EXPECT_NEAR(x, 5.0, 0.8) << last.reason;
   EXPECT_EQ(drive.pepper->CollisionCount(), 0);
   EXPECT_LT(drive.Pose().x(), 5.0);  // it did not get through
+}
+
+// A person walking to and fro across the only doorway for ~16 s and then away is no blockage:
+// the wait counts from when they were last seen moving there (blocked_wait_s 12 s, longer than
+// the marks' 10 s decay as in the default config, would have ended the goal while they paced;
+// the box above still ends it).
+TEST(Navigator, APersonPacingInTheDoorwayIsWaitedForNotCalledABlockage) {
+  const nav::OccupancyGrid map = TwoRooms(200, 120, 0.05, 20);
+  std::vector<Vector2d> pace;
+  for (int k = 0; k < 8; ++k) pace.push_back(Vector2d(5.0, k % 2 == 0 ? 2.6 : 3.4));
+  // Then into the far room's corner, out of the way, and stands there (a pause per waypoint:
+  // 20 s) before pacing again.
+  for (int k = 0; k < 20; ++k) pace.push_back(Vector2d(9.0, 5.3));
+  sim::SiteObstaclesOptions people = OneWalker(pace, 0.6, 1.0);
+  people.walkers[0].pause_s = 1.0;
+  service::NavigatorOptions options;
+  options.blocked_wait_s = 12.0;
+  options.give_way_after_s = 0.0;  // the robot stays where it waits (the pacing is the test)
+  Drive drive(map, people, Vector3d(2.0, 3.0, 0.0), options);
+  const auto cycles = drive.Run(Vector3d(8.0, 3.0, 0.0), 120.0);
+  ASSERT_FALSE(cycles.empty());
+  EXPECT_EQ(cycles.back().kind, service::Navigator::Cycle::Kind::kGoalReached)
+      << cycles.back().reason;
+  int waited = 0;
+  for (const auto& c : cycles) waited += c.reason.rfind("waiting:", 0) == 0 ? 1 : 0;
+  EXPECT_GT(waited, 100) << "the robot should have waited for the person (> 10 s)";
+  EXPECT_EQ(drive.pepper->CollisionCount(), 0);
+  // Without the rule the same pacing ends the goal blocked.
+  options.mover_blocked_wait_s = 0.0;
+  Drive impatient(map, people, Vector3d(2.0, 3.0, 0.0), options);
+  const auto ended = impatient.Run(Vector3d(8.0, 3.0, 0.0), 120.0);
+  ASSERT_FALSE(ended.empty());
+  EXPECT_EQ(ended.back().kind, service::Navigator::Cycle::Kind::kBlocked) << ended.back().reason;
 }
 
 TEST(Navigator, TheMeshMarksATableTheLasersPassUnderButNotTheMapsWalls) {
