@@ -691,8 +691,13 @@ Navigator::Cycle Navigator::Step(const Eigen::Vector3d& pose, const Eigen::Vecto
                            " (an obstacle the map does not have; waiting for it to move)";
   // Waited a while for something that stands near: it may be a person waiting for the robot
   // to make room (in a corridor neither can pass the other): back off to give_way_m from it.
-  if (options_.give_way_after_s > 0.0 && now_s - *waiting_since_ >= options_.give_way_after_s) {
+  // Not farther than give_way_m from where it began (a robot that is followed is not making
+  // room, it is being herded).
+  const bool giving_way = gave_way_in_wait_ == waiting_since_;
+  if (options_.give_way_after_s > 0.0 && now_s - *waiting_since_ >= options_.give_way_after_s &&
+      !(giving_way && (robot - gave_way_from_).norm() >= options_.give_way_m)) {
     if (auto away = BackAway(pose, options_.give_way_m)) {
+      if (!giving_way) gave_way_from_ = robot;
       gave_way_in_wait_ = *waiting_since_;
       cycle.kind = Cycle::Kind::kMove;
       cycle.command = nav::DwaCommand{};

@@ -10,8 +10,9 @@
 // something now stands on it, the path is planned again from the robot. A way round that is
 // longer is taken once the robot has waited as long as it adds (NavigatorOptions). When no path
 // exists (a person in a doorway, a box across a corridor) the robot waits, replanning every
-// replan_period_s, for up to blocked_wait_s (the person may step aside), then the goal ends
-// "blocked: ..." with where the way is closed. While it waits it goes on along the path to
+// replan_period_s, for up to blocked_wait_s (the person may step aside; counted from when
+// something last moved where the way is closed, up to mover_blocked_wait_s), then the goal
+// ends "blocked: ..." with where the way is closed. While it waits it goes on along the path to
 // approach_stop_m short of where the way is closed, and it goes on at once when the path is
 // free again. When a person stepped up so close that no plan
 // can start, the robot backs away from them at 0.1 m/s while the way out is free. DWA keeps the
@@ -112,10 +113,12 @@ struct NavigatorOptions {
   /// did not see). 0: not.
   double edge_extension_m = 0.45;
   /// After waiting this long for a way that something the map lacks closes, the robot backs
-  /// off until the nearest such thing is give_way_m away (then waits there): a person facing
-  /// the robot in a corridor may be waiting for it to make room (in the demo two people and the
-  /// robot stood 0.6-0.8 m apart for good). 3 s: the patience the simulated people have (an
-  /// assumption there too); 1.2 m: room to pass. 0: never.
+  /// off until the nearest such thing is give_way_m away, or it has backed give_way_m (then
+  /// waits there): a person facing the robot in a corridor may be waiting for it to make room
+  /// (in the demo two people and the robot stood 0.6-0.8 m apart for good). 3 s: the patience
+  /// the simulated people have (an assumption there too); 1.2 m: room to pass. The travel bound
+  /// keeps a robot that is followed from being herded back (in one demo run people who crossed
+  /// the way at one place kept walking towards where it backed: 30 s of giving way). 0: never.
   double give_way_after_s = 3.0;
   double give_way_m = 1.2;
   /// A sonar echo marks only when it is this close and nearer than the floor map explains by
@@ -286,6 +289,7 @@ class Navigator {
   /// The wait (its waiting_since_) in which the robot gave way: it does not go on towards the
   /// obstacle again until the way opens.
   std::optional<double> gave_way_in_wait_;
+  Eigen::Vector2d gave_way_from_ = Eigen::Vector2d::Zero();  ///< where that give-way began
   /// The ski-rental clock: since the way closed, kept through moments it opens until the robot,
   /// with the way open, has got kProgressM nearer the goal than it was while it was closed (or
   /// took the way round).

@@ -405,6 +405,12 @@ struct Drive {
     navigator = std::make_unique<service::Navigator>(map_, costmap, nav::DwaOptions{}, options);
   }
   Vector3d Pose() const { return geometry::ToPlanar(pepper->TrueMapTFoot()); }
+  /// People keep 0.8 m from the robot, wait for it and give way, as on the simulated site
+  /// (sim::SiteObstacles::StepWalkers; without it they walk their waypoints whatever it does).
+  void PeopleKeepClear() {
+    pepper->AddStepListener(
+        [this](double) { obstacles.StepWalkers(pepper->StepSeconds(), Pose().head<2>(), 0.8); });
+  }
   /// What the navigator is told: the true pose plus `pose_error` (a localization that is off).
   Vector3d Localized() const { return Pose() + pose_error; }
   Vector3d pose_error = Vector3d::Zero();
@@ -794,6 +800,31 @@ TEST(Navigator, APersonPacingInTheDoorwayIsWaitedForNotCalledABlockage) {
   const auto ended = impatient.Run(Vector3d(8.0, 3.0, 0.0), 120.0);
   ASSERT_FALSE(ended.empty());
   EXPECT_EQ(ended.back().kind, service::Navigator::Cycle::Kind::kBlocked) << ended.back().reason;
+}
+
+// Giving way is backing at most give_way_m from where it began: a person who walks on towards
+// where the robot backs (they keep 0.8 m from it, and step forward as it steps back) would
+// herd it down the corridor. After the bound the robot holds; the person, waiting, gives way.
+TEST(Navigator, GivingWayBacksAtMostGiveWayMetresWhenThePersonFollows) {
+  const nav::OccupancyGrid map = Room(240, 30, 0.05);  // a 12 x 1.4 m corridor
+  // From the far end towards the robot's start and on, slowly; stands at the near end.
+  sim::SiteObstaclesOptions person = OneWalker({Vector2d(9.0, 0.7), Vector2d(0.8, 0.7)}, 0.3, 1e4);
+  service::NavigatorOptions options;
+  options.blocked_wait_s = 600.0;  // the test is the give-way, not the end of the wait
+  Drive drive(map, person, Vector3d(5.0, 0.7, 0.0), options);
+  drive.PeopleKeepClear();
+  ASSERT_TRUE(drive.navigator->Start(drive.Pose().head<2>(), Vector3d(11.0, 0.7, 0.0)).ok());
+  double began_x = NAN, min_x = INFINITY;
+  while (drive.pepper->Now() < 60.0) {
+    const auto c = drive.Cycle();
+    if (c.kind == service::Navigator::Cycle::Kind::kGoalReached) break;
+    if (std::isnan(began_x) && c.reason.rfind("waiting: giving way", 0) == 0)
+      began_x = drive.Pose().x();
+    if (!std::isnan(began_x)) min_x = std::min(min_x, drive.Pose().x());
+  }
+  ASSERT_FALSE(std::isnan(began_x)) << "the robot never gave way";
+  EXPECT_GT(min_x, began_x - options.give_way_m - 0.1) << "herded from " << began_x;
+  EXPECT_EQ(drive.pepper->CollisionCount(), 0);
 }
 
 TEST(Navigator, TheMeshMarksATableTheLasersPassUnderButNotTheMapsWalls) {
