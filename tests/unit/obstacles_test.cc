@@ -458,6 +458,13 @@ struct Drive {
   std::unique_ptr<service::Navigator> navigator;
 };
 
+/// The cycles whose reason says the robot waits.
+int WaitingCycles(const std::vector<service::Navigator::Cycle>& cycles) {
+  int waited = 0;
+  for (const auto& c : cycles) waited += c.reason.rfind("waiting:", 0) == 0 ? 1 : 0;
+  return waited;
+}
+
 TEST(Navigator, WaitsForAPersonInTheDoorwayTheRobotWantsThenGoesThrough) {
   // Two 5 x 6 m rooms, a 1 m doorway; a person walks into the doorway and stands there 12 s.
   const nav::OccupancyGrid map = TwoRooms(200, 120, 0.05, 20);
@@ -470,9 +477,7 @@ TEST(Navigator, WaitsForAPersonInTheDoorwayTheRobotWantsThenGoesThrough) {
   ASSERT_FALSE(cycles.empty());
   EXPECT_EQ(cycles.back().kind, service::Navigator::Cycle::Kind::kGoalReached)
       << cycles.back().reason;
-  int waited = 0;
-  for (const auto& c : cycles) waited += c.reason.rfind("waiting:", 0) == 0 ? 1 : 0;
-  EXPECT_GT(waited, 20) << "the robot should have waited for the person (>2 s)";
+  EXPECT_GT(WaitingCycles(cycles), 20) << "the robot should have waited for the person (>2 s)";
   EXPECT_EQ(drive.pepper->CollisionCount(), 0);
   EXPECT_LT((drive.Pose().head<2>() - Vector2d(8.0, 3.0)).norm(), 0.11);
 }
@@ -790,9 +795,7 @@ TEST(Navigator, APersonPacingInTheDoorwayIsWaitedForNotCalledABlockage) {
   ASSERT_FALSE(cycles.empty());
   EXPECT_EQ(cycles.back().kind, service::Navigator::Cycle::Kind::kGoalReached)
       << cycles.back().reason;
-  int waited = 0;
-  for (const auto& c : cycles) waited += c.reason.rfind("waiting:", 0) == 0 ? 1 : 0;
-  EXPECT_GT(waited, 100) << "the robot should have waited for the person (> 10 s)";
+  EXPECT_GT(WaitingCycles(cycles), 100) << "the robot should have waited for the person (> 10 s)";
   EXPECT_EQ(drive.pepper->CollisionCount(), 0);
   // Without the rule the same pacing ends the goal blocked.
   options.mover_blocked_wait_s = 0.0;
