@@ -121,6 +121,11 @@ struct NavigatorOptions {
   /// the way at one place kept walking towards where it backed: 30 s of giving way). 0: never.
   double give_way_after_s = 3.0;
   double give_way_m = 1.2;
+  /// It gives way at one place (within mover_near_m of where the way was closed) once in this
+  /// long: the next time there, it is the other's turn. (In the demo a person who stops in
+  /// the middle of a crossing and the robot gave way to each other at once, came back, and did
+  /// it again, three times in 45 s.)
+  double give_way_again_after_s = 60.0;
   /// A sonar echo marks only when it is this close and nearer than the floor map explains by
   /// sonar_explained_m (the nearest wall in the cone), and no laser return of the same frame
   /// explains it: a 60 deg cone cannot say where in the cone the echo came from, and a wall at
@@ -290,6 +295,8 @@ class Navigator {
   /// obstacle again until the way opens.
   std::optional<double> gave_way_in_wait_;
   Eigen::Vector2d gave_way_from_ = Eigen::Vector2d::Zero();  ///< where that give-way began
+  Eigen::Vector2d gave_way_for_ = Eigen::Vector2d::Zero();   ///< its closed_at_
+  double gave_way_s_ = -INFINITY;                            ///< when it began
   /// The ski-rental clock: since the way closed, kept through moments it opens until the robot,
   /// with the way open, has got kProgressM nearer the goal than it was while it was closed (or
   /// took the way round).

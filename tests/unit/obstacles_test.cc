@@ -830,6 +830,64 @@ TEST(Navigator, GivingWayBacksAtMostGiveWayMetresWhenThePersonFollows) {
   EXPECT_EQ(drive.pepper->CollisionCount(), 0);
 }
 
+// At one place the robot gives way once in give_way_again_after_s: when the way opens and the
+// same person closes it again there, it is their turn (both stepping back at once, and both
+// coming back, made a dance at one crossing in the demo). Elsewhere it gives way again.
+TEST(Navigator, GivesWayAtOnePlaceOnceThenItIsTheOthersTurn) {
+  const nav::OccupancyGrid map = Room(200, 24, 0.05);  // a 10 x 1.1 m corridor: no way round
+  nav::CostmapOptions costmap;
+  costmap.inscribed_radius_m = 0.35;
+  // The front laser's rays (robot frame): a person `ahead_m` in front (the middle ones), or
+  // nothing (the whole field).
+  auto scan = [](std::optional<double> ahead_m) {
+    sdk::BaseScan frame;
+    const double half = ahead_m ? 0.2 : 0.5;
+    for (double a = -half; a <= half + 1e-9; a += 0.05) {
+      sdk::SensorRay ray;
+      ray.origin = Vector2d(0.056, 0.0);
+      ray.segment = 7;
+      const double range = ahead_m ? *ahead_m / std::cos(a) : 3.0;
+      ray.end = ray.origin + range * Vector2d(std::cos(a), std::sin(a));
+      ray.hit = ahead_m.has_value();
+      frame.rays.push_back(ray);
+    }
+    return frame;
+  };
+  // The reasons over `seconds` of 0.1 s cycles with the robot standing at `pose`.
+  auto run = [&](service::Navigator& navigator, const Vector3d& pose, std::optional<double> ahead,
+                 double& t, double seconds) {
+    std::vector<std::string> reasons;
+    for (const double end = t + seconds; t < end; t += 0.1) {
+      navigator.AddBaseScan(scan(ahead), pose, Vector3d::Zero(), t);
+      navigator.UpdateLayer(t);
+      reasons.push_back(navigator.Step(pose, Vector3d::Zero(), t, 0.35).reason);
+    }
+    return reasons;
+  };
+  auto gave_way = [](const std::vector<std::string>& reasons) {
+    return std::any_of(reasons.begin(), reasons.end(),
+                       [](const std::string& r) { return r.rfind("waiting: giving way", 0) == 0; });
+  };
+  for (const double again_after_s : {60.0, 0.0}) {
+    service::NavigatorOptions options;
+    options.give_way_again_after_s = again_after_s;
+    service::Navigator navigator(map, costmap, {}, options);
+    const Vector3d pose(3.0, 0.6, 0.0);
+    ASSERT_TRUE(navigator.Start(pose.head<2>(), Vector3d(9.0, 0.6, 0.0)).ok());
+    double t = 1.0;
+    EXPECT_TRUE(gave_way(run(navigator, pose, 0.9, t, 5.0)));      // waited 3 s: gives way
+    const auto open = run(navigator, pose, std::nullopt, t, 2.0);  // they stepped back
+    EXPECT_EQ(open.back(), "") << open.back();                     // on again
+    const auto again = run(navigator, pose, 0.9, t, 6.0);          // and came back
+    EXPECT_EQ(gave_way(again), again_after_s == 0.0) << again.back();
+    EXPECT_EQ(again.back().rfind("waiting:", 0), 0u) << again.back();
+    // Elsewhere (2 m on) it gives way again.
+    const Vector3d on(5.0, 0.6, 0.0);
+    run(navigator, on, std::nullopt, t, 2.0);
+    EXPECT_TRUE(gave_way(run(navigator, on, 0.9, t, 5.0))) << "again_after_s " << again_after_s;
+  }
+}
+
 TEST(Navigator, TheMeshMarksATableTheLasersPassUnderButNotTheMapsWalls) {
   const nav::OccupancyGrid map = Room(100, 100, 0.05);
   service::NavigatorOptions options;
