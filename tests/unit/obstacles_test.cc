@@ -458,6 +458,19 @@ struct Drive {
   std::unique_ptr<service::Navigator> navigator;
 };
 
+/// Drives to (8, 3) in TwoRooms' right room (from wherever `drive` starts, in the left one):
+/// it must get there, untouched, within 120 s; every cycle.
+std::vector<service::Navigator::Cycle> ThroughTheDoorway(Drive& drive) {
+  const auto cycles = drive.Run(Vector3d(8.0, 3.0, 0.0), 120.0);
+  EXPECT_FALSE(cycles.empty());
+  if (!cycles.empty()) {
+    EXPECT_EQ(cycles.back().kind, service::Navigator::Cycle::Kind::kGoalReached)
+        << cycles.back().reason;
+  }
+  EXPECT_EQ(drive.pepper->CollisionCount(), 0);
+  return cycles;
+}
+
 /// The cycles whose reason says the robot waits.
 int WaitingCycles(const std::vector<service::Navigator::Cycle>& cycles) {
   int waited = 0;
@@ -473,12 +486,8 @@ TEST(Navigator, WaitsForAPersonInTheDoorwayTheRobotWantsThenGoesThrough) {
   service::NavigatorOptions options;
   options.blocked_wait_s = 30.0;
   Drive drive(map, people, Vector3d(2.0, 3.0, 0.0), options);
-  const auto cycles = drive.Run(Vector3d(8.0, 3.0, 0.0), 120.0);
-  ASSERT_FALSE(cycles.empty());
-  EXPECT_EQ(cycles.back().kind, service::Navigator::Cycle::Kind::kGoalReached)
-      << cycles.back().reason;
+  const auto cycles = ThroughTheDoorway(drive);
   EXPECT_GT(WaitingCycles(cycles), 20) << "the robot should have waited for the person (>2 s)";
-  EXPECT_EQ(drive.pepper->CollisionCount(), 0);
   EXPECT_LT((drive.Pose().head<2>() - Vector2d(8.0, 3.0)).norm(), 0.11);
 }
 
@@ -791,12 +800,8 @@ TEST(Navigator, APersonPacingInTheDoorwayIsWaitedForNotCalledABlockage) {
   options.blocked_wait_s = 12.0;
   options.give_way_after_s = 0.0;  // the robot stays where it waits (the pacing is the test)
   Drive drive(map, people, Vector3d(2.0, 3.0, 0.0), options);
-  const auto cycles = drive.Run(Vector3d(8.0, 3.0, 0.0), 120.0);
-  ASSERT_FALSE(cycles.empty());
-  EXPECT_EQ(cycles.back().kind, service::Navigator::Cycle::Kind::kGoalReached)
-      << cycles.back().reason;
+  const auto cycles = ThroughTheDoorway(drive);
   EXPECT_GT(WaitingCycles(cycles), 100) << "the robot should have waited for the person (> 10 s)";
-  EXPECT_EQ(drive.pepper->CollisionCount(), 0);
   // Without the rule the same pacing ends the goal blocked.
   options.mover_blocked_wait_s = 0.0;
   Drive impatient(map, people, Vector3d(2.0, 3.0, 0.0), options);
