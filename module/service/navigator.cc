@@ -16,6 +16,25 @@ namespace {
 constexpr const char* kLookingReason =
     "looking: turning to see where something may stand that the lasers have not seen lately";
 
+/// A move the robot makes while it waits (a look, a step back), and why.
+Navigator::Cycle WaitingMove(const nav::DwaCommand& command, std::string reason) {
+  Navigator::Cycle cycle;
+  cycle.kind = Navigator::Cycle::Kind::kMove;
+  cycle.command = command;
+  cycle.waiting = true;
+  cycle.reason = std::move(reason);
+  return cycle;
+}
+
+/// DWA's command for the velocity `v` (robot frame, m/s), turning not.
+nav::DwaCommand Velocity(const Eigen::Vector2d& v) {
+  nav::DwaCommand command;
+  command.status = nav::DwaCommand::Status::kMoving;
+  command.vx = v.x();
+  command.vy = v.y();
+  return command;
+}
+
 std::string Where(const Eigen::Vector2d& p) {
   char text[64];
   std::snprintf(text, sizeof text, "(%.2f, %.2f)", p.x(), p.y());
@@ -347,7 +366,7 @@ bool Navigator::InSight(const Eigen::Vector2d& from, const Eigen::Vector2d& p) c
 }
 
 bool Navigator::InLasersView(const Eigen::Vector3d& pose, const Eigen::Vector2d& p) const {
-  const double half_field = 0.5 * 15 * sensor_spec_.segment_width_rad;
+  const double half_field = 0.5 * sdk::kLaserSegments * sensor_spec_.segment_width_rad;
   for (const sdk::SensorMount& laser : sensor_spec_.lasers) {
     const Eigen::Vector2d origin = InMap(pose, Eigen::Vector2d(laser.x_m, laser.y_m));
     const Eigen::Vector2d to = p - origin;
@@ -573,13 +592,8 @@ Navigator::Cycle Navigator::Step(const Eigen::Vector3d& pose, const Eigen::Vecto
         return cycle;
       case nav::DwaCommand::Status::kMoving:
         if (Stands(cycle.command)) {
-          if (const auto look = Look(pose, velocity, now_s)) {
-            cycle.kind = Cycle::Kind::kMove;
-            cycle.command = *look;
-            cycle.waiting = true;
-            cycle.reason = kLookingReason;
-            return cycle;
-          }
+          if (const auto look = Look(pose, velocity, now_s))
+            return WaitingMove(*look, kLookingReason);
         } else {
           looking_since_.reset();
         }
@@ -598,13 +612,8 @@ Navigator::Cycle Navigator::Step(const Eigen::Vector3d& pose, const Eigen::Vecto
         return cycle;
       case nav::DwaCommand::Status::kBlocked:
         // Kept off where the lasers have not looked lately: look there first.
-        if (const auto look = Look(pose, velocity, now_s)) {
-          cycle.kind = Cycle::Kind::kMove;
-          cycle.command = *look;
-          cycle.waiting = true;
-          cycle.reason = kLookingReason;
-          return cycle;
-        }
+        if (const auto look = Look(pose, velocity, now_s))
+          return WaitingMove(*look, kLookingReason);
         dwa_blocked = true;  // something right at the robot
         break;
     }
@@ -662,13 +671,9 @@ Navigator::Cycle Navigator::Step(const Eigen::Vector3d& pose, const Eigen::Vecto
         // Too close to something the map does not have (a person stepped up to the robot):
         // back away from it, slowly, so that a plan can start again.
         if (auto away = BackAway(pose, kBackAwayReachM)) {
-          cycle.kind = Cycle::Kind::kMove;
-          cycle.command.status = nav::DwaCommand::Status::kMoving;
-          cycle.command.vx = away->x();
-          cycle.command.vy = away->y();
           next_replan_s_ = now_s;  // plan again as soon as there is room
-          cycle.reason = "waiting: backing away from an obstacle next to the robot";
-          return cycle;
+          return WaitingMove(Velocity(*away),
+                             "waiting: backing away from an obstacle next to the robot");
         }
       }
     }
@@ -707,16 +712,11 @@ Navigator::Cycle Navigator::Step(const Eigen::Vector3d& pose, const Eigen::Vecto
         gave_way_s_ = now_s;
       }
       gave_way_in_wait_ = *waiting_since_;
-      cycle.kind = Cycle::Kind::kMove;
-      cycle.command = nav::DwaCommand{};
-      cycle.command.status = nav::DwaCommand::Status::kMoving;
-      cycle.command.vx = away->x();
-      cycle.command.vy = away->y();
-      cycle.reason = "waiting: giving way (backing off) at " + Where(closed_at_);
-      return cycle;
+      return WaitingMove(Velocity(*away),
+                         "waiting: giving way (backing off) at " + Where(closed_at_));
     }
   }
-  if (gave_way_in_wait_ == waiting_since_) return cycle;  // not towards it again in this wait
+  if (giving_way) return cycle;  // not towards it again in this wait
   // Meanwhile, on along the path towards where it is closed, braking to stop approach_stop_m
   // short of its first blocked point (v^2 = 2 a d, less the distance one control period covers);
   // not when the robot itself stands too near something.
