@@ -80,6 +80,7 @@ Status NavigatorOptions::Validate() const {
                 {"give_way_after_s", give_way_after_s, 600.0, "s"},
                 {"give_way_m", give_way_m, 3.0, "m"},
                 {"give_way_again_after_s", give_way_again_after_s, 3600.0, "s"},
+                {"give_way_turn_s", give_way_turn_s, 3600.0, "s"},
                 {"track_wall_margin_m", track_wall_margin_m, 2.0, "m"},
                 {"mover_blocked_wait_s", mover_blocked_wait_s, 3600.0, "s"},
                 {"mover_near_m", mover_near_m, 5.0, "m"}};
@@ -699,10 +700,12 @@ Navigator::Cycle Navigator::Step(const Eigen::Vector3d& pose, const Eigen::Vecto
   // to make room (in a corridor neither can pass the other): back off to give_way_m from it.
   // Not farther than give_way_m from where it began (a robot that is followed is not making
   // room, it is being herded).
-  // Once at a place in give_way_again_after_s: then it is the other's turn.
+  // Once at a place in give_way_again_after_s: then it is the other's turn, for
+  // give_way_turn_s of this wait.
   const bool giving_way = gave_way_in_wait_ == waiting_since_;
   const bool gave_way_here = !giving_way && now_s - gave_way_s_ < options_.give_way_again_after_s &&
-                             (closed_at_ - gave_way_for_).norm() <= options_.mover_near_m;
+                             (closed_at_ - gave_way_for_).norm() <= options_.mover_near_m &&
+                             now_s - *waiting_since_ < options_.give_way_turn_s;
   if (options_.give_way_after_s > 0.0 && now_s - *waiting_since_ >= options_.give_way_after_s &&
       !gave_way_here && !(giving_way && (robot - gave_way_from_).norm() >= options_.give_way_m)) {
     if (auto away = BackAway(pose, options_.give_way_m)) {

@@ -126,6 +126,11 @@ struct NavigatorOptions {
   /// the middle of a crossing and the robot gave way to each other at once, came back, and did
   /// it again, three times in 45 s.)
   double give_way_again_after_s = 60.0;
+  /// Except when the robot has waited there this long since it came back: the other had their
+  /// turn and did not take it (a person pinned between the robot and what stands behind them
+  /// cannot step back; in a demo run the robot stood 24 s 0.3 m from one, till the minute was
+  /// over). Three times the simulated people's 3 s patience.
+  double give_way_turn_s = 9.0;
   /// A sonar echo marks only when it is this close and nearer than the floor map explains by
   /// sonar_explained_m (the nearest wall in the cone), and no laser return of the same frame
   /// explains it: a 60 deg cone cannot say where in the cone the echo came from, and a wall at

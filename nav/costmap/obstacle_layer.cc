@@ -55,6 +55,30 @@ void TraceLine(int ax, int ay, int bx, int by, Visit visit) {
 
 }  // namespace
 
+bool ObstacleLayer::IsMapWall(const Eigen::Vector2d& p) const {
+  const OccupancyGrid& map = costmap_.Map();
+  const auto cell = map.CellAt(p.x(), p.y());
+  if (!cell) return false;
+  const double half_diagonal = 0.5 * std::sqrt(2.0) * map.resolution;
+  const double centres_m = costmap_.StaticObstacleDistance(*cell);
+  if (centres_m <= options_.static_margin_m + half_diagonal) return true;
+  // p is within half a diagonal of its cell's centre, an obstacle's square within half a
+  // diagonal of its own: no square is within the margin of p.
+  if (centres_m > options_.static_margin_m + 2.0 * half_diagonal) return false;
+  const int r = static_cast<int>(std::ceil(options_.static_margin_m / map.resolution)) + 1;
+  const double half = 0.5 * map.resolution;
+  for (int dy = -r; dy <= r; ++dy) {
+    for (int dx = -r; dx <= r; ++dx) {
+      const Cell c{cell->x + dx, cell->y + dy};
+      if (!costmap_.Contains(c) || costmap_.StaticObstacleDistance(c) > 0.0) continue;
+      const Eigen::Vector2d off = (p - map.CellCenter(c)).cwiseAbs();
+      const Eigen::Vector2d outside = (off.array() - half).max(0.0).matrix();
+      if (outside.norm() <= options_.static_margin_m) return true;
+    }
+  }
+  return false;
+}
+
 ObstacleLayer::ObstacleLayer(Costmap& costmap, const ObstacleLayerOptions& options)
     : costmap_(costmap), options_(options) {
   const std::size_t n = static_cast<std::size_t>(costmap.Width()) * costmap.Height();

@@ -37,12 +37,15 @@ struct ObstacleLayerOptions {
   /// their place, and one who left out of view is forgotten after this.
   double decay_s = 10.0;
   double surface_decay_s = 15.0;  ///< a mesh mark likewise (the mesh comes every ~5 s)
-  /// Returns this close to a static obstacle's cell, beyond half the cell's diagonal (distances
-  /// are between cell centres, and the wall's surface may be anywhere in its cell: 0.07 m at
-  /// willow's 0.10 m cells), are that obstacle: the wall seen through the laser's noise (2
-  /// sigma 0.04 m), the localization's error (up to 0.055 m in the demo) and a frame's unknown
-  /// age (up to 0.035 m at 0.35 m/s): 0.13 m, rounded up. (Without the half cell, returns off
-  /// willow's walls were marked, and their inflation closed doorways on an empty site.)
+  /// Returns this close to a static obstacle's cell are that obstacle: the wall seen through
+  /// the laser's noise (2 sigma 0.04 m), the localization's error (up to 0.055 m in the demo)
+  /// and a frame's unknown age (up to 0.035 m at 0.35 m/s): 0.13 m, rounded up. Measured from
+  /// the return itself to the obstacle cell's square; a return whose cell's centre is within
+  /// this and half a cell's diagonal of the obstacle cell's centre counts too (the test before:
+  /// without the half cell, returns off willow's walls were marked, and their inflation closed
+  /// doorways on an empty site). The centre test alone left some returns 0.10 m off a post's
+  /// face marked (their cell's centre 0.224 m from the post's at 0.10 m cells), and their
+  /// inflation closed a corridor DWA could pass.
   double static_margin_m = 0.15;
   /// Each return marks the cells within this distance, not only its own (Nav2's footprint
   /// padding): a live obstacle's place is known only to the sensor's noise (2 cm), the
@@ -100,12 +103,9 @@ class ObstacleLayer {
   const ObstacleLayerOptions& Options() const { return options_; }
 
   /// Whether a return at `p` (map frame) is the map's own wall, not marked: on the map and
-  /// within static_margin_m and half a cell's diagonal of a static obstacle's cell centre.
-  bool IsMapWall(const Eigen::Vector2d& p) const {
-    const auto cell = costmap_.Map().CellAt(p.x(), p.y());
-    return cell && costmap_.StaticObstacleDistance(*cell) <=
-                       options_.static_margin_m + 0.5 * std::sqrt(2.0) * costmap_.Map().resolution;
-  }
+  /// within static_margin_m of a static obstacle cell's square, or its cell's centre within
+  /// static_margin_m and half a cell's diagonal of a static obstacle cell's centre.
+  bool IsMapWall(const Eigen::Vector2d& p) const;
 
  private:
   static constexpr float kNever = -1e30f;

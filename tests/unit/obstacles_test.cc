@@ -282,6 +282,32 @@ TEST(ObstacleLayer, AReturnNextToAnEarlierMarkIsMarkedWithItsPadding) {
   EXPECT_FALSE(costmap.Live(*map.CellAt(4.88, 2.5)));
 }
 
+TEST(ObstacleLayer, AReturnWithinTheStaticMarginOfAPostsFaceIsThePostFromEverySide) {
+  // A post of one 0.10 m cell; returns 0.14 m from its square all round it (a pose 0.10 m off
+  // plus the laser's noise) are the post, not a mark, whichever cell they fall in; returns
+  // 0.30 m off are marked. (With the test on cell centres alone, a return 0.10 m above the
+  // post's face, 5 cm left of its corner, was marked: its cell's centre is 0.224 m from the
+  // post's, and the mark's inflation closed the corridor beside the post.)
+  nav::OccupancyGrid map = Room(60, 60, 0.1);
+  map.At({30, 30}) = nav::kOccupied;  // [3.0, 3.1] x [3.0, 3.1]
+  nav::Costmap costmap(map, {});
+  nav::ObstacleLayer layer(costmap);  // static margin 0.15 m
+  const Vector2d lo(3.0, 3.0), hi(3.1, 3.1);
+  for (int k = 0; k < 72; ++k) {
+    const double a = 2.0 * M_PI * k / 72.0;
+    const Vector2d u(std::cos(a), std::sin(a));
+    // The point at `d` from the square along u from its nearest boundary point.
+    auto at = [&](double d) {
+      const Vector2d centre = 0.5 * (lo + hi);
+      const Vector2d edge = centre + u * (0.05 / std::max(std::abs(u.x()), std::abs(u.y())));
+      return Vector2d(edge + d * u);
+    };
+    EXPECT_TRUE(layer.IsMapWall(at(0.14))) << "at " << k * 5 << " deg";
+    EXPECT_FALSE(layer.IsMapWall(at(0.30))) << "at " << k * 5 << " deg";
+  }
+  EXPECT_TRUE(layer.IsMapWall(Vector2d(2.995, 3.202)));  // the corridor test's marked return
+}
+
 TEST(ObstacleLayer, TheMeshsMarksStayWhenTheLasersPassUnderThem) {
   const nav::OccupancyGrid map = Room(100, 100, 0.05);
   nav::Costmap costmap(map, {});
@@ -545,9 +571,12 @@ TEST(Navigator, KeepsOffAPostWhenItsPoseIsOffTowardsIt) {
   const Vector3d goal(7.0, 0.75, 0.0);          // localized
   double nearest = INFINITY;
   bool reached = false;
+  int waited = 0;  // cycles
   ASSERT_TRUE(drive.navigator->Start(drive.Localized().head<2>(), goal).ok());
   for (int i = 0; i < 600 && !reached; ++i) {
-    reached = drive.Cycle().kind == service::Navigator::Cycle::Kind::kGoalReached;
+    const service::Navigator::Cycle c = drive.Cycle();
+    reached = c.kind == service::Navigator::Cycle::Kind::kGoalReached;
+    waited += c.reason.rfind("waiting:", 0) == 0 ? 1 : 0;
     const Vector2d p = drive.Pose().head<2>();
     nearest = std::min(nearest, std::hypot(std::max({4.0 - p.x(), 0.0, p.x() - 4.1}),
                                            std::max({0.3 - p.y(), 0.0, p.y() - 0.4})));
@@ -555,6 +584,10 @@ TEST(Navigator, KeepsOffAPostWhenItsPoseIsOffTowardsIt) {
   EXPECT_TRUE(reached);
   EXPECT_EQ(drive.pepper->CollisionCount(), 0);
   EXPECT_GE(nearest, 0.25 + 0.01) << "the base came within " << nearest << " m of the post";
+  // Nor does it stand beside the post: the post's returns 0.10 m off its face are the post (the
+  // static layer's), not a mark whose inflation closes the way (it waited 20 s for such a mark
+  // to decay in the lasers' gap).
+  EXPECT_LE(waited, 10) << "cycles waiting";
 }
 
 /// A 12 x 8 m room round a 8 x 5 m block: a 1.45 m corridor along the bottom (the short way,
@@ -837,7 +870,8 @@ TEST(Navigator, GivingWayBacksAtMostGiveWayMetresWhenThePersonFollows) {
 
 // At one place the robot gives way once in give_way_again_after_s: when the way opens and the
 // same person closes it again there, it is their turn (both stepping back at once, and both
-// coming back, made a dance at one crossing in the demo). Elsewhere it gives way again.
+// coming back, made a dance at one crossing in the demo), for give_way_turn_s. Elsewhere it
+// gives way again.
 TEST(Navigator, GivesWayAtOnePlaceOnceThenItIsTheOthersTurn) {
   const nav::OccupancyGrid map = Room(200, 24, 0.05);  // a 10 x 1.1 m corridor: no way round
   nav::CostmapOptions costmap;
@@ -886,6 +920,9 @@ TEST(Navigator, GivesWayAtOnePlaceOnceThenItIsTheOthersTurn) {
     const auto again = run(navigator, pose, 0.9, t, 6.0);          // and came back
     EXPECT_EQ(gave_way(again), again_after_s == 0.0) << again.back();
     EXPECT_EQ(again.back().rfind("waiting:", 0), 0u) << again.back();
+    // Still there once the robot has waited give_way_turn_s (9 s): they did not take their
+    // turn (a person who cannot step back): it gives way again.
+    EXPECT_TRUE(gave_way(run(navigator, pose, 0.9, t, 4.0))) << "again_after_s " << again_after_s;
     // Elsewhere (2 m on) it gives way again.
     const Vector3d on(5.0, 0.6, 0.0);
     run(navigator, on, std::nullopt, t, 2.0);
