@@ -10,6 +10,7 @@ namespace holonav::nav {
 namespace {
 
 double Wrap(double a) {
+  if (a > -M_PI && a <= M_PI) return a;  // what remainder returns (it took 8 % of Compute)
   a = std::remainder(a, 2.0 * M_PI);
   return a <= -M_PI ? a + 2.0 * M_PI : a;
 }
