@@ -261,6 +261,25 @@ double Costmap::ClearanceAt(double x, double y) const {
   return std::max(0.0, best);
 }
 
+bool Costmap::ClearanceBelow(double x, double y, double floor_m) const {
+  const double dx = x - map_.origin.x(), dy = y - map_.origin.y();
+  const double u = 2.0 * (origin_cos_ * dx + origin_sin_ * dy) / map_.resolution;
+  const double v = 2.0 * (-origin_sin_ * dx + origin_cos_ * dy) / map_.resolution;
+  if (!(u >= 0.0 && v >= 0.0 && u < 2.0 * width_ && v < 2.0 * height_)) return 0.0 < floor_m;
+  const int i = static_cast<int>(u), j = static_cast<int>(v);
+  const float* row0 = &clearance_m_[static_cast<std::size_t>(j) * lattice_width_ + i];
+  const float* row1 = row0 + lattice_width_;
+  // ClearanceAt's best term lies between the largest lattice value (its way to the point is
+  // >= 0) and the smallest less half a cell's diagonal (the way is at most that), also as
+  // rounded; and its values are >= 0.
+  const double most = std::max(std::max(row0[0], row0[1]), std::max(row1[0], row1[1]));
+  if (most < floor_m) return true;
+  const double least = std::min(std::min(row0[0], row0[1]), std::min(row1[0], row1[1])) -
+                       0.5 * map_.resolution * std::sqrt(2.0);
+  if (least >= floor_m) return false;
+  return ClearanceAt(x, y) < floor_m;
+}
+
 void Costmap::AddObstacleDisc(double x, double y, double radius_m) {
   const int r = static_cast<int>(std::ceil(radius_m / map_.resolution)) + 1;
   const auto centre = map_.CellAt(x, y);

@@ -70,6 +70,9 @@ class Costmap {
   /// 0.71 of a cell below the true distance, typically a few hundredths of a cell. A
   /// circular robot of radius r centred at (x, y) touches no obstacle cell when this is >= r.
   double ClearanceAt(double x, double y) const;
+  /// ClearanceAt(x, y) < floor_m, exactly, without its square roots where the 4 lattice values
+  /// around (x, y) decide it alone (DWA asks this of every roll-out step near an obstacle).
+  bool ClearanceBelow(double x, double y, double floor_m) const;
 
   /// Run-time obstacle layer: a disc on the map (metres); Reinflate() applies it.
   void AddObstacleDisc(double x, double y, double radius_m);

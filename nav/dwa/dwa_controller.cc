@@ -65,7 +65,7 @@ bool DwaController::Touches(double x, double y, std::uint8_t cost, double floor_
   if (cost >= kLethalCost) return true;  // lethal, or unknown space that is not an obstacle
   if (sensed_grid_.size > 0 && SensedDistance(x, y) < sensed_floor_m) return true;
   if (cost == kFreeCost && free_is_clear_) return false;
-  return costmap_.ClearanceAt(x, y) < floor_m;
+  return costmap_.ClearanceBelow(x, y, floor_m);
 }
 
 void DwaController::SetSensedPoints(std::vector<Eigen::Vector2d> points_in_map) {

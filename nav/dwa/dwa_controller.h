@@ -26,12 +26,11 @@
 namespace holonav::nav {
 
 struct DwaOptions {
-  /// Samples across the dynamic window (Nav2 DWB's defaults: 20, 5, 20). The window is +-0.03
-  /// m/s wide in vx and vy at 10 Hz: 5 samples of vy end a 1.5 s roll-out 2.3 cm apart, within
-  /// the localization's error, and the next cycle samples again about what was chosen. (With
-  /// 10, DWA was 84 % of the control cycle's work and the whole cycle's p95 2.1-2.2 ms on the
-  /// warehouse, over the 2 ms target; docs/benchmarks.md.)
-  int vx_samples = 20, vy_samples = 5, wz_samples = 20;
+  /// Samples across the dynamic window. Nav2 DWB's defaults (20, 5, 20) halve the cost (the
+  /// warehouse's control cycle 1.1 ms at the p95, not 2.1), but in the demo's hardest crossing
+  /// (seed 17: a person who stopped, two pacing within a metre) 4 of 8 runs ended "blocked" or
+  /// unfinished with them, none of 8 with these (docs/benchmarks.md, session 14).
+  int vx_samples = 20, vy_samples = 10, wz_samples = 20;
   double sim_time_s = 1.5;
   double sim_step_s = 0.1;
   double control_period_s = 0.1;  ///< the loop runs at 10 Hz

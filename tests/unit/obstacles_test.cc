@@ -104,6 +104,27 @@ TEST(LiveCostmap, TheWindowedUpdateEqualsAFullReinflation) {
   EXPECT_EQ(live.UpdateLive(), 0u);                   // nothing new: nothing re-costed
 }
 
+TEST(LiveCostmap, ClearanceBelowAnswersAsClearanceAtDoes) {
+  // DWA's shortcut: the same answer as ClearanceAt(x, y) < floor at every point and floor,
+  // floors near the clearance itself included (where the shortcut must fall back).
+  nav::OccupancyGrid map = Room(120, 90, 0.05);
+  std::mt19937 rng(11);
+  for (int k = 0; k < 150; ++k) map.At({5 + int(rng() % 110), 5 + int(rng() % 80)}) = 100;
+  nav::Costmap costmap(map, {});
+  std::uniform_real_distribution<double> ux(-0.1, 6.1), uy(-0.1, 4.6), jitter(-0.04, 0.04);
+  int near_floor = 0;
+  for (int k = 0; k < 200000; ++k) {
+    const double x = ux(rng), y = uy(rng);
+    const double clearance = costmap.ClearanceAt(x, y);
+    for (const double floor : {0.0, 0.28, clearance, clearance + jitter(rng)}) {
+      ASSERT_EQ(costmap.ClearanceBelow(x, y, floor), clearance < floor)
+          << x << "," << y << " floor " << floor << " clearance " << clearance;
+    }
+    near_floor += std::abs(clearance - 0.28) < 0.02 ? 1 : 0;
+  }
+  EXPECT_GT(near_floor, 1000);  // the fallback was exercised at DWA's own floor
+}
+
 TEST(LiveCostmap, PlansOnItStayOptimalAsObstaclesComeAndGo) {
   // Landmarks built on the static layer bound the cost with live obstacles from below: A* with
   // them (and with jump points updated in place) finds the cost Dijkstra finds, as obstacles are
