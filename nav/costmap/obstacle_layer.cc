@@ -67,11 +67,15 @@ bool ObstacleLayer::IsMapWall(const Eigen::Vector2d& p) const {
   if (centres_m > options_.static_margin_m + 2.0 * half_diagonal) return false;
   const int r = static_cast<int>(std::ceil(options_.static_margin_m / map.resolution)) + 1;
   const double half = 0.5 * map.resolution;
+  const double cos_yaw = std::cos(map.origin.z()), sin_yaw = std::sin(map.origin.z());
   for (int dy = -r; dy <= r; ++dy) {
     for (int dx = -r; dx <= r; ++dx) {
       const Cell c{cell->x + dx, cell->y + dy};
       if (!costmap_.Contains(c) || costmap_.StaticObstacleDistance(c) > 0.0) continue;
-      const Eigen::Vector2d off = (p - map.CellCenter(c)).cwiseAbs();
+      // From the square's centre, in the grid's own axes (the map's origin may have a yaw).
+      const Eigen::Vector2d d = p - map.CellCenter(c);
+      const Eigen::Vector2d off(std::abs(cos_yaw * d.x() + sin_yaw * d.y()),
+                                std::abs(-sin_yaw * d.x() + cos_yaw * d.y()));
       const Eigen::Vector2d outside = (off.array() - half).max(0.0).matrix();
       if (outside.norm() <= options_.static_margin_m) return true;
     }

@@ -304,29 +304,34 @@ TEST(ObstacleLayer, AReturnNextToAnEarlierMarkIsMarkedWithItsPadding) {
 }
 
 TEST(ObstacleLayer, AReturnWithinTheStaticMarginOfAPostsFaceIsThePostFromEverySide) {
-  // A post of one 0.10 m cell; returns 0.14 m from its square all round it (a pose 0.10 m off
-  // plus the laser's noise) are the post, not a mark, whichever cell they fall in; returns
-  // 0.30 m off are marked. (With the test on cell centres alone, a return 0.10 m above the
-  // post's face, 5 cm left of its corner, was marked: its cell's centre is 0.224 m from the
-  // post's, and the mark's inflation closed the corridor beside the post.)
-  nav::OccupancyGrid map = Room(60, 60, 0.1);
-  map.At({30, 30}) = nav::kOccupied;  // [3.0, 3.1] x [3.0, 3.1]
-  nav::Costmap costmap(map, {});
-  nav::ObstacleLayer layer(costmap);  // static margin 0.15 m
-  const Vector2d lo(3.0, 3.0), hi(3.1, 3.1);
-  for (int k = 0; k < 72; ++k) {
-    const double a = 2.0 * M_PI * k / 72.0;
-    const Vector2d u(std::cos(a), std::sin(a));
-    // The point at `d` from the square along u from its nearest boundary point.
-    auto at = [&](double d) {
-      const Vector2d centre = 0.5 * (lo + hi);
-      const Vector2d edge = centre + u * (0.05 / std::max(std::abs(u.x()), std::abs(u.y())));
-      return Vector2d(edge + d * u);
-    };
-    EXPECT_TRUE(layer.IsMapWall(at(0.14))) << "at " << k * 5 << " deg";
-    EXPECT_FALSE(layer.IsMapWall(at(0.30))) << "at " << k * 5 << " deg";
+  // A post of one 0.10 m cell; returns 0.148 m from its square all round it (just inside the
+  // 0.15 m margin: a pose 0.10 m off plus the laser's noise) are the post, not a mark,
+  // whichever cell they fall in; returns 0.30 m off are marked. (With the test on cell centres
+  // alone, a return 0.10 m above the post's face, 5 cm left of its corner, was marked: its cell's
+  // centre is 0.224 m from the post's, and the mark's inflation closed the corridor beside the
+  // post.) Also on a map whose origin is turned (the square is in the grid's axes).
+  for (const double yaw : {0.0, 0.3}) {
+    nav::OccupancyGrid map = Room(60, 60, 0.1);
+    map.origin = Vector3d(0.5, -0.2, yaw);
+    map.At({30, 30}) = nav::kOccupied;
+    nav::Costmap costmap(map, {});
+    nav::ObstacleLayer layer(costmap);  // static margin 0.15 m
+    const Vector2d centre = map.CellCenter({30, 30});
+    const Eigen::Rotation2Dd map_R_grid(yaw);
+    for (int k = 0; k < 72; ++k) {
+      const double a = 2.0 * M_PI * k / 72.0;
+      const Vector2d u(std::cos(a), std::sin(a));  // grid axes
+      // The point at `d` from the square along u from the square's boundary.
+      auto at = [&](double d) {
+        const Vector2d edge = u * (0.05 / std::max(std::abs(u.x()), std::abs(u.y())));
+        return Vector2d(centre + map_R_grid * (edge + d * u));
+      };
+      EXPECT_TRUE(layer.IsMapWall(at(0.148))) << "at " << k * 5 << " deg, yaw " << yaw;
+      EXPECT_FALSE(layer.IsMapWall(at(0.30))) << "at " << k * 5 << " deg, yaw " << yaw;
+    }
+    // The corridor test's marked return, relative to its post.
+    EXPECT_TRUE(layer.IsMapWall(centre + map_R_grid * Vector2d(-0.055, 0.152)));
   }
-  EXPECT_TRUE(layer.IsMapWall(Vector2d(2.995, 3.202)));  // the corridor test's marked return
 }
 
 TEST(ObstacleLayer, TheMeshsMarksStayWhenTheLasersPassUnderThem) {
