@@ -241,18 +241,23 @@ std::uint8_t Costmap::CostAt(double x, double y) const {
   return cell ? Cost(*cell) : kLethalCost;
 }
 
-double Costmap::ClearanceAt(double x, double y) const {
+std::optional<Costmap::LatticeSquare> Costmap::LatticeSquareAt(double x, double y) const {
   const double dx = x - map_.origin.x(), dy = y - map_.origin.y();
   // Lattice coordinates: twice the cell coordinates in the grid's own axes.
   const double u = 2.0 * (origin_cos_ * dx + origin_sin_ * dy) / map_.resolution;
   const double v = 2.0 * (-origin_sin_ * dx + origin_cos_ * dy) / map_.resolution;
-  if (!(u >= 0.0 && v >= 0.0 && u < 2.0 * width_ && v < 2.0 * height_)) return 0.0;
+  if (!(u >= 0.0 && v >= 0.0 && u < 2.0 * width_ && v < 2.0 * height_)) return std::nullopt;
+  const int i = static_cast<int>(u), j = static_cast<int>(v);
+  return LatticeSquare{&clearance_m_[static_cast<std::size_t>(j) * lattice_width_ + i], u - i,
+                       v - j};
+}
+
+double Costmap::Clearance(const LatticeSquare& square) const {
   // Each of the 4 lattice points around (u, v) bounds the distance from below by its own less
   // the way to it (the distance is 1-Lipschitz); the best of them is the tightest.
-  const int i = static_cast<int>(u), j = static_cast<int>(v);
-  const double fu = u - i, fv = v - j, half_cell = 0.5 * map_.resolution;
-  const float* row0 = &clearance_m_[static_cast<std::size_t>(j) * lattice_width_ + i];
+  const float* row0 = square.row0;
   const float* row1 = row0 + lattice_width_;
+  const double fu = square.fu, fv = square.fv, half_cell = 0.5 * map_.resolution;
   const double gu = 1.0 - fu, gv = 1.0 - fv;
   const double best = std::max(std::max(row0[0] - half_cell * std::sqrt(fu * fu + fv * fv),
                                         row0[1] - half_cell * std::sqrt(gu * gu + fv * fv)),
@@ -261,15 +266,17 @@ double Costmap::ClearanceAt(double x, double y) const {
   return std::max(0.0, best);
 }
 
+double Costmap::ClearanceAt(double x, double y) const {
+  const auto square = LatticeSquareAt(x, y);
+  return square ? Clearance(*square) : 0.0;
+}
+
 bool Costmap::ClearanceBelow(double x, double y, double floor_m) const {
-  const double dx = x - map_.origin.x(), dy = y - map_.origin.y();
-  const double u = 2.0 * (origin_cos_ * dx + origin_sin_ * dy) / map_.resolution;
-  const double v = 2.0 * (-origin_sin_ * dx + origin_cos_ * dy) / map_.resolution;
-  if (!(u >= 0.0 && v >= 0.0 && u < 2.0 * width_ && v < 2.0 * height_)) return 0.0 < floor_m;
-  const int i = static_cast<int>(u), j = static_cast<int>(v);
-  const float* row0 = &clearance_m_[static_cast<std::size_t>(j) * lattice_width_ + i];
+  const auto square = LatticeSquareAt(x, y);
+  if (!square) return 0.0 < floor_m;
+  const float* row0 = square->row0;
   const float* row1 = row0 + lattice_width_;
-  // ClearanceAt's best term lies between the largest lattice value (its way to the point is
+  // Clearance's best term lies between the largest lattice value (its way to the point is
   // >= 0) and the smallest less half a cell's diagonal (the way is at most that), also as
   // rounded; and its values are >= 0.
   const double most = std::max(std::max(row0[0], row0[1]), std::max(row1[0], row1[1]));
@@ -277,7 +284,7 @@ bool Costmap::ClearanceBelow(double x, double y, double floor_m) const {
   const double least = std::min(std::min(row0[0], row0[1]), std::min(row1[0], row1[1])) -
                        0.5 * map_.resolution * std::sqrt(2.0);
   if (least >= floor_m) return false;
-  return ClearanceAt(x, y) < floor_m;
+  return Clearance(*square) < floor_m;
 }
 
 void Costmap::AddObstacleDisc(double x, double y, double radius_m) {

@@ -123,6 +123,16 @@ class Costmap {
   std::vector<float> clearance_m_;
   int lattice_width_ = 0;
   double origin_cos_ = 1.0, origin_sin_ = 0.0;  ///< the map origin's yaw
+  /// The lattice square a point is in: its lower-left point's value (row0[0], row0[1] to the
+  /// right, and row0[lattice_width_] up) and the point's place in it, in lattice units [0, 1).
+  struct LatticeSquare {
+    const float* row0 = nullptr;
+    double fu = 0.0, fv = 0.0;
+  };
+  /// Empty off the map.
+  std::optional<LatticeSquare> LatticeSquareAt(double x, double y) const;
+  /// ClearanceAt on the map: the best of the square's 4 bounds.
+  double Clearance(const LatticeSquare& square) const;
   std::uint64_t revision_ = 0;
   std::uint64_t static_revision_ = 0;
   std::optional<Box> dirty_;  ///< live cells changed since the last UpdateLive

@@ -65,19 +65,20 @@ bool ObstacleLayer::IsMapWall(const Eigen::Vector2d& p) const {
   // p is within half a diagonal of its cell's centre, an obstacle's square within half a
   // diagonal of its own: no square is within the margin of p.
   if (centres_m > options_.static_margin_m + 2.0 * half_diagonal) return false;
+  // p in the grid's own axes (the map's origin may have a yaw), in cells from its corner.
+  const double c = std::cos(map.origin.z()), s = std::sin(map.origin.z());
+  const Eigen::Vector2d d = p - map.origin.head<2>();
+  const Eigen::Vector2d in_cells =
+      Eigen::Vector2d(c * d.x() + s * d.y(), -s * d.x() + c * d.y()) / map.resolution;
   const int r = static_cast<int>(std::ceil(options_.static_margin_m / map.resolution)) + 1;
-  const double half = 0.5 * map.resolution;
-  const double cos_yaw = std::cos(map.origin.z()), sin_yaw = std::sin(map.origin.z());
   for (int dy = -r; dy <= r; ++dy) {
     for (int dx = -r; dx <= r; ++dx) {
-      const Cell c{cell->x + dx, cell->y + dy};
-      if (!costmap_.Contains(c) || costmap_.StaticObstacleDistance(c) > 0.0) continue;
-      // From the square's centre, in the grid's own axes (the map's origin may have a yaw).
-      const Eigen::Vector2d d = p - map.CellCenter(c);
-      const Eigen::Vector2d off(std::abs(cos_yaw * d.x() + sin_yaw * d.y()),
-                                std::abs(-sin_yaw * d.x() + cos_yaw * d.y()));
-      const Eigen::Vector2d outside = (off.array() - half).max(0.0).matrix();
-      if (outside.norm() <= options_.static_margin_m) return true;
+      const Cell o{cell->x + dx, cell->y + dy};
+      if (!costmap_.Contains(o) || costmap_.StaticObstacleDistance(o) > 0.0) continue;
+      // From p to the square [o.x, o.x + 1] x [o.y, o.y + 1] (cells), in metres.
+      const Eigen::Vector2d outside(std::max({o.x - in_cells.x(), 0.0, in_cells.x() - o.x - 1}),
+                                    std::max({o.y - in_cells.y(), 0.0, in_cells.y() - o.y - 1}));
+      if (outside.norm() * map.resolution <= options_.static_margin_m) return true;
     }
   }
   return false;
