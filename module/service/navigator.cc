@@ -26,6 +26,16 @@ Navigator::Cycle WaitingMove(const nav::DwaCommand& command, std::string reason)
   return cycle;
 }
 
+/// A backing step's velocity in the robot frame: 0.1 m/s (at most `max_speed`) along the unit
+/// map-frame `direction`, the robot at `pose`.
+Eigen::Vector2d BackingVelocity(const Eigen::Vector3d& pose, const Eigen::Vector2d& direction,
+                                double max_speed) {
+  const double speed = std::min(0.1, max_speed);
+  const double c = std::cos(pose.z()), s = std::sin(pose.z());
+  const Eigen::Vector2d v_in_map = speed * direction;
+  return Eigen::Vector2d(c * v_in_map.x() + s * v_in_map.y(), -s * v_in_map.x() + c * v_in_map.y());
+}
+
 /// DWA's command for the velocity `v` (robot frame, m/s), turning not.
 nav::DwaCommand Velocity(const Eigen::Vector2d& v) {
   nav::DwaCommand command;
@@ -487,9 +497,29 @@ std::optional<Eigen::Vector2d> Navigator::BackAway(const Eigen::Vector3d& pose,
   if (!here || costmap_->StaticData()[costmap_->Index(*here)] >= nav::kInscribedCost)
     return std::nullopt;
   // The nearest live cell within reach, and the way directly away from it.
+  const auto nearest = NearestLiveCell(robot, reach_m);
+  if (!nearest || (*nearest - robot).norm() <= 0.0) return std::nullopt;
+  const Eigen::Vector2d from = *nearest;
+  // Straight away from it, or (a wall behind the robot) up to 90 deg to either side of that:
+  // the first direction whose every step 0.2 m out keeps the robot's centre out of the map's
+  // inscribed cells (where a plan could not start) and DWA's footprint and clearance from every
+  // obstacle cell's square (the walls', the person's), or, while it is nearer than that, no
+  // nearer than the step before.
+  const double away_yaw = std::atan2(robot.y() - from.y(), robot.x() - from.x());
+  for (const double turn : {0.0, 0.5, -0.5, 1.0, -1.0, 1.5, -1.5}) {  // rad
+    const Eigen::Vector2d away(std::cos(away_yaw + turn), std::sin(away_yaw + turn));
+    if (BackingStepOpen(robot, away)) return BackingVelocity(pose, away, dwa_options_.max_speed);
+  }
+  return std::nullopt;
+}
+
+std::optional<Eigen::Vector2d> Navigator::NearestLiveCell(const Eigen::Vector2d& robot,
+                                                          double reach_m) const {
+  const auto here = map_.CellAt(robot.x(), robot.y());
+  if (!here) return std::nullopt;
   const int reach = static_cast<int>(std::ceil(reach_m / map_.resolution));
   double nearest = INFINITY;
-  Eigen::Vector2d from = robot;
+  Eigen::Vector2d at = robot;
   for (int dy = -reach; dy <= reach; ++dy) {
     for (int dx = -reach; dx <= reach; ++dx) {
       const nav::Cell c{here->x + dx, here->y + dy};
@@ -497,38 +527,52 @@ std::optional<Eigen::Vector2d> Navigator::BackAway(const Eigen::Vector3d& pose,
       const double d = (map_.CellCenter(c) - robot).norm();
       if (d < nearest && d <= reach_m) {
         nearest = d;
-        from = map_.CellCenter(c);
+        at = map_.CellCenter(c);
       }
     }
   }
-  if (!std::isfinite(nearest) || nearest <= 0.0) return std::nullopt;
-  // Straight away from it, or (a wall behind the robot) up to 90 deg to either side of that:
-  // the first direction whose every step 0.2 m out keeps the robot's centre out of the map's
-  // inscribed cells (where a plan could not start) and DWA's footprint and clearance from every
-  // obstacle cell's square (the walls', the person's), or, while it is nearer than that, no
-  // nearer than the step before.
-  const double away_yaw = std::atan2(robot.y() - from.y(), robot.x() - from.x());
+  if (!std::isfinite(nearest)) return std::nullopt;
+  return at;
+}
+
+bool Navigator::BackingStepOpen(const Eigen::Vector2d& robot,
+                                const Eigen::Vector2d& direction) const {
   const double required = dwa_options_.robot_radius_m + dwa_options_.clearance_m;
-  for (const double turn : {0.0, 0.5, -0.5, 1.0, -1.0, 1.5, -1.5}) {  // rad
-    const Eigen::Vector2d away(std::cos(away_yaw + turn), std::sin(away_yaw + turn));
-    double previous = costmap_->ClearanceAt(robot.x(), robot.y());
-    bool open = true;
-    for (double d = 0.05; d <= 0.2 + 1e-9 && open; d += 0.05) {
-      const Eigen::Vector2d p = robot + d * away;
-      const auto cell = map_.CellAt(p.x(), p.y());
-      const double clearance = costmap_->ClearanceAt(p.x(), p.y());
-      open = cell && costmap_->StaticData()[costmap_->Index(*cell)] < nav::kInscribedCost &&
-             (clearance >= required || clearance >= previous - 1e-6);
-      previous = clearance;
-    }
-    if (!open) continue;
-    const double speed = std::min(0.1, dwa_options_.max_speed);
-    const double c = std::cos(pose.z()), s = std::sin(pose.z());
-    const Eigen::Vector2d v_in_map = speed * away;
-    return Eigen::Vector2d(c * v_in_map.x() + s * v_in_map.y(),
-                           -s * v_in_map.x() + c * v_in_map.y());
+  double previous = costmap_->ClearanceAt(robot.x(), robot.y());
+  for (double d = 0.05; d <= 0.2 + 1e-9; d += 0.05) {
+    const Eigen::Vector2d p = robot + d * direction;
+    const auto cell = map_.CellAt(p.x(), p.y());
+    const double clearance = costmap_->ClearanceAt(p.x(), p.y());
+    if (!cell || costmap_->StaticData()[costmap_->Index(*cell)] >= nav::kInscribedCost ||
+        (clearance < required && clearance < previous - 1e-6))
+      return false;
+    previous = clearance;
   }
-  return std::nullopt;
+  return true;
+}
+
+std::optional<Eigen::Vector2d> Navigator::BackOff(const Eigen::Vector3d& pose, double reach_m) {
+  const Eigen::Vector2d robot = pose.head<2>();
+  // Nothing the map lacks within reach, or the map's walls hem the robot in: none.
+  const auto here = map_.CellAt(robot.x(), robot.y());
+  if (!here || costmap_->StaticData()[costmap_->Index(*here)] >= nav::kInscribedCost ||
+      !NearestLiveCell(robot, reach_m))
+    return std::nullopt;
+  // Back along the trail: towards its newest point kTrailStepM or more away (the ones nearer
+  // are where the robot is now).
+  while (!trail_.empty() && (trail_.back() - robot).norm() < 1.5 * kTrailStepM) trail_.pop_back();
+  if (!trail_.empty()) {
+    const Eigen::Vector2d back = (trail_.back() - robot).normalized();
+    if (BackingStepOpen(robot, back)) return BackingVelocity(pose, back, dwa_options_.max_speed);
+  }
+  return BackAway(pose, reach_m);
+}
+
+void Navigator::RecordTrail(const Eigen::Vector2d& robot) {
+  if (!trail_.empty() && (trail_.back() - robot).norm() < kTrailStepM) return;
+  trail_.push_back(robot);
+  while (trail_.size() > static_cast<std::size_t>(kTrailLengthM / kTrailStepM) + 1)
+    trail_.pop_front();
 }
 
 Navigator::OnPath Navigator::Project(const Eigen::Vector2d& robot) const {
@@ -581,6 +625,7 @@ Navigator::Cycle Navigator::Step(const Eigen::Vector3d& pose, const Eigen::Vecto
   const Eigen::Vector2d robot = pose.head<2>();
   // Is the way open? Something on the rest of the path, DWA finding no admissible velocity, or
   // no path at all (a goal taken while the way was closed: Start) closes it.
+  if (!waiting_since_ || gave_way_in_wait_ != waiting_since_) RecordTrail(robot);
   const PathCheck check = CheckPath(robot);
   bool dwa_blocked = false;
   if (!check.closed_at && !path_.empty()) {
@@ -671,7 +716,7 @@ Navigator::Cycle Navigator::Step(const Eigen::Vector3d& pose, const Eigen::Vecto
       if (plan.status == nav::PlanStatus::kStartOccupied) {
         // Too close to something the map does not have (a person stepped up to the robot):
         // back away from it, slowly, so that a plan can start again.
-        if (auto away = BackAway(pose, kBackAwayReachM)) {
+        if (auto away = BackOff(pose, kBackAwayReachM)) {
           next_replan_s_ = now_s;  // plan again as soon as there is room
           return WaitingMove(Velocity(*away),
                              "waiting: backing away from an obstacle next to the robot");
@@ -708,7 +753,7 @@ Navigator::Cycle Navigator::Step(const Eigen::Vector3d& pose, const Eigen::Vecto
                              now_s - *waiting_since_ < options_.give_way_turn_s;
   if (options_.give_way_after_s > 0.0 && now_s - *waiting_since_ >= options_.give_way_after_s &&
       !gave_way_here && !(giving_way && (robot - gave_way_from_).norm() >= options_.give_way_m)) {
-    if (auto away = BackAway(pose, options_.give_way_m)) {
+    if (auto away = BackOff(pose, options_.give_way_m)) {
       if (!giving_way) {
         gave_way_from_ = robot;
         gave_way_for_ = closed_at_;

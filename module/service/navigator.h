@@ -218,6 +218,27 @@ class Navigator {
   /// way out is free; nullopt otherwise.
   std::optional<Eigen::Vector2d> BackAway(const Eigen::Vector3d& pose, double reach_m) const;
   static constexpr double kBackAwayReachM = 0.6;  ///< a start hemmed in: live cells this near
+  /// The centre of the live cell nearest `robot` (map frame) within reach_m; none when none.
+  std::optional<Eigen::Vector2d> NearestLiveCell(const Eigen::Vector2d& robot,
+                                                 double reach_m) const;
+  /// Is the way from `robot` along the unit `direction` (map frame) open for a backing step:
+  /// every point 0.05-0.2 m out keeps the robot's centre out of the map's inscribed cells and
+  /// DWA's footprint and clearance from every obstacle cell's square, or, while it is nearer
+  /// than that, no nearer than the point before?
+  bool BackingStepOpen(const Eigen::Vector2d& robot, const Eigen::Vector2d& direction) const;
+  /// The robot-frame velocity (0.1 m/s) of backing off from what the live layer has within
+  /// reach_m (giving way, or a start hemmed in): back along the trail (the way the robot came,
+  /// which was free as it passed and leads out of whatever crossing it drove into; backing
+  /// straight away from the nearest mark can take it along a crossing person's way, who then
+  /// follows it), else BackAway's. Nullopt when no live cell is within reach (it has made room),
+  /// when the map's walls hem it in, or when no way back is open. Consumes the trail points it
+  /// reaches.
+  std::optional<Eigen::Vector2d> BackOff(const Eigen::Vector3d& pose, double reach_m);
+  /// Adds the robot's position to the trail once it is kTrailStepM from the last point, and
+  /// keeps the newest kTrailLengthM of it.
+  void RecordTrail(const Eigen::Vector2d& robot);
+  static constexpr double kTrailStepM = 0.1;
+  static constexpr double kTrailLengthM = 3.0;  ///< give_way_m at its largest (Validate)
   /// The robot's nearest point on the path: segment i (from path_[i] to path_[i + 1]) at
   /// fraction t, and its distance from the robot. The path has at least two points.
   struct OnPath {
@@ -294,6 +315,8 @@ class Navigator {
   std::vector<Eigen::Vector2d> SeenPoints(double now_s) const;
   /// What DWA keeps off: SeenPoints and UnseenPoints.
   std::vector<Eigen::Vector2d> SensedPoints(double now_s) const;
+  /// Where the robot has driven, newest last (map frame), not while it gives way.
+  std::deque<Eigen::Vector2d> trail_;
   std::optional<double> waiting_since_;     ///< the way has been closed since
   double mover_near_closed_s_ = -INFINITY;  ///< when a mover was last seen near closed_at_
   /// The wait (its waiting_since_) in which the robot gave way: it does not go on towards the

@@ -203,7 +203,7 @@ int Main(int argc, char** argv) {
     return tools::Usage(kTool, "--speed must be in (0, 100]", kUsage);
   auto seed = args->Integer("seed", 1);
   if (!seed || *seed < 0) return tools::Usage(kTool, "--seed must be >= 0", kUsage);
-  const bool trace = args->Has("trace");  // every 5 s of robot time: where, state, why waiting
+  const bool trace = args->Has("trace");  // each robot second: where, state, why waiting
   auto obstacles = args->Integer("obstacles", 0);
   if (!obstacles || *obstacles < 0 || *obstacles > 50)
     return tools::Usage(kTool, "--obstacles must be in [0, 50]", kUsage);
@@ -234,6 +234,14 @@ int Main(int argc, char** argv) {
         RouteObstacles(options.config.service.map_yaml, static_cast<int>(*obstacles), *seed);
     if (!placed) return tools::Fail(kTool, placed.error());
     options.sim.obstacles = *placed;
+    for (std::size_t k = 0; trace && k < placed->walkers.size(); ++k) {  // who walks where
+      const sim::Walker& w = placed->walkers[k];
+      std::string at;
+      for (const Vector2d& p : w.waypoints)
+        at += " (" + std::to_string(p.x()) + ", " + std::to_string(p.y()) + ")";
+      std::fprintf(stderr, "walker %zu at%s, %.2f m/s, pause %.1f s, from %.1f s\n", k, at.c_str(),
+                   w.speed_mps, w.pause_s, w.start_s);
+    }
   }
   auto started = tools::SimSystem::Start(options);
   if (!started) return tools::Fail(kTool, started.error());

@@ -898,35 +898,90 @@ TEST(Navigator, GivingWayBacksAtMostGiveWayMetresWhenThePersonFollows) {
 // same person closes it again there, it is their turn (both stepping back at once, and both
 // coming back, made a dance at one crossing in the demo), for give_way_turn_s. Elsewhere it
 // gives way again.
+/// The front laser's rays (robot frame): a person `ahead_m` in front (the middle ones), or
+/// nothing (the whole field).
+sdk::BaseScan FrontScan(std::optional<double> ahead_m) {
+  sdk::BaseScan frame;
+  const double half = ahead_m ? 0.2 : 0.5;
+  for (double a = -half; a <= half + 1e-9; a += 0.05) {
+    sdk::SensorRay ray;
+    ray.origin = Vector2d(0.056, 0.0);
+    ray.segment = 7;
+    const double range = ahead_m ? *ahead_m / std::cos(a) : 3.0;
+    ray.end = ray.origin + range * Vector2d(std::cos(a), std::sin(a));
+    ray.hit = ahead_m.has_value();
+    frame.rays.push_back(ray);
+  }
+  return frame;
+}
+
+/// The cycles of `seconds` of 0.1 s control cycles with the robot at `pose` (it does not move:
+/// the test decides where it is), the front laser seeing FrontScan(ahead_m).
+std::vector<service::Navigator::Cycle> StandAndStep(service::Navigator& navigator,
+                                                    const Vector3d& pose,
+                                                    std::optional<double> ahead_m, double& t,
+                                                    double seconds) {
+  std::vector<service::Navigator::Cycle> cycles;
+  for (const double end = t + seconds; t < end; t += 0.1) {
+    navigator.AddBaseScan(FrontScan(ahead_m), pose, Vector3d::Zero(), t);
+    navigator.UpdateLayer(t);
+    cycles.push_back(navigator.Step(pose, Vector3d::Zero(), t, 0.35));
+  }
+  return cycles;
+}
+
+TEST(Navigator, GivesWayTheWayItCameNotAlongTheOthersWay) {
+  // Two 1.1 m corridors crossing at (3, 3) in a 6 x 6 m block. The robot came in from the west
+  // and turned north at the crossing; a person stands 0.9 m north of it, in the way (no way
+  // round). Straight away from them is south, along the way they walk if they are crossing
+  // the robot's way (they follow it: herded, as in the demo); the way the robot came is west.
+  nav::OccupancyGrid map = Room(120, 120, 0.05);
+  for (int y = 1; y < 119; ++y) {
+    for (int x = 1; x < 119; ++x) {
+      const bool across = y >= 49 && y < 71, along = x >= 49 && x < 71;  // 2.45-3.55 m
+      map.At({x, y}) = across || along ? nav::kFree : nav::kOccupied;
+    }
+  }
+  nav::CostmapOptions costmap;
+  costmap.inscribed_radius_m = 0.35;
+  const Vector3d turned(3.0, 3.0, M_PI / 2);
+  auto first_give_way = [&](bool came_from_the_west) {
+    service::Navigator navigator(map, costmap, {}, {});
+    double t = 1.0;
+    if (came_from_the_west) {
+      EXPECT_TRUE(navigator.Start(Vector2d(1.0, 3.0), Vector3d(3.0, 5.5, M_PI / 2)).ok());
+      for (double x = 1.0; x < 3.0; x += 0.05) StandAndStep(navigator, {x, 3.0, 0.0}, {}, t, 0.1);
+    } else {
+      EXPECT_TRUE(navigator.Start(turned.head<2>(), Vector3d(3.0, 5.5, M_PI / 2)).ok());
+    }
+    for (const auto& c : StandAndStep(navigator, turned, 0.9, t, 6.0)) {
+      if (c.reason.rfind("waiting: giving way", 0) != 0) continue;
+      EXPECT_EQ(c.kind, service::Navigator::Cycle::Kind::kMove);
+      // Robot frame to map frame (yaw 90 deg: the robot's x is north, its y west).
+      return Vector2d(-c.command.vy, c.command.vx);
+    }
+    ADD_FAILURE() << "the robot never gave way";
+    return Vector2d(0.0, 0.0);
+  };
+  const Vector2d along_the_trail = first_give_way(true);
+  EXPECT_LT(along_the_trail.x(), -0.09) << along_the_trail.transpose();  // west, 0.1 m/s
+  EXPECT_NEAR(along_the_trail.y(), 0.0, 0.02) << along_the_trail.transpose();
+  // Without a trail (it started there): straight away from the person.
+  const Vector2d away = first_give_way(false);
+  EXPECT_LT(away.y(), -0.09) << away.transpose();
+  EXPECT_NEAR(away.x(), 0.0, 0.02) << away.transpose();
+}
+
 TEST(Navigator, GivesWayAtOnePlaceOnceThenItIsTheOthersTurn) {
   const nav::OccupancyGrid map = Room(200, 24, 0.05);  // a 10 x 1.1 m corridor: no way round
   nav::CostmapOptions costmap;
   costmap.inscribed_radius_m = 0.35;
-  // The front laser's rays (robot frame): a person `ahead_m` in front (the middle ones), or
-  // nothing (the whole field).
-  auto scan = [](std::optional<double> ahead_m) {
-    sdk::BaseScan frame;
-    const double half = ahead_m ? 0.2 : 0.5;
-    for (double a = -half; a <= half + 1e-9; a += 0.05) {
-      sdk::SensorRay ray;
-      ray.origin = Vector2d(0.056, 0.0);
-      ray.segment = 7;
-      const double range = ahead_m ? *ahead_m / std::cos(a) : 3.0;
-      ray.end = ray.origin + range * Vector2d(std::cos(a), std::sin(a));
-      ray.hit = ahead_m.has_value();
-      frame.rays.push_back(ray);
-    }
-    return frame;
-  };
   // The reasons over `seconds` of 0.1 s cycles with the robot standing at `pose`.
   auto run = [&](service::Navigator& navigator, const Vector3d& pose, std::optional<double> ahead,
                  double& t, double seconds) {
     std::vector<std::string> reasons;
-    for (const double end = t + seconds; t < end; t += 0.1) {
-      navigator.AddBaseScan(scan(ahead), pose, Vector3d::Zero(), t);
-      navigator.UpdateLayer(t);
-      reasons.push_back(navigator.Step(pose, Vector3d::Zero(), t, 0.35).reason);
-    }
+    for (const auto& c : StandAndStep(navigator, pose, ahead, t, seconds))
+      reasons.push_back(c.reason);
     return reasons;
   };
   auto gave_way = [](const std::vector<std::string>& reasons) {
