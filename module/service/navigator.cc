@@ -492,19 +492,12 @@ Navigator::PathCheck Navigator::CheckPath(const Eigen::Vector2d& robot) const {
 std::optional<Eigen::Vector2d> Navigator::BackAway(const Eigen::Vector3d& pose,
                                                    double reach_m) const {
   const Eigen::Vector2d robot = pose.head<2>();
-  const auto here = map_.CellAt(robot.x(), robot.y());
-  // Only when it is the live layer that hems the robot in (the map's walls are the planner's).
-  if (!here || costmap_->StaticData()[costmap_->Index(*here)] >= nav::kInscribedCost)
-    return std::nullopt;
   // The nearest live cell within reach, and the way directly away from it.
   const auto nearest = NearestLiveCell(robot, reach_m);
   if (!nearest || (*nearest - robot).norm() <= 0.0) return std::nullopt;
   const Eigen::Vector2d from = *nearest;
   // Straight away from it, or (a wall behind the robot) up to 90 deg to either side of that:
-  // the first direction whose every step 0.2 m out keeps the robot's centre out of the map's
-  // inscribed cells (where a plan could not start) and DWA's footprint and clearance from every
-  // obstacle cell's square (the walls', the person's), or, while it is nearer than that, no
-  // nearer than the step before.
+  // the first direction BackingStepOpen.
   const double away_yaw = std::atan2(robot.y() - from.y(), robot.x() - from.x());
   for (const double turn : {0.0, 0.5, -0.5, 1.0, -1.0, 1.5, -1.5}) {  // rad
     const Eigen::Vector2d away(std::cos(away_yaw + turn), std::sin(away_yaw + turn));
@@ -538,12 +531,17 @@ std::optional<Eigen::Vector2d> Navigator::NearestLiveCell(const Eigen::Vector2d&
 bool Navigator::BackingStepOpen(const Eigen::Vector2d& robot,
                                 const Eigen::Vector2d& direction) const {
   const double required = dwa_options_.robot_radius_m + dwa_options_.clearance_m;
+  const auto here = map_.CellAt(robot.x(), robot.y());
+  const bool in_walls_margin =
+      !here || costmap_->StaticData()[costmap_->Index(*here)] >= nav::kInscribedCost;
   double previous = costmap_->ClearanceAt(robot.x(), robot.y());
   for (double d = 0.05; d <= 0.2 + 1e-9; d += 0.05) {
     const Eigen::Vector2d p = robot + d * direction;
     const auto cell = map_.CellAt(p.x(), p.y());
+    if (!cell) return false;
+    const std::uint8_t wall = costmap_->StaticData()[costmap_->Index(*cell)];
     const double clearance = costmap_->ClearanceAt(p.x(), p.y());
-    if (!cell || costmap_->StaticData()[costmap_->Index(*cell)] >= nav::kInscribedCost ||
+    if (wall >= nav::kLethalCost || (wall >= nav::kInscribedCost && !in_walls_margin) ||
         (clearance < required && clearance < previous - 1e-6))
       return false;
     previous = clearance;
@@ -553,11 +551,7 @@ bool Navigator::BackingStepOpen(const Eigen::Vector2d& robot,
 
 std::optional<Eigen::Vector2d> Navigator::BackOff(const Eigen::Vector3d& pose, double reach_m) {
   const Eigen::Vector2d robot = pose.head<2>();
-  // Nothing the map lacks within reach, or the map's walls hem the robot in: none.
-  const auto here = map_.CellAt(robot.x(), robot.y());
-  if (!here || costmap_->StaticData()[costmap_->Index(*here)] >= nav::kInscribedCost ||
-      !NearestLiveCell(robot, reach_m))
-    return std::nullopt;
+  if (!NearestLiveCell(robot, reach_m)) return std::nullopt;  // nothing the map lacks near
   // Back along the trail: towards its newest point kTrailStepM or more away (the ones nearer
   // are where the robot is now).
   while (!trail_.empty() && (trail_.back() - robot).norm() < 1.5 * kTrailStepM) trail_.pop_back();

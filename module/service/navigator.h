@@ -213,26 +213,27 @@ class Navigator {
   double LastPlanSeconds() const { return last_plan_s_; }
 
  private:
-  /// The velocity (robot frame, 0.1 m/s) away from the nearest live obstacle cell (straight
-  /// away, else turned by up to 90 deg) when the live layer alone hems the robot in and such a
-  /// way out is free; nullopt otherwise.
+  /// The velocity (robot frame, 0.1 m/s) away from the nearest live obstacle cell within
+  /// reach_m (straight away, else turned by up to 90 deg) when such a way out is open
+  /// (BackingStepOpen); nullopt otherwise.
   std::optional<Eigen::Vector2d> BackAway(const Eigen::Vector3d& pose, double reach_m) const;
   static constexpr double kBackAwayReachM = 0.6;  ///< a start hemmed in: live cells this near
   /// The centre of the live cell nearest `robot` (map frame) within reach_m; none when none.
   std::optional<Eigen::Vector2d> NearestLiveCell(const Eigen::Vector2d& robot,
                                                  double reach_m) const;
   /// Is the way from `robot` along the unit `direction` (map frame) open for a backing step:
-  /// every point 0.05-0.2 m out keeps the robot's centre out of the map's inscribed cells and
-  /// DWA's footprint and clearance from every obstacle cell's square, or, while it is nearer
-  /// than that, no nearer than the point before?
+  /// every point 0.05-0.2 m out keeps DWA's footprint and clearance from every obstacle cell's
+  /// square (the walls', the person's), or, while it is nearer than that, no nearer than the
+  /// point before, and keeps the robot's centre out of the map's inscribed cells (where a plan
+  /// cannot start) unless it stands in them already (DWA may take it 0.3 m from a wall; then
+  /// the clearance rule lets it out, not deeper in)?
   bool BackingStepOpen(const Eigen::Vector2d& robot, const Eigen::Vector2d& direction) const;
   /// The robot-frame velocity (0.1 m/s) of backing off from what the live layer has within
   /// reach_m (giving way, or a start hemmed in): back along the trail (the way the robot came,
   /// which was free as it passed and leads out of whatever crossing it drove into; backing
   /// straight away from the nearest mark can take it along a crossing person's way, who then
-  /// follows it), else BackAway's. Nullopt when no live cell is within reach (it has made room),
-  /// when the map's walls hem it in, or when no way back is open. Consumes the trail points it
-  /// reaches.
+  /// follows it), else BackAway's. Nullopt when no live cell is within reach (it has made room)
+  /// or when no way back is open. Consumes the trail points it reaches.
   std::optional<Eigen::Vector2d> BackOff(const Eigen::Vector3d& pose, double reach_m);
   /// Adds the robot's position to the trail once it is kTrailStepM from the last point, and
   /// keeps the newest kTrailLengthM of it.

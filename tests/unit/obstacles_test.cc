@@ -944,32 +944,50 @@ TEST(Navigator, GivesWayTheWayItCameNotAlongTheOthersWay) {
   }
   nav::CostmapOptions costmap;
   costmap.inscribed_radius_m = 0.35;
-  const Vector3d turned(3.0, 3.0, M_PI / 2);
-  auto first_give_way = [&](bool came_from_the_west) {
+  // The first give-way's velocity (map frame) of a robot that drove from `from` to `at` along a
+  // straight line (none when `from` is `at`: it started there), turned to `at`'s yaw, with a
+  // person 0.9 m in front of it, on its way to `goal`.
+  auto first_give_way = [&](const Vector2d& from, const Vector3d& at, const Vector2d& goal) {
     service::Navigator navigator(map, costmap, {}, {});
+    // Planned from the west corridor's middle line (a plan cannot start in inscribed cells).
+    EXPECT_TRUE(
+        navigator.Start(Vector2d(from.x(), 3.0), Vector3d(goal.x(), goal.y(), at.z())).ok());
     double t = 1.0;
-    if (came_from_the_west) {
-      EXPECT_TRUE(navigator.Start(Vector2d(1.0, 3.0), Vector3d(3.0, 5.5, M_PI / 2)).ok());
-      for (double x = 1.0; x < 3.0; x += 0.05) StandAndStep(navigator, {x, 3.0, 0.0}, {}, t, 0.1);
-    } else {
-      EXPECT_TRUE(navigator.Start(turned.head<2>(), Vector3d(3.0, 5.5, M_PI / 2)).ok());
+    const Vector2d drive = at.head<2>() - from;
+    for (double d = 0.0; d < drive.norm(); d += 0.05) {
+      const Vector2d p = from + d * drive.normalized();
+      StandAndStep(navigator, {p.x(), p.y(), std::atan2(drive.y(), drive.x())}, {}, t, 0.1);
     }
-    for (const auto& c : StandAndStep(navigator, turned, 0.9, t, 6.0)) {
+    for (const auto& c : StandAndStep(navigator, at, 0.9, t, 6.0)) {
       if (c.reason.rfind("waiting: giving way", 0) != 0) continue;
       EXPECT_EQ(c.kind, service::Navigator::Cycle::Kind::kMove);
-      // Robot frame to map frame (yaw 90 deg: the robot's x is north, its y west).
-      return Vector2d(-c.command.vy, c.command.vx);
+      const double cz = std::cos(at.z()), sz = std::sin(at.z());  // robot frame to map frame
+      return Vector2d(cz * c.command.vx - sz * c.command.vy, sz * c.command.vx + cz * c.command.vy);
     }
     ADD_FAILURE() << "the robot never gave way";
     return Vector2d(0.0, 0.0);
   };
-  const Vector2d along_the_trail = first_give_way(true);
-  EXPECT_LT(along_the_trail.x(), -0.09) << along_the_trail.transpose();  // west, 0.1 m/s
+  const Vector3d turned(3.0, 3.0, M_PI / 2);
+  const Vector2d north(3.0, 5.5);
+  const Vector2d along_the_trail = first_give_way(Vector2d(1.0, 3.0), turned, north);
+  EXPECT_LT(along_the_trail.x(), -0.09) << along_the_trail.transpose();  // west, at 0.1 m/s
   EXPECT_NEAR(along_the_trail.y(), 0.0, 0.02) << along_the_trail.transpose();
   // Without a trail (it started there): straight away from the person.
-  const Vector2d away = first_give_way(false);
+  const Vector2d away = first_give_way(turned.head<2>(), turned, north);
   EXPECT_LT(away.y(), -0.09) << away.transpose();
   EXPECT_NEAR(away.x(), 0.0, 0.02) << away.transpose();
+  // Along the west corridor 0.25 m from its south wall, inside the map's inscribed cells (DWA,
+  // which keeps its own clearance, may take the robot there): it gives way all the same, along
+  // the wall, not deeper in.
+  {
+    service::Navigator navigator(map, costmap, {}, {});
+    const nav::Costmap& cost = navigator.CostmapInUse();
+    ASSERT_GE(cost.StaticData()[cost.Index(*map.CellAt(1.5, 2.7))], nav::kInscribedCost);
+  }
+  const Vector2d beside_the_wall =
+      first_give_way(Vector2d(0.5, 2.7), Vector3d(1.5, 2.7, 0.0), Vector2d(4.5, 3.0));
+  EXPECT_LT(beside_the_wall.x(), -0.09) << beside_the_wall.transpose();
+  EXPECT_GE(beside_the_wall.y(), -1e-3) << beside_the_wall.transpose();
 }
 
 TEST(Navigator, GivesWayAtOnePlaceOnceThenItIsTheOthersTurn) {
