@@ -552,7 +552,7 @@ bool Navigator::BackingStepOpen(const Eigen::Vector2d& robot,
 std::optional<Eigen::Vector2d> Navigator::BackOff(const Eigen::Vector3d& pose, double reach_m) {
   const Eigen::Vector2d robot = pose.head<2>();
   if (!NearestLiveCell(robot, reach_m)) return std::nullopt;  // nothing the map lacks near
-  // Back along the trail: towards its newest point kTrailStepM or more away (the ones nearer
+  // Back along the trail: towards its newest point 1.5 kTrailStepM or more away (those nearer
   // are where the robot is now).
   while (!trail_.empty() && (trail_.back() - robot).norm() < 1.5 * kTrailStepM) trail_.pop_back();
   if (!trail_.empty()) {
