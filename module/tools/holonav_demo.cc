@@ -11,9 +11,10 @@
 // goal_error_m, goal_error_deg, collisions, localization_error_max_m (and _at: [x, y, robot time]),
 // localization_error_rms_m, calibration_error_mm, calibration_error_mrad, alignment_error_m,
 // alignment_error_deg, duration_s (robot time), navigation_s (robot time from the first goal
-// to the end), collision_at ([x, y, yaw, robot time] of the first, or null), wall_s. Exit status: 0
-// all targets met (goal within 0.10 m and 5 deg, no collision, localization error <= 10 cm), 1 not,
-// 2 bad usage.
+// to the end), collision_at ([x, y, yaw, robot time] of the first, or null), collision (the
+// base's velocity just before, robot frame; a box or a person nearest, and how near),
+// wall_s. Exit status: 0 all targets met (goal within 0.10 m and 5 deg, no collision, localization
+// error <= 10 cm), 1 not, 2 bad usage.
 
 #include <atomic>
 #include <boost/asio/connect.hpp>
@@ -285,12 +286,41 @@ int Main(int argc, char** argv) {
     ++count;
   });
 
-  // Where and when the base first touched something (x, y, yaw, robot time), for the report.
+  // The distance (m) from a map point to the nearest box on the floor (people included) at time
+  // t, and that box's index in BoxesAt (-1: none).
+  auto nearest_box = [&](const Vector2d& p, double t) {
+    std::pair<double, int> nearest{INFINITY, -1};
+    const auto boxes = system.Sim().Site().Obstacles().BoxesAt(t);
+    for (std::size_t i = 0; i < boxes.size(); ++i) {
+      const sim::BoxObstacle& b = boxes[i];
+      const Vector2d q = p - b.centre;
+      const double c = std::cos(b.yaw_rad), s = std::sin(b.yaw_rad);
+      const Vector2d in_box(std::abs(c * q.x() + s * q.y()) - 0.5 * b.length_m,
+                            std::abs(-s * q.x() + c * q.y()) - 0.5 * b.width_m);
+      const double d = in_box.cwiseMax(0.0).norm();
+      if (d < nearest.first) nearest = {d, static_cast<int>(i)};
+    }
+    return nearest;
+  };
+  // Where and when the base first touched something (x, y, yaw, robot time), its velocity then
+  // (vx, vy, wz, robot frame: backing or driving on) and what stood nearest (a box or a person),
+  // for the report.
   std::optional<Eigen::Vector4d> collision_at;
+  json collision_detail = nullptr;
+  std::vector<double> velocity_before{0.0, 0.0, 0.0};  // the last step's (a touch stops the base)
   world.pepper.AddStepListener([&](double now) {
+    if (!collision_at && world.pepper.CollisionCount() == 0)
+      velocity_before = world.pepper.getRobotVelocity();
     if (!collision_at && world.pepper.CollisionCount() > 0) {
       const Vector3d p = geometry::ToPlanar(world.pepper.TrueMapTFoot());
       collision_at = Eigen::Vector4d(p.x(), p.y(), p.z(), now);
+      const auto [distance, index] = nearest_box(p.head<2>(), now);
+      const int boxes = static_cast<int>(system.Sim().Site().Obstacles().Options().boxes.size());
+      collision_detail = {{"velocity", velocity_before},
+                          {"nearest", index < 0       ? "none"
+                                      : index < boxes ? "box"
+                                                      : "person"},
+                          {"nearest_m", distance}};
     }
   });
   std::atomic<bool> stop{false};
@@ -464,14 +494,7 @@ int Main(int argc, char** argv) {
 
   const Vector3d final_pose = geometry::ToPlanar(world.pepper.TrueMapTFoot());
   // Where the robot ended against what stands on the floor (after a collision: what it hit).
-  double nearest_obstacle = INFINITY;
-  for (const sim::BoxObstacle& b : system.Sim().Site().Obstacles().BoxesAt(world.pepper.Now())) {
-    const Vector2d q = final_pose.head<2>() - b.centre;
-    const double c = std::cos(b.yaw_rad), s = std::sin(b.yaw_rad);
-    const Vector2d in_box(std::abs(c * q.x() + s * q.y()) - 0.5 * b.length_m,
-                          std::abs(-s * q.x() + c * q.y()) - 0.5 * b.width_m);
-    nearest_obstacle = std::min(nearest_obstacle, in_box.cwiseMax(0.0).norm());
-  }
+  const double nearest_obstacle = nearest_box(final_pose.head<2>(), world.pepper.Now()).first;
   const Vector3d goal = legs[1].goal;
   json report{
       {"reached", reached},
@@ -481,6 +504,7 @@ int Main(int argc, char** argv) {
       {"collision_at", collision_at ? json::array({(*collision_at)[0], (*collision_at)[1],
                                                    (*collision_at)[2], (*collision_at)[3]})
                                     : json(nullptr)},
+      {"collision", collision_detail},
       {"nearest_obstacle_m", nearest_obstacle},
       {"localization_error_max_m", max_error},
       {"localization_error_max_at",

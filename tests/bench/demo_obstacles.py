@@ -87,7 +87,13 @@ def main():
                     text += f" ({r['failure'][:90]})"
                 if r.get("collision_at"):
                     x, y, _, t = r["collision_at"]
-                    text += f" [touched at ({x:.2f}, {y:.2f}), robot time {t:.0f} s]"
+                    text += f" [touched at ({x:.2f}, {y:.2f}), robot time {t:.0f} s"
+                    c = r.get("collision") or {}
+                    if c.get("velocity"):
+                        vx, vy, wz = c["velocity"]
+                        text += (f", moving ({vx:.2f}, {vy:.2f}) m/s, {wz:.2f} rad/s, "
+                                 f"{c.get('nearest')} nearest at {c.get('nearest_m', 0):.2f} m")
+                    text += "]"
                 return text
 
             err = (f"{obs['goal_error_m']:.3f} m / {obs['goal_error_deg']:.1f} deg"
