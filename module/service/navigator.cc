@@ -490,12 +490,9 @@ Navigator::PathCheck Navigator::CheckPath(const Eigen::Vector2d& robot) const {
 }
 
 std::optional<Eigen::Vector2d> Navigator::BackAway(const Eigen::Vector3d& pose,
-                                                   double reach_m) const {
+                                                   const Eigen::Vector2d& from) const {
   const Eigen::Vector2d robot = pose.head<2>();
-  // The nearest live cell within reach, and the way directly away from it.
-  const auto nearest = NearestLiveCell(robot, reach_m);
-  if (!nearest || (*nearest - robot).norm() <= 0.0) return std::nullopt;
-  const Eigen::Vector2d from = *nearest;
+  if ((from - robot).norm() <= 0.0) return std::nullopt;  // no way is away from it
   // Straight away from it, or (a wall behind the robot) up to 90 deg to either side of that:
   // the first direction BackingStepOpen.
   const double away_yaw = std::atan2(robot.y() - from.y(), robot.x() - from.x());
@@ -551,7 +548,8 @@ bool Navigator::BackingStepOpen(const Eigen::Vector2d& robot,
 
 std::optional<Eigen::Vector2d> Navigator::BackOff(const Eigen::Vector3d& pose, double reach_m) {
   const Eigen::Vector2d robot = pose.head<2>();
-  if (!NearestLiveCell(robot, reach_m)) return std::nullopt;  // nothing the map lacks near
+  const auto nearest = NearestLiveCell(robot, reach_m);
+  if (!nearest) return std::nullopt;  // nothing the map lacks near
   // Back along the trail: towards its newest point 1.5 kTrailStepM or more away (those nearer
   // are where the robot is now).
   while (!trail_.empty() && (trail_.back() - robot).norm() < 1.5 * kTrailStepM) trail_.pop_back();
@@ -559,7 +557,7 @@ std::optional<Eigen::Vector2d> Navigator::BackOff(const Eigen::Vector3d& pose, d
     const Eigen::Vector2d back = (trail_.back() - robot).normalized();
     if (BackingStepOpen(robot, back)) return BackingVelocity(pose, back, dwa_options_.max_speed);
   }
-  return BackAway(pose, reach_m);
+  return BackAway(pose, *nearest);
 }
 
 void Navigator::RecordTrail(const Eigen::Vector2d& robot) {

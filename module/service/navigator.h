@@ -213,10 +213,11 @@ class Navigator {
   double LastPlanSeconds() const { return last_plan_s_; }
 
  private:
-  /// The velocity (robot frame, 0.1 m/s) away from the nearest live obstacle cell within
-  /// reach_m (straight away, else turned by up to 90 deg) when such a way out is open
-  /// (BackingStepOpen); nullopt otherwise.
-  std::optional<Eigen::Vector2d> BackAway(const Eigen::Vector3d& pose, double reach_m) const;
+  /// The velocity (robot frame, 0.1 m/s) away from `from` (map frame: the nearest live
+  /// obstacle cell's centre; straight away, else turned by up to 90 deg) when such a way out is
+  /// open (BackingStepOpen); nullopt otherwise.
+  std::optional<Eigen::Vector2d> BackAway(const Eigen::Vector3d& pose,
+                                          const Eigen::Vector2d& from) const;
   static constexpr double kBackAwayReachM = 0.6;  ///< a start hemmed in: live cells this near
   /// The centre of the live cell nearest `robot` (map frame) within reach_m; none when none.
   std::optional<Eigen::Vector2d> NearestLiveCell(const Eigen::Vector2d& robot,

@@ -894,10 +894,6 @@ TEST(Navigator, GivingWayBacksAtMostGiveWayMetresWhenThePersonFollows) {
   EXPECT_EQ(drive.pepper->CollisionCount(), 0);
 }
 
-// At one place the robot gives way once in give_way_again_after_s: when the way opens and the
-// same person closes it again there, it is their turn (both stepping back at once, and both
-// coming back, made a dance at one crossing in the demo), for give_way_turn_s. Elsewhere it
-// gives way again.
 /// The front laser's rays (robot frame): a person `ahead_m` in front (the middle ones), or
 /// nothing (the whole field).
 sdk::BaseScan FrontScan(std::optional<double> ahead_m) {
@@ -990,6 +986,10 @@ TEST(Navigator, GivesWayTheWayItCameNotAlongTheOthersWay) {
   EXPECT_GE(beside_the_wall.y(), -1e-3) << beside_the_wall.transpose();
 }
 
+// At one place the robot gives way once in give_way_again_after_s: when the way opens and the
+// same person closes it again there, it is their turn (both stepping back at once, and both
+// coming back, made a dance at one crossing in the demo), for give_way_turn_s. Elsewhere it
+// gives way again.
 TEST(Navigator, GivesWayAtOnePlaceOnceThenItIsTheOthersTurn) {
   const nav::OccupancyGrid map = Room(200, 24, 0.05);  // a 10 x 1.1 m corridor: no way round
   nav::CostmapOptions costmap;
