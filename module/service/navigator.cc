@@ -142,6 +142,7 @@ Result<nav::Plan> Navigator::Start(const Eigen::Vector2d& start, const Eigen::Ve
   path_ = plan.path;
   waiting_since_.reset();
   closed_since_.reset();
+  stalled_since_.reset();
   looking_since_.reset();
   next_replan_s_ = 0.0;
   closed_at_ = start;
@@ -618,6 +619,8 @@ Navigator::Cycle Navigator::Step(const Eigen::Vector3d& pose, const Eigen::Vecto
   // Is the way open? Something on the rest of the path, DWA finding no admissible velocity, or
   // no path at all (a goal taken while the way was closed: Start) closes it.
   if (!waiting_since_ || gave_way_in_wait_ != waiting_since_) RecordTrail(robot);
+  if (stalled_since_ && RemainingLength(robot) < remaining_when_stalled_ - kStallProgressM)
+    stalled_since_.reset();  // it got on (the way open or closed): not standing
   const PathCheck check = CheckPath(robot);
   bool dwa_blocked = false;
   if (!check.closed_at && !path_.empty()) {
@@ -664,6 +667,10 @@ Navigator::Cycle Navigator::Step(const Eigen::Vector3d& pose, const Eigen::Vecto
     wait_reason_.clear();
   }
   if (!closed_since_) closed_since_ = now_s;
+  if (!stalled_since_) {
+    stalled_since_ = now_s;
+    remaining_when_stalled_ = RemainingLength(robot);
+  }
   remaining_when_closed_ = RemainingLength(robot);  // where the robot was while it was closed
   if (check.closed_at) closed_at_ = *check.closed_at;
   if (dwa_blocked) closed_at_ = robot;
@@ -686,6 +693,8 @@ Navigator::Cycle Navigator::Step(const Eigen::Vector3d& pose, const Eigen::Vecto
       cycle.replanned = true;
       cycle.waiting = false;
       waiting_since_.reset();
+      // Standing on unless the robot gets on along the new path (it may close as soon).
+      remaining_when_stalled_ = RemainingLength(robot);
       if (detour_wait_s > 0.0) closed_since_.reset();  // the wait is over: the way round it is
       cycle.reason = "replanned around an obstacle at " + Where(closed_at_);
       // On along the new path at once (stopping for a cycle would make the base jerk).
@@ -738,14 +747,18 @@ Navigator::Cycle Navigator::Step(const Eigen::Vector3d& pose, const Eigen::Vecto
   // Not farther than give_way_m from where it began (a robot that is followed is not making
   // room, it is being herded).
   // Once at a place in give_way_again_after_s: then it is the other's turn, for
-  // give_way_turn_s of this wait.
+  // give_way_turn_s of standing there. Both waits are counted on the stall clock, which a
+  // moment's opening does not restart (the person shifting on their feet opens the way for a
+  // frame; counted from the wait, the robot stood on, never giving way).
   const bool giving_way = gave_way_in_wait_ == waiting_since_;
+  const double stalled_s = now_s - *stalled_since_;
   const bool gave_way_here = !giving_way && now_s - gave_way_s_ < options_.give_way_again_after_s &&
                              (closed_at_ - gave_way_for_).norm() <= options_.mover_near_m &&
-                             now_s - *waiting_since_ < options_.give_way_turn_s;
-  if (options_.give_way_after_s > 0.0 && now_s - *waiting_since_ >= options_.give_way_after_s &&
+                             stalled_s < options_.give_way_turn_s;
+  if (options_.give_way_after_s > 0.0 && (giving_way || stalled_s >= options_.give_way_after_s) &&
       !gave_way_here && !(giving_way && (robot - gave_way_from_).norm() >= options_.give_way_m)) {
     if (auto away = BackOff(pose, options_.give_way_m)) {
+      stalled_since_.reset();  // the other's turn counts from when the robot stops backing
       if (!giving_way) {
         gave_way_from_ = robot;
         gave_way_for_ = closed_at_;

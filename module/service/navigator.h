@@ -112,7 +112,8 @@ struct NavigatorOptions {
   /// 0.45 m wide; in the demo one seen only at the field's edge was hit with the part the lasers
   /// did not see). 0: not.
   double edge_extension_m = 0.45;
-  /// After waiting this long for a way that something the map lacks closes, the robot backs
+  /// After standing this long at a way that something the map lacks closes (a moment the way
+  /// opens does not count as going on: only getting 1 m nearer the goal does), the robot backs
   /// off until the nearest such thing is give_way_m away, or it has backed give_way_m (then
   /// waits there): a person facing the robot in a corridor may be waiting for it to make room
   /// (in the demo two people and the robot stood 0.6-0.8 m apart for good). 3 s: the patience
@@ -126,7 +127,7 @@ struct NavigatorOptions {
   /// the middle of a crossing and the robot gave way to each other at once, came back, and did
   /// it again, three times in 45 s.)
   double give_way_again_after_s = 60.0;
-  /// Except when the robot has waited there this long since it came back: the other had their
+  /// Except when the robot has stood there this long since it came back: the other had their
   /// turn and did not take it (a person pinned between the robot and what stands behind them
   /// cannot step back; in a demo run the robot stood 24 s 0.3 m from one, till the minute was
   /// over). Three times the simulated people's 3 s patience.
@@ -333,6 +334,15 @@ class Navigator {
   std::optional<double> closed_since_;
   double remaining_when_closed_ = INFINITY;  ///< RemainingLength at the last closed cycle
   static constexpr double kProgressM = 1.0;
+  /// The give-way clock: since the way closed and the robot has not got kStallProgressM nearer
+  /// the goal than it was then (the way open or closed: a moment the way opens does not restart
+  /// it; a new path only moves where it is measured from). Restarted by each give-way step (the
+  /// other's turn counts from when the robot stops backing). kStallProgressM: less than the
+  /// give-way's 1.2 m (coming back after it is going on), more than the centimetres the robot
+  /// creeps in a moment's opening.
+  std::optional<double> stalled_since_;
+  double remaining_when_stalled_ = INFINITY;  ///< RemainingLength when stalled_since_ was set
+  static constexpr double kStallProgressM = 0.5;
   double next_replan_s_ = 0.0;
   Eigen::Vector2d closed_at_ = Eigen::Vector2d::Zero();  ///< where the way was closed
   std::string wait_reason_;  ///< why it waits, when more is known than where (a long detour)

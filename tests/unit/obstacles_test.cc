@@ -1029,6 +1029,40 @@ TEST(Navigator, GivesWayAtOnePlaceOnceThenItIsTheOthersTurn) {
   }
 }
 
+TEST(Navigator, AWayThatOpensForAMomentDoesNotRestartTheWaitToGiveWay) {
+  // A person stands 0.9 m ahead in a corridor with no way round and shifts on their feet: the
+  // lasers see past them for one frame in 2 s. The robot stands (the test holds it where it
+  // is), so it has not got on: it gives way give_way_after_s after the way closed, and, back at
+  // the same place, give_way_turn_s after it stopped backing (counted from the last moment
+  // the way was open, it would never give way).
+  const nav::OccupancyGrid map = Room(200, 24, 0.05);  // 10 x 1.1 m
+  nav::CostmapOptions costmap;
+  costmap.inscribed_radius_m = 0.35;
+  const service::NavigatorOptions options;
+  service::Navigator navigator(map, costmap, {}, options);
+  const Vector3d pose(3.0, 0.6, 0.0);
+  ASSERT_TRUE(navigator.Start(pose.head<2>(), Vector3d(9.0, 0.6, 0.0)).ok());
+  std::vector<double> starts, ends;  // of the give-ways (runs of giving-way cycles)
+  bool before = false;
+  double t = 1.0;
+  while (t < 31.0) {
+    const double at = t;
+    const bool open = std::fmod(at - 1.0, 2.0) > 1.85;
+    const auto c = StandAndStep(navigator, pose, open ? std::nullopt : std::optional(0.9), t, 0.1);
+    ASSERT_EQ(c.size(), 1u);
+    ASSERT_NE(c[0].kind, service::Navigator::Cycle::Kind::kBlocked) << c[0].reason;
+    const bool giving = c[0].reason.rfind("waiting: giving way", 0) == 0;
+    if (giving && !before) starts.push_back(at);
+    if (giving && ends.size() < starts.size()) ends.push_back(at);
+    if (giving) ends.back() = at;
+    before = giving;
+  }
+  ASSERT_GE(starts.size(), 2u) << "gave way " << starts.size() << " times in 30 s";
+  EXPECT_NEAR(starts[0], 1.0 + options.give_way_after_s, 0.25);
+  EXPECT_GE(starts[1] - ends[0], options.give_way_turn_s);
+  EXPECT_LE(starts[1] - ends[0], options.give_way_turn_s + 0.5);
+}
+
 TEST(Navigator, TheMeshMarksATableTheLasersPassUnderButNotTheMapsWalls) {
   const nav::OccupancyGrid map = Room(100, 100, 0.05);
   service::NavigatorOptions options;
