@@ -693,9 +693,10 @@ Navigator::Cycle Navigator::Step(const Eigen::Vector3d& pose, const Eigen::Vecto
       cycle.replanned = true;
       cycle.waiting = false;
       waiting_since_.reset();
-      // Standing on unless the robot gets on along the new path (it may close as soon).
-      remaining_when_stalled_ = RemainingLength(robot);
-      if (detour_wait_s > 0.0) closed_since_.reset();  // the wait is over: the way round it is
+      // Both clocks run on until the robot gets on along the new path: it may close as soon
+      // (a replan that slips past a person standing in a crossing, who then steps into it,
+      // had restarted the wait for the way round: 47 s for one taken after 16 s in a demo run).
+      remaining_when_closed_ = remaining_when_stalled_ = RemainingLength(robot);
       cycle.reason = "replanned around an obstacle at " + Where(closed_at_);
       // On along the new path at once (stopping for a cycle would make the base jerk).
       const nav::DwaCommand command = dwa_->Compute(pose, velocity, true);

@@ -328,9 +328,9 @@ class Navigator {
   Eigen::Vector2d gave_way_from_ = Eigen::Vector2d::Zero();  ///< where that give-way began
   Eigen::Vector2d gave_way_for_ = Eigen::Vector2d::Zero();   ///< its closed_at_
   double gave_way_s_ = -INFINITY;                            ///< when it began
-  /// The ski-rental clock: since the way closed, kept through moments it opens until the robot,
-  /// with the way open, has got kProgressM nearer the goal than it was while it was closed (or
-  /// took the way round).
+  /// The ski-rental clock: since the way closed, kept through moments it opens and through
+  /// replans until the robot, with the way open, has got kProgressM nearer the goal (along the
+  /// path it has then) than it was while it was closed.
   std::optional<double> closed_since_;
   double remaining_when_closed_ = INFINITY;  ///< RemainingLength at the last closed cycle
   static constexpr double kProgressM = 1.0;

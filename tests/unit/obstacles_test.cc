@@ -732,6 +732,50 @@ TEST(Navigator, AWayThatOpensForAMomentDoesNotRestartTheWaitForTheWayRound) {
   EXPECT_NEAR(took_way_round_s, std::stod(reason.substr(after + 12)), 1.5) << reason;
 }
 
+TEST(Navigator, AReplanThatSlipsPastForAMomentDoesNotRestartTheWaitForTheWayRound) {
+  // A 3 m corridor (RoundTheBlock's, widened); the robot stands at x = 4.5 m. People stand
+  // across it 1.5 m ahead, wall to wall, for 4 s at a time, then for 1 s leave 1.1 m free at
+  // its top (then at its bottom, and so on): a replan slips past them (a path a little longer,
+  // taken after the seconds that adds), and they close it again. The way round the block adds
+  // about 18 m: the robot takes it after that long in all (each slip had restarted the wait: a
+  // demo run waited 47 s in a crossing for a way round it should have taken after 16 s).
+  nav::OccupancyGrid map = Room(240, 160, 0.05);
+  for (int y = 62; y < 130; ++y)
+    for (int x = 40; x < 200; ++x) map.At({x, y}) = nav::kOccupied;
+  nav::CostmapOptions costmap;
+  costmap.inscribed_radius_m = 0.35;
+  service::Navigator navigator(map, costmap, {});
+  const Vector3d pose(4.5, 1.5, 0.0);
+  ASSERT_TRUE(navigator.Start(pose.head<2>(), Vector3d(9.0, 1.5, 0.0)).ok());
+  double took_way_round_s = NAN;
+  int slips = 0;
+  std::string reason;
+  for (double t = 0.0; t < 150.0 && std::isnan(took_way_round_s); t += 0.1) {
+    const bool slip = std::fmod(t, 5.0) > 3.95;
+    const double side = std::fmod(t, 10.0) < 5.0 ? 1.0 : -1.0;  // the top, then the bottom
+    sdk::BaseScan scan;  // foot frame; the robot at `pose` faces +x
+    for (double y = -1.45; y <= 1.45 + 1e-9; y += 0.05) {
+      sdk::SensorRay ray;
+      ray.origin = Vector2d(0.056, 0.0);
+      ray.hit = !slip || side * y < 0.35;
+      ray.end = (ray.hit ? 1.0 : 2.0) * Vector2d(1.5, y);  // past where they stood
+      scan.rays.push_back(ray);
+    }
+    navigator.AddBaseScan(scan, pose, Vector3d::Zero(), t);
+    navigator.UpdateLayer(t);
+    const auto c = navigator.Step(pose, Vector3d::Zero(), t, 0.35);
+    ASSERT_NE(c.kind, service::Navigator::Cycle::Kind::kBlocked) << c.reason;
+    if (c.reason.find("the way around is") != std::string::npos) reason = c.reason;
+    if (c.replanned && slip) ++slips;
+    if (c.replanned && !slip && !reason.empty()) took_way_round_s = t;
+  }
+  EXPECT_GE(slips, 3) << "the replans never slipped past: the test tests nothing";
+  ASSERT_FALSE(std::isnan(took_way_round_s)) << "never went round; last: " << reason;
+  const auto after = reason.find("taken after ");
+  ASSERT_NE(after, std::string::npos) << reason;
+  EXPECT_NEAR(took_way_round_s, std::stod(reason.substr(after + 12)), 1.5) << reason;
+}
+
 TEST(Navigator, TurnsRoundAPersonAtACornerWithoutTouchingThemInTheLasersGap) {
   // An L: a corridor east along the top, then south down the right, 3.5 m and 2.5 m wide; a
   // person standing near the inside of the corner (6 places), where the turn brings them into
