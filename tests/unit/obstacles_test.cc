@@ -696,6 +696,33 @@ TEST(Navigator, GoesRoundTheBlockWhenABoxStaysAsLongAsTheWayRoundWouldAdd) {
   EXPECT_GT(trip.max_y, 6.5);  // along the top
 }
 
+/// One control cycle at `t` of a robot the test holds at `pose` whose front laser sees `rays`:
+/// each one's end (foot frame, from the laser at (0.056, 0)) and whether it hit something.
+service::Navigator::Cycle StandAndSee(service::Navigator& navigator, const Vector3d& pose,
+                                      const std::vector<std::pair<Vector2d, bool>>& rays,
+                                      double t) {
+  sdk::BaseScan scan;
+  for (const auto& [end, hit] : rays) {
+    sdk::SensorRay ray;
+    ray.origin = Vector2d(0.056, 0.0);
+    ray.end = end;
+    ray.hit = hit;
+    scan.rays.push_back(ray);
+  }
+  navigator.AddBaseScan(scan, pose, Vector3d::Zero(), t);
+  navigator.UpdateLayer(t);
+  return navigator.Step(pose, Vector3d::Zero(), t, 0.35);
+}
+
+/// Checks that the robot went round (the first replan after the way round was weighed, at
+/// `took_way_round_s`) when the last reason that weighed it (`reason`) said it would.
+void ExpectWentRoundWhenDue(double took_way_round_s, const std::string& reason) {
+  ASSERT_FALSE(std::isnan(took_way_round_s)) << "never went round; last: " << reason;
+  const auto after = reason.find("taken after ");
+  ASSERT_NE(after, std::string::npos) << reason;
+  EXPECT_NEAR(took_way_round_s, std::stod(reason.substr(after + 12)), 1.5) << reason;
+}
+
 TEST(Navigator, AWayThatOpensForAMomentDoesNotRestartTheWaitForTheWayRound) {
   // The robot stands in the corridor at x = 4.5 m; a person across it at x = 6 m for 5 s at a
   // time, then out of the way for one laser frame (their marks cleared), then back. The way
@@ -710,26 +737,16 @@ TEST(Navigator, AWayThatOpensForAMomentDoesNotRestartTheWaitForTheWayRound) {
   double took_way_round_s = NAN;
   std::string reason;
   for (double t = 0.0; t < 120.0 && std::isnan(took_way_round_s); t += 0.1) {
-    const bool open = std::fmod(t, 5.0) > 4.85;  // one frame in 5 s
-    sdk::BaseScan scan;                          // foot frame; the robot at `pose` faces +x
-    for (double y = -0.65; y <= 0.65 + 1e-9; y += 0.05) {
-      sdk::SensorRay ray;
-      ray.origin = Vector2d(0.056, 0.0);
-      ray.end = Vector2d(open ? 2.5 : 1.5, y);
-      ray.hit = !open;
-      scan.rays.push_back(ray);
-    }
-    navigator.AddBaseScan(scan, pose, Vector3d::Zero(), t);
-    navigator.UpdateLayer(t);
-    const auto c = navigator.Step(pose, Vector3d::Zero(), t, 0.35);
+    const bool open = std::fmod(t, 5.0) > 4.85;   // one frame in 5 s
+    std::vector<std::pair<Vector2d, bool>> rays;  // the robot at `pose` faces +x
+    for (double y = -0.65; y <= 0.65 + 1e-9; y += 0.05)
+      rays.emplace_back(Vector2d(open ? 2.5 : 1.5, y), !open);
+    const auto c = StandAndSee(navigator, pose, rays, t);
     ASSERT_NE(c.kind, service::Navigator::Cycle::Kind::kBlocked) << c.reason;
     if (c.reason.find("the way around is") != std::string::npos) reason = c.reason;
     if (c.replanned && !reason.empty()) took_way_round_s = t;
   }
-  ASSERT_FALSE(std::isnan(took_way_round_s)) << "never went round; last: " << reason;
-  const auto after = reason.find("taken after ");
-  ASSERT_NE(after, std::string::npos) << reason;
-  EXPECT_NEAR(took_way_round_s, std::stod(reason.substr(after + 12)), 1.5) << reason;
+  ExpectWentRoundWhenDue(took_way_round_s, reason);
 }
 
 TEST(Navigator, AReplanThatSlipsPastForAMomentDoesNotRestartTheWaitForTheWayRound) {
@@ -753,27 +770,19 @@ TEST(Navigator, AReplanThatSlipsPastForAMomentDoesNotRestartTheWaitForTheWayRoun
   for (double t = 0.0; t < 150.0 && std::isnan(took_way_round_s); t += 0.1) {
     const bool slip = std::fmod(t, 5.0) > 3.95;
     const double side = std::fmod(t, 10.0) < 5.0 ? 1.0 : -1.0;  // the top, then the bottom
-    sdk::BaseScan scan;  // foot frame; the robot at `pose` faces +x
+    std::vector<std::pair<Vector2d, bool>> rays;                // the robot at `pose` faces +x
     for (double y = -1.45; y <= 1.45 + 1e-9; y += 0.05) {
-      sdk::SensorRay ray;
-      ray.origin = Vector2d(0.056, 0.0);
-      ray.hit = !slip || side * y < 0.35;
-      ray.end = (ray.hit ? 1.0 : 2.0) * Vector2d(1.5, y);  // past where they stood
-      scan.rays.push_back(ray);
+      const bool hit = !slip || side * y < 0.35;
+      rays.emplace_back((hit ? 1.0 : 2.0) * Vector2d(1.5, y), hit);  // else past where they stood
     }
-    navigator.AddBaseScan(scan, pose, Vector3d::Zero(), t);
-    navigator.UpdateLayer(t);
-    const auto c = navigator.Step(pose, Vector3d::Zero(), t, 0.35);
+    const auto c = StandAndSee(navigator, pose, rays, t);
     ASSERT_NE(c.kind, service::Navigator::Cycle::Kind::kBlocked) << c.reason;
     if (c.reason.find("the way around is") != std::string::npos) reason = c.reason;
     if (c.replanned && slip) ++slips;
     if (c.replanned && !slip && !reason.empty()) took_way_round_s = t;
   }
   EXPECT_GE(slips, 3) << "the replans never slipped past: the test tests nothing";
-  ASSERT_FALSE(std::isnan(took_way_round_s)) << "never went round; last: " << reason;
-  const auto after = reason.find("taken after ");
-  ASSERT_NE(after, std::string::npos) << reason;
-  EXPECT_NEAR(took_way_round_s, std::stod(reason.substr(after + 12)), 1.5) << reason;
+  ExpectWentRoundWhenDue(took_way_round_s, reason);
 }
 
 TEST(Navigator, TurnsRoundAPersonAtACornerWithoutTouchingThemInTheLasersGap) {
