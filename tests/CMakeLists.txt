@@ -181,6 +181,10 @@ add_test(NAME demo_obstacles COMMAND $<TARGET_FILE:holonav-demo> --obstacles 4 -
          --report ${CMAKE_BINARY_DIR}/artifacts/demo-obstacles-report.json
          --state-dir ${CMAKE_BINARY_DIR}/test-tmp/demo-obstacles)
 set_tests_properties(demo_obstacles PROPERTIES RUN_SERIAL TRUE TIMEOUT 600)
+# Bad arguments end it before anything runs, with the usage and what was wrong.
+add_test(NAME demo_bad_trace_period COMMAND $<TARGET_FILE:holonav-demo> --trace-period 0.01)
+set_tests_properties(demo_bad_trace_period PROPERTIES
+  PASS_REGULAR_EXPRESSION "--trace-period must be in \\[0.1, 10\\]")
 
 holonav_test(http_test unit/http_test.cc)
 target_link_libraries(http_test PRIVATE holonav_http holonav_sim_service)

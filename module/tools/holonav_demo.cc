@@ -52,8 +52,10 @@ using nlohmann::json;
 constexpr const char* kTool = "holonav-demo";
 constexpr const char* kUsage =
     "usage: holonav-demo [--report report.json] [--speed X] [--seed N] [--map M.yaml] "
-    "[--state-dir D] [--obstacles N] [--trace]\n"
-    "  --obstacles N: N people cross the route and two boxes the map does not have stand on it\n";
+    "[--state-dir D] [--obstacles N] [--trace] [--trace-period S]\n"
+    "  --obstacles N: N people cross the route and two boxes the map does not have stand on it\n"
+    "  --trace: to stderr, each robot second (or S, 0.1-10; implies --trace): where the robot\n"
+    "    is, its velocity, state and why it waits, and what stands within 3 m\n";
 
 /// One JSON request to the page's API, as the browser sends it (with its session cookie, when
 /// it has one; a Set-Cookie in the answer replaces it).
@@ -191,9 +193,9 @@ Result<sim::SiteObstaclesOptions> RouteObstacles(const std::string& map_yaml, in
 }
 
 int Main(int argc, char** argv) {
-  auto args = tools::Args::Parse(argc, argv, 1,
-                                 {"report", "speed", "seed", "map", "state-dir", "obstacles"},
-                                 {"headless", "help", "trace"});
+  auto args = tools::Args::Parse(
+      argc, argv, 1, {"report", "speed", "seed", "map", "state-dir", "obstacles", "trace-period"},
+      {"headless", "help", "trace"});
   if (!args) return tools::Usage(kTool, args.error(), kUsage);
   if (args->Has("help")) {
     std::printf("%s", kUsage);
@@ -204,7 +206,11 @@ int Main(int argc, char** argv) {
     return tools::Usage(kTool, "--speed must be in (0, 100]", kUsage);
   auto seed = args->Integer("seed", 1);
   if (!seed || *seed < 0) return tools::Usage(kTool, "--seed must be >= 0", kUsage);
-  const bool trace = args->Has("trace");  // each robot second: where, state, why waiting
+  // Each trace_period_s of robot time: where, state, why waiting.
+  const bool trace = args->Has("trace") || args->Has("trace-period");
+  auto trace_period_s = args->Number("trace-period", 1.0);
+  if (!trace_period_s || !(*trace_period_s >= 0.1 && *trace_period_s <= 10.0))
+    return tools::Usage(kTool, "--trace-period must be in [0.1, 10] (robot seconds)", kUsage);
   auto obstacles = args->Integer("obstacles", 0);
   if (!obstacles || *obstacles < 0 || *obstacles > 50)
     return tools::Usage(kTool, "--obstacles must be in [0, 50]", kUsage);
@@ -345,8 +351,9 @@ int Main(int argc, char** argv) {
     while (world.pepper.Now() < end) {
       if (auto s = state(); s && done(*s)) return true;
       if (trace && world.pepper.Now() > next_trace) {
-        next_trace = world.pepper.Now() + 1;
+        next_trace = world.pepper.Now() + *trace_period_s;
         const auto p = geometry::ToPlanar(world.pepper.TrueMapTFoot());
+        const std::vector<double> v = world.pepper.getRobotVelocity();  // robot frame
         std::string near;  // what stands within 3 m: centre, size, distance from the robot
         for (const sim::BoxObstacle& b :
              system.Sim().Site().Obstacles().BoxesAt(world.pepper.Now())) {
@@ -366,9 +373,10 @@ int Main(int argc, char** argv) {
             path_m += std::hypot(path[i][0].get<double>() - path[i - 1][0].get<double>(),
                                  path[i][1].get<double>() - path[i - 1][1].get<double>());
           std::fprintf(stderr,
-                       "t %.1f at %.2f %.2f %.2f %s | %s | %s | path %.1f m, %d replans |%s\n",
-                       world.pepper.Now(), p.x(), p.y(), p.z(), (*s)["state"].dump().c_str(),
-                       (*s)["navigation"]["waiting"].dump().c_str(),
+                       "t %.1f at %.2f %.2f %.2f v %.2f %.2f %.2f %s | %s | %s | path %.1f m, "
+                       "%d replans |%s\n",
+                       world.pepper.Now(), p.x(), p.y(), p.z(), v.at(0), v.at(1), v.at(2),
+                       (*s)["state"].dump().c_str(), (*s)["navigation"]["waiting"].dump().c_str(),
                        (*s)["localization"]["state"].dump().c_str(), path_m,
                        (*s)["navigation"]["replans"].get<int>(), near.c_str());
         }
