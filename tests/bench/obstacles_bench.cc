@@ -7,11 +7,16 @@
 // as the service runs it (the lasers read from ALMemory and decoded, the frame added to the layer,
 // the layer applied, the navigator's step: the path check, a replan when it is closed, DWA),
 // driving the simulated Pepper from start to goal while four people cross the path.
+//   holonav-bench-obstacles --gap-sweep willow.yaml
+// drives past willow's last-room door 49 times, a person stepping by its jamb at another time
+// each (GapSweep): how many drives touch them.
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <random>
+#include <string>
+#include <vector>
 
 #include "costmap/costmap.h"
 #include "costmap/obstacle_layer.h"
@@ -43,30 +48,26 @@ double FreeRun(const nav::OccupancyGrid& map, const Eigen::Vector2d& p, const Ei
   return max_m;
 }
 
-/// Drives from the path's start to its end among four people crossing it; the milliseconds of
-/// each control cycle's work (the simulation's own stepping left out).
-void DriveCycles(const nav::OccupancyGrid& map, const std::vector<Eigen::Vector2d>& path,
-                 const char* name) {
-  sim::SiteObstaclesOptions people;
-  std::mt19937 rng(7);
-  std::uniform_real_distribution<double> unit(0.0, 1.0);
-  for (int k = 0; k < 4; ++k) {
-    const std::size_t i = path.size() / 5 * (k + 1);
-    const Eigen::Vector2d d = (path[std::min(i + 1, path.size() - 1)] - path[i - 1]).normalized();
-    const Eigen::Vector2d n(-d.y(), d.x());
-    sim::Walker w;
-    w.waypoints = {path[i] + std::max(0.0, FreeRun(map, path[i], n, 2.5) - 0.3) * n,
-                   path[i] - std::max(0.0, FreeRun(map, path[i], -n, 2.5) - 0.3) * n};
-    w.speed_mps = 0.5 + 0.9 * unit(rng);
-    w.pause_s = 1.0 + 3.0 * unit(rng);
-    w.start_s = 20.0 * unit(rng);
-    people.walkers.push_back(w);
-  }
+/// What one drive did: each control cycle's work in milliseconds (the simulation's own
+/// stepping left out), split by whether it replanned; how it ended, when, and the touches.
+struct DriveResult {
+  std::vector<double> all_ms, replan_ms;
+  const char* result = "did not finish";
+  double end_s = 0.0;
+  int collisions = 0;
+  Eigen::Vector2d touched_at = Eigen::Vector2d::Constant(NAN);  ///< where the first touch was
+};
+
+/// Drives the simulated Pepper from `start` (map frame, yaw) to `goal` among `people`, the
+/// control cycle as the service runs it, for at most `timeout_s` of robot time; stops at the
+/// first touch.
+DriveResult Drive(const nav::OccupancyGrid& map, const sim::SiteObstaclesOptions& people,
+                  const Eigen::Vector3d& start, const Eigen::Vector2d& goal, double timeout_s) {
+  DriveResult out;
   sim::SiteObstacles obstacles(people);
   sim::SimMemory memory;
   sim::SimPepperOptions po;
-  const Eigen::Vector2d d0 = path[1] - path[0];
-  po.initial_map_pose = Eigen::Vector3d(path[0].x(), path[0].y(), std::atan2(d0.y(), d0.x()));
+  po.initial_map_pose = start;
   sim::SimPepper* pepper_ptr = nullptr;
   po.is_occupied = [&](double x, double y) {
     const auto c = map.CellAt(x, y);
@@ -87,15 +88,12 @@ void DriveCycles(const nav::OccupancyGrid& map, const std::vector<Eigen::Vector2
   co.inscribed_radius_m = 0.35;
   service::Navigator navigator(map, co, nav::DwaOptions{});
   auto pose = [&] { return geometry::ToPlanar(pepper.TrueMapTFoot()); };
-  const Eigen::Vector3d goal(path.back().x(), path.back().y(), 0.0);
-  if (!navigator.Start(pose().head<2>(), goal).ok()) {
-    std::printf("%s: no plan\n", name);
-    return;
+  if (!navigator.Start(pose().head<2>(), Eigen::Vector3d(goal.x(), goal.y(), 0.0)).ok()) {
+    out.result = "no plan";
+    return out;
   }
-  std::vector<double> all_ms, replan_ms;
   std::vector<double> last_values;
-  const char* result = "did not finish in 900 s";
-  while (pepper.Now() < 900.0) {
+  while (pepper.Now() < timeout_s && pepper.CollisionCount() == 0) {
     const std::vector<double> v = pepper.getRobotVelocity();
     const Eigen::Vector3d velocity(v[0], v[1], v[2]);
     const double t0 = Now();
@@ -108,13 +106,13 @@ void DriveCycles(const nav::OccupancyGrid& map, const std::vector<Eigen::Vector2
     navigator.UpdateLayer(pepper.Now());
     const auto cycle = navigator.Step(pose(), velocity, pepper.Now(), 0.35);
     const double ms = 1e3 * (Now() - t0);
-    (cycle.replanned ? replan_ms : all_ms).push_back(ms);
+    (cycle.replanned ? out.replan_ms : out.all_ms).push_back(ms);
     if (cycle.kind == service::Navigator::Cycle::Kind::kGoalReached) {
-      result = "reached";
+      out.result = "reached";
       break;
     }
     if (cycle.kind == service::Navigator::Cycle::Kind::kBlocked) {
-      result = "blocked";
+      out.result = "blocked";
       break;
     }
     if (cycle.kind == service::Navigator::Cycle::Kind::kMove) {
@@ -124,19 +122,91 @@ void DriveCycles(const nav::OccupancyGrid& map, const std::vector<Eigen::Vector2
     }
     pepper.Advance(0.1);
   }
+  out.end_s = pepper.Now();
+  out.collisions = pepper.CollisionCount();
+  if (out.collisions > 0) {
+    out.result = "collision";
+    out.touched_at = pose().head<2>();
+  }
+  return out;
+}
+
+/// Drives from the path's start to its end among four people crossing it; prints the cost of
+/// each control cycle's work.
+void DriveCycles(const nav::OccupancyGrid& map, const std::vector<Eigen::Vector2d>& path,
+                 const char* name) {
+  sim::SiteObstaclesOptions people;
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  for (int k = 0; k < 4; ++k) {
+    const std::size_t i = path.size() / 5 * (k + 1);
+    const Eigen::Vector2d d = (path[std::min(i + 1, path.size() - 1)] - path[i - 1]).normalized();
+    const Eigen::Vector2d n(-d.y(), d.x());
+    sim::Walker w;
+    w.waypoints = {path[i] + std::max(0.0, FreeRun(map, path[i], n, 2.5) - 0.3) * n,
+                   path[i] - std::max(0.0, FreeRun(map, path[i], -n, 2.5) - 0.3) * n};
+    w.speed_mps = 0.5 + 0.9 * unit(rng);
+    w.pause_s = 1.0 + 3.0 * unit(rng);
+    w.start_s = 20.0 * unit(rng);
+    people.walkers.push_back(w);
+  }
+  const Eigen::Vector2d d0 = path[1] - path[0];
+  const DriveResult r = Drive(map, people, {path[0].x(), path[0].y(), std::atan2(d0.y(), d0.x())},
+                              path.back(), 900.0);
   std::printf(
       "%s whole control cycle (lasers read + layer + path check + DWA), %zu cycles, %s after "
       "%.0f s, %d collisions: median %.3f p95 %.3f max %.3f ms | the %zu cycles that replanned: "
       "median %.1f p95 %.1f ms\n",
-      name, all_ms.size() + replan_ms.size(), result, pepper.Now(), pepper.CollisionCount(),
-      Pct(all_ms, 0.5), Pct(all_ms, 0.95), Pct(all_ms, 1.0), replan_ms.size(),
-      replan_ms.empty() ? 0.0 : Pct(replan_ms, 0.5),
-      replan_ms.empty() ? 0.0 : Pct(replan_ms, 0.95));
+      name, r.all_ms.size() + r.replan_ms.size(), r.result, r.end_s, r.collisions,
+      Pct(r.all_ms, 0.5), Pct(r.all_ms, 0.95), Pct(r.all_ms, 1.0), r.replan_ms.size(),
+      r.replan_ms.empty() ? 0.0 : Pct(r.replan_ms, 0.5),
+      r.replan_ms.empty() ? 0.0 : Pct(r.replan_ms, 0.95));
+}
+
+/// Willow's last-room doorway, where two demo runs of seed 15 touched a person: the robot
+/// comes from the east along the corridor and turns south past a door's jamb; a person walks
+/// towards the jamb from the west at 1.03 m/s and stands beside it 3.7 s (the demo's walker),
+/// starting at each of 0, 0.25, ..., 12 s. Prints how many drives touched them, and where.
+void GapSweep(const nav::OccupancyGrid& willow) {
+  int touched = 0, reached = 0, runs = 0;
+  std::string which;
+  for (int k = 0; k <= 48; ++k) {
+    sim::SiteObstaclesOptions people;
+    sim::Walker w;
+    w.waypoints = {{20.83, 23.92}, {23.13, 22.93}};
+    w.speed_mps = 1.03;
+    w.pause_s = 3.7;
+    w.start_s = 0.25 * k;
+    people.walkers.push_back(w);
+    const DriveResult r = Drive(willow, people, {27.5, 22.8, 2.78}, {25.0, 18.07}, 120.0);
+    ++runs;
+    reached += std::string(r.result) == "reached" ? 1 : 0;
+    if (r.collisions > 0) {
+      ++touched;
+      char text[96];
+      std::snprintf(text, sizeof text, " [start %.2f s: at (%.2f, %.2f)]", w.start_s,
+                    r.touched_at.x(), r.touched_at.y());
+      which += text;
+    }
+  }
+  std::printf(
+      "willow's last-room doorway, a person standing by the jamb in the lasers' gap: "
+      "%d drives, %d reached, %d touched%s\n",
+      runs, reached, touched, which.c_str());
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
+  if (argc == 3 && std::string(argv[1]) == "--gap-sweep") {
+    auto willow = nav::LoadMapServerMap(argv[2]);
+    if (!willow.ok()) {
+      std::printf("%s\n", willow.error().c_str());
+      return 1;
+    }
+    GapSweep(*willow);
+    return 0;
+  }
   for (int m = 1; m < argc; m += 3) {
     auto map = nav::LoadMapServerMap(argv[m]);
     if (!map.ok()) {
