@@ -667,11 +667,11 @@ Navigator::Cycle Navigator::Step(const Eigen::Vector3d& pose, const Eigen::Vecto
     wait_reason_.clear();
   }
   if (!closed_since_) closed_since_ = now_s;
+  remaining_when_closed_ = RemainingLength(robot);  // where the robot was while it was closed
   if (!stalled_since_) {
     stalled_since_ = now_s;
-    remaining_when_stalled_ = RemainingLength(robot);
+    remaining_when_stalled_ = remaining_when_closed_;
   }
-  remaining_when_closed_ = RemainingLength(robot);  // where the robot was while it was closed
   if (check.closed_at) closed_at_ = *check.closed_at;
   if (dwa_blocked) closed_at_ = robot;
   cycle.command = nav::DwaCommand{};

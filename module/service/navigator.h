@@ -113,7 +113,7 @@ struct NavigatorOptions {
   /// did not see). 0: not.
   double edge_extension_m = 0.45;
   /// After standing this long at a way that something the map lacks closes (a moment the way
-  /// opens does not count as going on: only getting 1 m nearer the goal does), the robot backs
+  /// opens does not count as going on: only getting 0.5 m nearer the goal does), the robot backs
   /// off until the nearest such thing is give_way_m away, or it has backed give_way_m (then
   /// waits there): a person facing the robot in a corridor may be waiting for it to make room
   /// (in the demo two people and the robot stood 0.6-0.8 m apart for good). 3 s: the patience
