@@ -259,21 +259,70 @@ void Navigator::AddBaseScan(const sdk::BaseScan& scan, const Eigen::Vector3d& ma
   for (const Eigen::Vector2d& p : last_returns_) {
     if (layer_->IsMapWall(p)) near_walls.push_back(p);
   }
-  wall_returns_.emplace_back(now_s, std::move(near_walls));
-  while (!wall_returns_.empty() &&
-         wall_returns_.front().first < now_s - options_.wall_return_memory_s)
-    wall_returns_.pop_front();
+  KeepWallReturns(rays, near_walls, pose.head<2>(), now_s);
   blind_cells_ = BlindCells(map_pose_at_read.head<2>(), now_s);
   dwa_->SetSensedPoints(SensedPoints(now_s));
+}
+
+void Navigator::KeepWallReturns(const std::vector<nav::ObstacleRay>& rays,
+                                const std::vector<Eigen::Vector2d>& near_walls,
+                                const Eigen::Vector2d& robot, double now_s) {
+  // Kept while DWA may reach them in a roll-out, and half a metre beyond (the robot that turns
+  // back finds them still there), for up to wall_return_memory_s.
+  const double keep_m = RollOutReachM() + 0.5;
+  std::vector<double> cos_half_width;  // per ray: its wedge's half-angle's cosine
+  cos_half_width.reserve(rays.size());
+  for (const nav::ObstacleRay& ray : rays) cos_half_width.push_back(std::cos(0.5 * ray.width_rad));
+  auto forgotten = [&](const WallReturn& w) {
+    if (w.seen_s < now_s - options_.wall_return_memory_s || (w.at - robot).norm() > keep_m)
+      return true;
+    // Seen through: a laser segment whose wedge holds it reaches beyond it by kWallSeenThroughM
+    // and no segment's return of this frame is as near to it (a vertex seen edge-on falls
+    // between the sub-rays of a segment that reports the faces' points a few cm off: kept).
+    bool through = false;
+    for (std::size_t k = 0; k < rays.size(); ++k) {
+      const nav::ObstacleRay& ray = rays[k];
+      if (!ray.clears || ray.width_rad <= 0.0) continue;  // the lasers' only
+      if (ray.hit && (ray.end - w.at).squaredNorm() < kWallSeenThroughM * kWallSeenThroughM)
+        return false;
+      const Eigen::Vector2d along = ray.end - ray.origin, to = w.at - ray.origin;
+      const double range = along.norm(), distance = to.norm();
+      if (along.dot(to) < range * distance * cos_half_width[k]) continue;  // not in its wedge
+      if (range < distance + kWallSeenThroughM) return false;  // it may be what this one saw
+      through = true;
+    }
+    return through;
+  };
+  wall_returns_.erase(std::remove_if(wall_returns_.begin(), wall_returns_.end(), forgotten),
+                      wall_returns_.end());
+  // The new frame's, each replacing what is remembered within kWallReturnSpacingM of it.
+  for (const Eigen::Vector2d& p : near_walls) {
+    wall_returns_.erase(std::remove_if(wall_returns_.begin(), wall_returns_.end(),
+                                       [&](const WallReturn& w) {
+                                         return (w.at - p).norm() < kWallReturnSpacingM;
+                                       }),
+                        wall_returns_.end());
+    wall_returns_.push_back({p, now_s});
+  }
+}
+
+double Navigator::RollOutReachM() const {
+  return dwa_options_.max_speed * dwa_options_.sim_time_s + dwa_options_.robot_radius_m +
+         dwa_options_.clearance_m;
+}
+
+std::vector<Eigen::Vector2d> Navigator::RememberedWallReturns() const {
+  std::vector<Eigen::Vector2d> points;
+  for (const WallReturn& w : wall_returns_) points.push_back(w.at);
+  return points;
 }
 
 std::vector<nav::Cell> Navigator::BlindCells(const Eigen::Vector2d& robot, double now_s) const {
   std::vector<nav::Cell> blind;
   const double reach = options_.blind_reach_m;
-  if (reach <= 0.0) return blind;
+  if (reach <= 0.0 && !options_.unseen_path) return blind;
   // Only near enough to matter within one roll-out (DWA looks no further).
-  const double horizon = dwa_options_.max_speed * dwa_options_.sim_time_s +
-                         dwa_options_.robot_radius_m + dwa_options_.clearance_m;
+  const double horizon = RollOutReachM();
   const int r = static_cast<int>(std::ceil(reach / map_.resolution));
   const std::uint8_t* static_costs = costmap_->StaticData();
   // On a lattice of ~0.1 m (every `stride` cells): DWA keeps its footprint and clearance off
@@ -287,6 +336,50 @@ std::vector<nav::Cell> Navigator::BlindCells(const Eigen::Vector2d& robot, doubl
     blind_call_ = 1;
   }
   auto aligned = [&](int v) { return v - ((v % stride) + stride) % stride; };
+  // A lattice cell DWA may reach that no laser has seen for blind_after_s (not the map's own
+  // obstacles, nor within `nearest_m` of the robot), in sight of it on the map: blind.
+  auto take = [&](const nav::Cell& c, double nearest_m) {
+    if (!costmap_->Contains(c)) return;
+    const Eigen::Vector2d p = map_.CellCenter(c);
+    const std::size_t i = costmap_->Index(c);
+    if (blind_stamp_[i] == blind_call_) return;
+    const double from_robot = (p - robot).norm();
+    if (from_robot > horizon || from_robot < nearest_m || static_costs[i] >= nav::kLethalCost)
+      return;
+    blind_stamp_[i] = blind_call_;
+    if (layer_->SecondsSinceObserved(c, now_s) < options_.blind_after_s) return;
+    // In sight past the map's walls (what is round a corner no look can see, and the robot
+    // must come round the corner, in sight of it, before it can get there).
+    if (InSight(robot, p)) blind.push_back(c);
+  };
+  if (options_.unseen_path && path_.size() >= 2) {
+    // The way ahead: what the base would sweep along the path within one roll-out. Nearer than
+    // twice the robot's radius is left out: that is where the robot stands and its next step,
+    // much of it beside the base in the lasers' gaps, which would hold it for good (what stood
+    // there was seen coming: the blind cells round the marks below).
+    const double sweep = dwa_options_.robot_radius_m + dwa_options_.clearance_m;
+    const int rs = static_cast<int>(std::ceil(sweep / map_.resolution));
+    // From the robot's projection on the path, every 0.1 m, as far as a roll-out reaches.
+    const OnPath on = Project(robot);
+    double along = 0.0;
+    for (std::size_t k = on.segment; k + 1 < path_.size() && along <= horizon + sweep; ++k) {
+      const Eigen::Vector2d a =
+          k == on.segment ? path_[k] + on.t * (path_[k + 1] - path_[k]) : path_[k];
+      const Eigen::Vector2d b = path_[k + 1];
+      const int n = std::max(1, static_cast<int>(std::ceil((b - a).norm() / 0.1)));
+      for (int j = 0; j <= n && along + (b - a).norm() * j / n <= horizon + sweep; ++j) {
+        const Eigen::Vector2d q = a + (b - a) * (static_cast<double>(j) / n);
+        const auto at = map_.CellAt(q.x(), q.y());
+        if (!at) continue;
+        for (int y = aligned(at->y - rs); y <= at->y + rs; y += stride)
+          for (int x = aligned(at->x - rs); x <= at->x + rs; x += stride)
+            if ((map_.CellCenter({x, y}) - q).norm() <= sweep)
+              take({x, y}, 2.0 * dwa_options_.robot_radius_m);
+      }
+      along += (b - a).norm();
+    }
+  }
+  if (reach <= 0.0) return blind;
   std::unordered_set<std::size_t> marks_taken;  // one mark per lattice cell is enough
   for (const nav::Cell& mark : layer_->MarkedCells()) {
     const Eigen::Vector2d centre = map_.CellCenter(mark);
@@ -301,17 +394,7 @@ std::vector<nav::Cell> Navigator::BlindCells(const Eigen::Vector2d& robot, doubl
         if (!costmap_->Contains(c)) continue;
         const Eigen::Vector2d p = map_.CellCenter(c);
         if ((p - centre).norm() > reach) continue;  // this mark's; another's may reach it
-        const std::size_t i = costmap_->Index(c);
-        if (blind_stamp_[i] == blind_call_) continue;
-        blind_stamp_[i] = blind_call_;
-        // Not the map's own obstacles (the costmap's), nor under the robot (nothing can be).
-        if ((p - robot).norm() > horizon || (p - robot).norm() < dwa_options_.robot_radius_m ||
-            static_costs[i] >= nav::kLethalCost)
-          continue;
-        if (layer_->SecondsSinceObserved(c, now_s) < options_.blind_after_s) continue;
-        // In sight past the map's walls (what is round a corner no look can see, and the
-        // robot must come round the corner, in sight of it, before it can get there).
-        if (InSight(robot, p)) blind.push_back(c);
+        take(c, dwa_options_.robot_radius_m);       // not under the robot (nothing can be)
       }
     }
   }
@@ -402,8 +485,8 @@ std::vector<Eigen::Vector2d> Navigator::UnseenPoints(double now_s) const {
 std::vector<Eigen::Vector2d> Navigator::SeenPoints(double now_s) const {
   std::vector<Eigen::Vector2d> points = last_returns_;
   points.insert(points.end(), edge_points_.begin(), edge_points_.end());
-  for (const auto& frame : wall_returns_)
-    points.insert(points.end(), frame.second.begin(), frame.second.end());
+  const std::vector<Eigen::Vector2d> walls = RememberedWallReturns();
+  points.insert(points.end(), walls.begin(), walls.end());
   const auto bodies = tracks_->Phantoms(now_s, nav::ObstacleTracks::Which::kSeen);
   points.insert(points.end(), bodies.begin(), bodies.end());
   return points;

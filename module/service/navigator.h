@@ -84,13 +84,18 @@ struct NavigatorOptions {
   /// beyond, the ray only clears up to there. (Leaving turning frames out instead left the
   /// robot blind while it turned, and it met a person who had stepped in meanwhile.)
   double turn_tolerance_m = 0.05;
-  /// DWA keeps the base off the lasers' latest returns and, for this long, off the earlier ones
-  /// the layer took for the map's walls: the three lasers' 60 deg fields leave gaps (30-70 deg
-  /// to either side, and behind), and a wall corner or a lone post the robot turned into a gap
-  /// stays checked where the lasers saw it (not where the map has it: the pose may be some cm
-  /// off). Returns off what the map lacks are left out: the layer tracks those, and a person's
-  /// trail would close the way behind them.
-  double wall_return_memory_s = 2.0;
+  /// DWA keeps the base off the lasers' latest returns and off the earlier ones the layer took
+  /// for the map's walls, until a laser sees through where they were (a segment whose wedge
+  /// holds one reaching 0.1 m beyond it, with no return of the frame as near: a person who
+  /// stood by a wall and left), until DWA cannot reach them, or for at most this long: the
+  /// three lasers' 60 deg fields leave gaps (30-70 deg to either side, and behind), and a wall
+  /// corner or a lone post the robot turned into a gap stays checked where the lasers saw it
+  /// (not where the map has it: the pose may be some cm off). Returns off what the map lacks
+  /// are left out: the layer tracks those, and a person's trail would close the way behind
+  /// them. (Before, every return was kept 2 s: a robot that stood 3 s looking beside an inner
+  /// corner, then drove past it, had only the corner's returns its lasers took edge-on, a few
+  /// cm beyond the vertex, and touched it; 20 s: the pose's error moves slowly, a few cm.)
+  double wall_return_memory_s = 20.0;
   /// What the lasers have not seen for blind_after_s within blind_reach_m of a live mark (where
   /// a person or box was last seen), in sight of the robot on the floor map, DWA keeps off as it
   /// does off a return: a person can step there unseen in the lasers' gaps (30-70 deg to either
@@ -101,6 +106,11 @@ struct NavigatorOptions {
   /// stays free), shorter than a person takes for a step. 0: off.
   double blind_reach_m = 0.5;
   double blind_after_s = 1.0;
+  /// The same for what the base would sweep along the path ahead within one roll-out (farther
+  /// than twice its radius): a person can stand there unseen, having walked into the lasers'
+  /// gap while still beyond their 3 m (in the demo one stood by a door's jamb on the way round
+  /// it, was never seen, and the robot drove into them at 0.35 m/s). false: off.
+  bool unseen_path = true;
   /// When DWA stands and would move without the unseen places (these cells, and the phantoms
   /// of movers followed into the gaps), the base turns on the spot towards the nearest (at up to
   /// DWA's max_wz) until a laser has seen them: at most look_s, after which what it still cannot
@@ -184,6 +194,9 @@ class Navigator {
   std::vector<Eigen::Vector2d> ObstacleCells() const;
   /// The laser returns of the last scan (map frame), for the page.
   const std::vector<Eigen::Vector2d>& LastReturns() const { return last_returns_; }
+  /// The returns near the map's walls DWA keeps off besides the last scan's
+  /// (NavigatorOptions::wall_return_memory_s), map frame.
+  std::vector<Eigen::Vector2d> RememberedWallReturns() const;
 
   /// What one control cycle decided.
   struct Cycle {
@@ -286,8 +299,25 @@ class Navigator {
   /// Beyond the returns at a laser field's edge (off what the map has), edge_extension_m on
   /// into the gap: what DWA keeps off as well.
   std::vector<Eigen::Vector2d> edge_points_;
-  /// Returns near the map's walls (map frame) by the time they were seen, newest last.
-  std::deque<std::pair<double, std::vector<Eigen::Vector2d>>> wall_returns_;
+  /// Returns near the map's walls (map frame) DWA keeps off (wall_return_memory_s), one per
+  /// kWallReturnSpacingM, the newest kept.
+  struct WallReturn {
+    Eigen::Vector2d at;
+    double seen_s;
+  };
+  std::vector<WallReturn> wall_returns_;
+  /// Forgets the remembered walls' returns that a laser of this frame (`rays`, map frame) saw
+  /// through, that are older than wall_return_memory_s or that DWA cannot reach from `robot`;
+  /// adds this frame's `near_walls`.
+  void KeepWallReturns(const std::vector<nav::ObstacleRay>& rays,
+                       const std::vector<Eigen::Vector2d>& near_walls, const Eigen::Vector2d& robot,
+                       double now_s);
+  /// A laser that reaches this far beyond a remembered return saw through it: 3.5 sigma of the
+  /// difference of two readings with the lasers' 2 cm noise.
+  static constexpr double kWallSeenThroughM = 0.1;
+  static constexpr double kWallReturnSpacingM = 0.02;
+  /// How far from the robot's centre DWA's footprint can reach in one roll-out (m).
+  double RollOutReachM() const;
   /// The cells near live marks the lasers have not seen lately (blind_*) that DWA could reach
   /// in one roll-out from the robot at `robot` (map frame) at `now_s`, in its sight on the map.
   std::vector<nav::Cell> BlindCells(const Eigen::Vector2d& robot, double now_s) const;

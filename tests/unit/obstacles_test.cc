@@ -12,6 +12,7 @@
 #include "costmap/obstacle_layer.h"
 #include "costmap/obstacle_tracks.h"
 #include "geometry/rigid_transform.h"
+#include "map/map_io.h"
 #include "planning/grid_planner.h"
 #include "sdk/base_sensors.h"
 #include "sdk/sim/sim_base_sensors.h"
@@ -480,6 +481,20 @@ struct Drive {
     }
     return cycles;
   }
+  /// Reads the lasers into the navigator and its layer, sends `command` (vx, vy, wz: robot
+  /// frame) and lets 0.1 s pass: the robot moved by hand, with no goal.
+  void ScanAndMove(const Vector3d& command) {
+    const std::vector<double> v = pepper->getRobotVelocity();
+    auto values = sdk::ReadBaseSensorValues(memory);
+    if (values.ok()) {
+      auto scan = sdk::DecodeBaseScan(*values, {});
+      if (scan.ok())
+        navigator->AddBaseScan(*scan, Localized(), Vector3d(v[0], v[1], v[2]), pepper->Now());
+    }
+    navigator->UpdateLayer(pepper->Now());
+    pepper->move(command.x(), command.y(), command.z());
+    pepper->Advance(0.1);
+  }
   /// One control cycle: read the lasers, update the layer, step the navigator, command the
   /// base, and let 0.1 s pass (not after the goal ended).
   service::Navigator::Cycle Cycle() {
@@ -809,6 +824,79 @@ TEST(Navigator, TurnsRoundAPersonAtACornerWithoutTouchingThemInTheLasersGap) {
   }
 }
 
+TEST(Navigator, LooksAtTheWayAheadWhereAPersonMayStandUnseenInTheLasersGap) {
+  // Willow's last-room doorway (holonav-bench-obstacles --gap-sweep, where two demo runs
+  // touched a person): the robot comes west along the corridor and turns south past a door's
+  // jamb; a person walks towards the jamb from the west at 1.03 m/s and stands 3.7 s beside it,
+  // on the way round. With the start times below they walk into the gap between the front and
+  // left lasers' fields while beyond the lasers' 3 m and are never seen before the robot is on
+  // them: without unseen_path all three drives touch them (session 17).
+  const auto willow =
+      nav::LoadMapServerMap(std::string(HOLONAV_SHARED_DATA) + "/maps/willow-2010-02-18-0.10.yaml");
+  ASSERT_TRUE(willow.ok()) << willow.error();
+  for (const double start_s : {7.25, 7.5, 9.0}) {
+    SCOPED_TRACE(::testing::Message() << "the person sets off at " << start_s << " s");
+    auto person = OneWalker({Vector2d(20.83, 23.92), Vector2d(23.13, 22.93)}, 1.03, 3.7);
+    person.walkers[0].start_s = start_s;
+    Drive drive(*willow, person, Vector3d(27.5, 22.8, 2.78), service::NavigatorOptions{});
+    drive.PeopleKeepClear();
+    const auto cycles = drive.Run(Vector3d(25.0, 18.07, 0.0), 120.0);
+    ASSERT_FALSE(cycles.empty());
+    EXPECT_EQ(cycles.back().kind, service::Navigator::Cycle::Kind::kGoalReached)
+        << cycles.back().reason;
+    EXPECT_EQ(drive.pepper->CollisionCount(), 0);
+  }
+}
+
+/// The remembered walls' returns within `radius` of `p`.
+int RememberedNear(const service::Navigator& navigator, const Vector2d& p, double radius) {
+  int n = 0;
+  for (const Vector2d& q : navigator.RememberedWallReturns()) n += (q - p).norm() < radius;
+  return n;
+}
+
+TEST(Navigator, RemembersAPostItTurnedIntoTheLasersGap) {
+  // A post (0.1 m square) 1 m ahead; the robot turns 0.9 rad to the left on the spot, which
+  // puts the post in the gap between the front and right lasers' fields, and stands there 5 s
+  // (a look lasts up to 3 s). DWA still keeps off where the lasers saw it (before session 17,
+  // each frame's returns were kept 2 s).
+  nav::OccupancyGrid map = Room(120, 80, 0.05);
+  for (int y = 19; y <= 20; ++y)
+    for (int x = 59; x <= 60; ++x) map.At({x, y}) = nav::kOccupied;  // (2.95-3.05, 0.95-1.05)
+  const Vector2d post(3.0, 1.0);
+  Drive drive(map, {}, Vector3d(2.0, 1.0, 0.0), service::NavigatorOptions{});
+  while (drive.pepper->Now() < 1.0) drive.ScanAndMove(Vector3d::Zero());
+  ASSERT_GT(RememberedNear(*drive.navigator, post, 0.1), 0);
+  while (drive.pepper->Now() < 2.0) drive.ScanAndMove(Vector3d(0.0, 0.0, 0.9));
+  while (drive.pepper->Now() < 7.0) drive.ScanAndMove(Vector3d::Zero());
+  EXPECT_GT(RememberedNear(*drive.navigator, post, 0.1), 0);
+  // Out of DWA's reach (1.3 m) they are dropped: 2.7 m on, away from it.
+  while (drive.pepper->Now() < 16.0) drive.ScanAndMove(Vector3d(0.3, 0.0, 0.0));
+  EXPECT_EQ(RememberedNear(*drive.navigator, post, 0.1), 0);
+}
+
+TEST(Navigator, ForgetsAPersonByAWallOnceALaserSeesThroughWhereTheyStood) {
+  // A person standing with their back to the bottom wall (its face at y = 0.05; the person
+  // 0.45 m across, 0.105-0.555), 1.1 m ahead of the robot and to its right: the part of their
+  // side within the layer's static margin of the wall is taken for the wall's and remembered.
+  // At 3 s they walk off along the wall, and the front laser sees past where they stood.
+  const nav::OccupancyGrid map = Room(120, 80, 0.05);
+  auto person = OneWalker({Vector2d(2.5, 0.33), Vector2d(5.5, 0.33)}, 1.0, 1e4);
+  person.walkers[0].start_s = 3.0;
+  Drive drive(map, person, Vector3d(1.5, 0.9, -0.6), service::NavigatorOptions{});
+  // Remembered where they stood, more than 0.05 m off the wall's face.
+  auto on_them = [&] {
+    int n = 0;
+    for (const Vector2d& q : drive.navigator->RememberedWallReturns())
+      n += q.x() > 2.3 && q.x() < 2.7 && q.y() > 0.1 && q.y() < 0.3;
+    return n;
+  };
+  while (drive.pepper->Now() < 2.9) drive.ScanAndMove(Vector3d::Zero());
+  ASSERT_GT(on_them(), 0);
+  while (drive.pepper->Now() < 5.0) drive.ScanAndMove(Vector3d::Zero());
+  EXPECT_EQ(on_them(), 0);
+}
+
 /// A person the front laser sees 1 m ahead to the right, at (3.9, 4.55); the robot, at (3, 5)
 /// facing +x, turns `turn_rad` to the left on the spot (1 s), which puts them in the gap
 /// between the front and right lasers' fields, where they walk to `b` unseen; then it sets off
@@ -819,19 +907,7 @@ double NearestToAPersonWhoWalkedInTheGap(const service::NavigatorOptions& option
   sim::SiteObstaclesOptions person = OneWalker({Vector2d(3.9, 4.55), b}, 0.5, 1e4);
   person.walkers[0].start_s = 1.5;  // walks while the robot turns
   Drive drive(map, person, Vector3d(3.0, 5.0, 0.0), options);
-  auto scan_and_turn = [&](double wz) {
-    const std::vector<double> v = drive.pepper->getRobotVelocity();
-    auto values = sdk::ReadBaseSensorValues(drive.memory);
-    if (values.ok()) {
-      auto scan = sdk::DecodeBaseScan(*values, {});
-      if (scan.ok())
-        drive.navigator->AddBaseScan(*scan, drive.Pose(), Vector3d(v[0], v[1], v[2]),
-                                     drive.pepper->Now());
-    }
-    drive.navigator->UpdateLayer(drive.pepper->Now());
-    drive.pepper->move(0.0, 0.0, wz);
-    drive.pepper->Advance(0.1);
-  };
+  auto scan_and_turn = [&](double wz) { drive.ScanAndMove(Vector3d(0.0, 0.0, wz)); };
   while (drive.pepper->Now() < 1.0) scan_and_turn(0.0);       // sees them
   while (drive.pepper->Now() < 2.0) scan_and_turn(turn_rad);  // turns them into the gap
   while (drive.pepper->Now() < 3.0) scan_and_turn(0.0);
