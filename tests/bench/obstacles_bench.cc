@@ -49,9 +49,11 @@ double FreeRun(const nav::OccupancyGrid& map, const Eigen::Vector2d& p, const Ei
 }
 
 /// What one drive did: each control cycle's work in milliseconds (the simulation's own
-/// stepping left out), split by whether it replanned; how it ended, when, and the touches.
+/// stepping left out), split by whether it planned (a new path taken or not: while the way is
+/// closed the robot plans again every second, and a way round is planned to be weighed); how
+/// it ended, when, and the touches.
 struct DriveResult {
-  std::vector<double> all_ms, replan_ms;
+  std::vector<double> plan_ms, other_ms;
   const char* result = "did not finish";
   double end_s = 0.0;
   int collisions = 0;
@@ -104,9 +106,10 @@ DriveResult Drive(const nav::OccupancyGrid& map, const sim::SiteObstaclesOptions
       if (scan.ok()) navigator.AddBaseScan(*scan, pose(), velocity, pepper.Now());
     }
     navigator.UpdateLayer(pepper.Now());
+    const int plans_before = navigator.Replans();
     const auto cycle = navigator.Step(pose(), velocity, pepper.Now(), 0.35);
     const double ms = 1e3 * (Now() - t0);
-    (cycle.replanned ? out.replan_ms : out.all_ms).push_back(ms);
+    (navigator.Replans() != plans_before ? out.plan_ms : out.other_ms).push_back(ms);
     if (cycle.kind == service::Navigator::Cycle::Kind::kGoalReached) {
       out.result = "reached";
       break;
@@ -153,14 +156,21 @@ void DriveCycles(const nav::OccupancyGrid& map, const std::vector<Eigen::Vector2
   const Eigen::Vector2d d0 = path[1] - path[0];
   const DriveResult r = Drive(map, people, {path[0].x(), path[0].y(), std::atan2(d0.y(), d0.x())},
                               path.back(), 900.0);
+  std::vector<double> all = r.plan_ms;
+  all.insert(all.end(), r.other_ms.begin(), r.other_ms.end());
+  auto stats = [](const std::vector<double>& v) {
+    if (v.empty()) return std::string("none");
+    char text[64];
+    std::snprintf(text, sizeof text, "median %.3f p95 %.3f max %.3f ms", Pct(v, 0.5), Pct(v, 0.95),
+                  Pct(v, 1.0));
+    return std::string(text);
+  };
   std::printf(
-      "%s whole control cycle (lasers read + layer + path check + DWA), %zu cycles, %s after "
-      "%.0f s, %d collisions: median %.3f p95 %.3f max %.3f ms | the %zu cycles that replanned: "
-      "median %.1f p95 %.1f ms\n",
-      name, r.all_ms.size() + r.replan_ms.size(), r.result, r.end_s, r.collisions,
-      Pct(r.all_ms, 0.5), Pct(r.all_ms, 0.95), Pct(r.all_ms, 1.0), r.replan_ms.size(),
-      r.replan_ms.empty() ? 0.0 : Pct(r.replan_ms, 0.5),
-      r.replan_ms.empty() ? 0.0 : Pct(r.replan_ms, 0.95));
+      "%s whole control cycle (lasers read + layer + path check + DWA), %s after %.0f s, %d "
+      "collisions: all %zu cycles: %s | the %zu that planned (a path taken or not): %s | the "
+      "%zu others: %s\n",
+      name, r.result, r.end_s, r.collisions, all.size(), stats(all).c_str(), r.plan_ms.size(),
+      stats(r.plan_ms).c_str(), r.other_ms.size(), stats(r.other_ms).c_str());
 }
 
 /// Willow's last-room doorway, where two demo runs of seed 15 touched a person: the robot
