@@ -83,6 +83,7 @@ Status NavigatorOptions::Validate() const {
     double value, max;
     const char* unit;
   } ranges[] = {{"wall_return_memory_s", wall_return_memory_s, 30.0, "s"},
+                {"standing_closes_after_s", standing_closes_after_s, 60.0, "s"},
                 {"blind_reach_m", blind_reach_m, 2.0, "m"},
                 {"blind_after_s", blind_after_s, 30.0, "s"},
                 {"look_s", look_s, 30.0, "s"},
@@ -144,6 +145,7 @@ Result<nav::Plan> Navigator::Start(const Eigen::Vector2d& start, const Eigen::Ve
   closed_since_.reset();
   stalled_since_.reset();
   looking_since_.reset();
+  standing_since_.reset();
   next_replan_s_ = 0.0;
   closed_at_ = start;
   replans_ = 0;
@@ -276,22 +278,18 @@ void Navigator::KeepWallReturns(const std::vector<nav::ObstacleRay>& rays,
   auto forgotten = [&](const WallReturn& w) {
     if (w.seen_s < now_s - options_.wall_return_memory_s || (w.at - robot).norm() > keep_m)
       return true;
-    // Seen through: a laser segment whose wedge holds it reaches beyond it by kWallSeenThroughM
-    // and no segment's return of this frame is as near to it (a vertex seen edge-on falls
-    // between the sub-rays of a segment that reports the faces' points a few cm off: kept).
-    bool through = false;
+    // In view: a laser segment whose wedge holds it reached it (stopped no more than
+    // kWallOccludedM short of it); this frame's returns speak for it. Kept only out of view:
+    // in the gaps, beyond the lasers' reach, or behind what stands nearer.
     for (std::size_t k = 0; k < rays.size(); ++k) {
       const nav::ObstacleRay& ray = rays[k];
       if (!ray.clears || ray.width_rad <= 0.0) continue;  // the lasers' only
-      if (ray.hit && (ray.end - w.at).squaredNorm() < kWallSeenThroughM * kWallSeenThroughM)
-        return false;
       const Eigen::Vector2d along = ray.end - ray.origin, to = w.at - ray.origin;
       const double range = along.norm(), distance = to.norm();
       if (along.dot(to) < range * distance * cos_half_width[k]) continue;  // not in its wedge
-      if (range < distance + kWallSeenThroughM) return false;  // it may be what this one saw
-      through = true;
+      if (range > distance - kWallOccludedM) return true;
     }
-    return through;
+    return false;
   };
   wall_returns_.erase(std::remove_if(wall_returns_.begin(), wall_returns_.end(), forgotten),
                       wall_returns_.end());
@@ -714,12 +712,19 @@ Navigator::Cycle Navigator::Step(const Eigen::Vector3d& pose, const Eigen::Vecto
         cycle.reason = "goal reached";
         waiting_since_.reset();
         return cycle;
-      case nav::DwaCommand::Status::kMoving:
-        if (Stands(cycle.command)) {
+      case nav::DwaCommand::Status::kMoving: {
+        const bool stands = Stands(cycle.command);
+        if (stands) {
           if (const auto look = Look(pose, velocity, now_s))
             return WaitingMove(*look, kLookingReason);
+          if (!standing_since_) standing_since_ = now_s;
         } else {
           looking_since_.reset();
+          standing_since_.reset();
+        }
+        if (stands && now_s - *standing_since_ >= options_.standing_closes_after_s) {
+          dwa_blocked = true;  // no motion worth the name for a while: as if DWA found none
+          break;
         }
         cycle.kind = Cycle::Kind::kMove;  // open (again: the person stepped aside): go on
         cycle.command = Capped(cycle.command, max_speed_mps);
@@ -729,6 +734,7 @@ Navigator::Cycle Navigator::Step(const Eigen::Vector3d& pose, const Eigen::Vecto
         if (closed_since_ && RemainingLength(robot) < remaining_when_closed_ - kProgressM)
           closed_since_.reset();
         return cycle;
+      }
       case nav::DwaCommand::Status::kStopped:
         cycle.kind = Cycle::Kind::kWait;
         cycle.waiting = waiting_since_.has_value();
@@ -770,24 +776,31 @@ Navigator::Cycle Navigator::Step(const Eigen::Vector3d& pose, const Eigen::Vecto
             ? std::max(0.0, plan.length - remaining) / std::max(dwa_options_.max_speed, 1e-3)
             : 0.0;
     const bool detour = now_s - *closed_since_ < detour_wait_s;
+    bool replanned_in_vain = false;
     if (plan.found() && !detour) {
       dwa_->SetPath(plan.path, goal_.z());
       path_ = plan.path;
       cycle.replanned = true;
-      cycle.waiting = false;
-      waiting_since_.reset();
       // Both clocks run on until the robot gets on along the new path: it may close as soon
       // (a replan that slips past a person standing in a crossing, who then steps into it,
       // had restarted the wait for the way round: 47 s for one taken after 16 s in a demo run).
       remaining_when_closed_ = remaining_when_stalled_ = RemainingLength(robot);
-      cycle.reason = "replanned around an obstacle at " + Where(closed_at_);
       // On along the new path at once (stopping for a cycle would make the base jerk).
       const nav::DwaCommand command = dwa_->Compute(pose, velocity, true);
-      if (command.status == nav::DwaCommand::Status::kMoving) {
-        cycle.kind = Cycle::Kind::kMove;
-        cycle.command = Capped(command, max_speed_mps);
+      // Closed by DWA itself (what the lasers see at the robot, not the costmap): the new path
+      // opens the way only if DWA goes along it (else every cycle planned again, and none of
+      // the waits ran).
+      replanned_in_vain = dwa_blocked && Stands(command);
+      if (!replanned_in_vain) {
+        cycle.waiting = false;
+        waiting_since_.reset();
+        cycle.reason = "replanned around an obstacle at " + Where(closed_at_);
+        if (command.status == nav::DwaCommand::Status::kMoving) {
+          cycle.kind = Cycle::Kind::kMove;
+          cycle.command = Capped(command, max_speed_mps);
+        }
+        return cycle;
       }
-      return cycle;
     }
     if (detour) {
       char text[192];
@@ -817,7 +830,8 @@ Navigator::Cycle Navigator::Step(const Eigen::Vector3d& pose, const Eigen::Vecto
       char waited[32];
       std::snprintf(waited, sizeof waited, "%.0f s", now_s - *waiting_since_);
       cycle.reason = "blocked: no way to the goal for " + std::string(waited) +
-                     "; the way is closed at " + Where(closed_at_) + " (" + plan.reason + ")";
+                     "; the way is closed at " + Where(closed_at_) + " (" +
+                     (replanned_in_vain ? "the lasers see no way past it" : plan.reason) + ")";
       waiting_since_.reset();
       return cycle;
     }

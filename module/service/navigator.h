@@ -85,16 +85,17 @@ struct NavigatorOptions {
   /// robot blind while it turned, and it met a person who had stepped in meanwhile.)
   double turn_tolerance_m = 0.05;
   /// DWA keeps the base off the lasers' latest returns and off the earlier ones the layer took
-  /// for the map's walls, until a laser sees through where they were (a segment whose wedge
-  /// holds one reaching 0.1 m beyond it, with no return of the frame as near: a person who
-  /// stood by a wall and left), until DWA cannot reach them, or for at most this long: the
-  /// three lasers' 60 deg fields leave gaps (30-70 deg to either side, and behind), and a wall
-  /// corner or a lone post the robot turned into a gap stays checked where the lasers saw it
-  /// (not where the map has it: the pose may be some cm off). Returns off what the map lacks
-  /// are left out: the layer tracks those, and a person's trail would close the way behind
-  /// them. (Before, every return was kept 2 s: a robot that stood 3 s looking beside an inner
-  /// corner, then drove past it, had only the corner's returns its lasers took edge-on, a few
-  /// cm beyond the vertex, and touched it; 20 s: the pose's error moves slowly, a few cm.)
+  /// for the map's walls while no laser sees where they are (this frame's returns speak for
+  /// what is in view): the three lasers' 60 deg fields leave gaps (30-70 deg to either side, and
+  /// behind), and a wall corner or a lone post the robot turned into a gap stays checked where
+  /// the lasers saw it (not where the map has it: the pose may be some cm off), for at most this
+  /// long and while DWA can reach it. Returns off what the map lacks are left out: the layer
+  /// tracks those, and a person's trail would close the way behind them. (Before, every
+  /// frame's returns were kept 2 s: a robot that stood 3 s looking beside an inner corner, then
+  /// drove past it, had only the corner's returns its lasers took edge-on, a few cm beyond the
+  /// vertex, and touched it. 20 s: the pose's error changes slowly, by a few cm. The cost: in
+  /// a gap that the map's walls, placed by a pose 0.10 m off, and the remembered returns leave
+  /// DWA too narrow, the robot stands until it forgets them; at 2 s it had forgotten them.)
   double wall_return_memory_s = 20.0;
   /// What the lasers have not seen for blind_after_s within blind_reach_m of a live mark (where
   /// a person or box was last seen), in sight of the robot on the floor map, DWA keeps off as it
@@ -117,6 +118,13 @@ struct NavigatorOptions {
   /// see counts as seen for the layer's decay_s (a look brings the gap's 40 deg into the front
   /// laser's field in about a second).
   double look_s = 3.0;
+  /// DWA choosing, for this long, a motion too slow to go anywhere (under half of what one
+  /// control period's acceleration adds) with nothing unseen to look at closes the way at the
+  /// robot, as DWA finding no motion does: the robot then waits, gives way, goes round or ends
+  /// "blocked". (In a demo run it crept at under 1.5 cm/s for 46 s beside a person standing
+  /// 0.7 m away, the path clear on the costmap, and none of those waits ran.) 2 s: more than
+  /// a start from rest or the last centimetres to a goal spend that slow.
+  double standing_closes_after_s = 2.0;
   /// A return at a laser field's edge segment may be the side of something that goes on into
   /// the gap beside the field: DWA keeps off this much of it beyond the edge too (a person is
   /// 0.45 m wide; in the demo one seen only at the field's edge was hit with the part the lasers
@@ -306,15 +314,15 @@ class Navigator {
     double seen_s;
   };
   std::vector<WallReturn> wall_returns_;
-  /// Forgets the remembered walls' returns that a laser of this frame (`rays`, map frame) saw
-  /// through, that are older than wall_return_memory_s or that DWA cannot reach from `robot`;
-  /// adds this frame's `near_walls`.
+  /// Forgets the remembered walls' returns that a laser of this frame (`rays`, map frame)
+  /// sees (it reached where they are), that are older than wall_return_memory_s or that DWA
+  /// cannot reach from `robot`; adds this frame's `near_walls`.
   void KeepWallReturns(const std::vector<nav::ObstacleRay>& rays,
                        const std::vector<Eigen::Vector2d>& near_walls, const Eigen::Vector2d& robot,
                        double now_s);
-  /// A laser that reaches this far beyond a remembered return saw through it: 3.5 sigma of the
-  /// difference of two readings with the lasers' 2 cm noise.
-  static constexpr double kWallSeenThroughM = 0.1;
+  /// A laser that stops this much short of a remembered return did not see it (something
+  /// nearer): 3.5 sigma of the difference of two readings with the lasers' 2 cm noise.
+  static constexpr double kWallOccludedM = 0.1;
   static constexpr double kWallReturnSpacingM = 0.02;
   /// How far from the robot's centre DWA's footprint can reach in one roll-out (m).
   double RollOutReachM() const;
@@ -333,6 +341,9 @@ class Navigator {
   /// DWA found no motion, or one slower than half of what a control period can add (it stands).
   bool Stands(const nav::DwaCommand& command) const;
   std::optional<double> looking_since_;
+  /// Since when DWA's commands have been too slow to go anywhere (Stands) with nothing to look
+  /// at (NavigatorOptions::standing_closes_after_s).
+  std::optional<double> standing_since_;
   /// Movers followed into the lasers' gaps (nav/costmap/obstacle_tracks.h).
   std::unique_ptr<nav::ObstacleTracks> tracks_;
   std::vector<Eigen::Vector2d> last_laser_ends_;  ///< the last laser frame (foot frame)
