@@ -14,10 +14,10 @@ target_link_libraries(holonav_costmap PUBLIC holonav_map PRIVATE opencv_imgproc 
 # unversioned Boost .so files of the -dev packages; libompl.so itself already names its Boost
 # libraries, so only it is linked.
 find_library(HOLONAV_OMPL_LIBRARY NAMES ompl PATHS ${OMPL_LIBRARY_DIRS} REQUIRED)
-add_library(holonav_planning planning/plan.cc planning/segment.cc planning/run_bits.cc planning/landmarks.cc planning/grid_planner.cc planning/ompl_planner.cc)
+add_library(holonav_planning planning/plan.cc planning/segment.cc planning/run_bits.cc planning/landmarks.cc planning/grid_planner.cc planning/background_planner.cc planning/ompl_planner.cc)
 target_include_directories(holonav_planning PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_include_directories(holonav_planning SYSTEM PRIVATE ${OMPL_INCLUDE_DIRS})
-target_link_libraries(holonav_planning PUBLIC holonav_costmap PRIVATE ${HOLONAV_OMPL_LIBRARY} holonav_warnings)
+target_link_libraries(holonav_planning PUBLIC holonav_costmap Threads::Threads PRIVATE ${HOLONAV_OMPL_LIBRARY} holonav_warnings)
 
 # dwa: the local planner.
 add_library(holonav_dwa dwa/dwa_controller.cc)

@@ -1,7 +1,6 @@
 #include "service/navigator.h"
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <unordered_set>
@@ -114,7 +113,7 @@ Navigator::Navigator(const nav::OccupancyGrid& map, const nav::CostmapOptions& c
       options_(options),
       costmap_(std::make_unique<nav::Costmap>(map, costmap)),
       layer_(std::make_unique<nav::ObstacleLayer>(*costmap_, options.obstacles)),
-      planner_(std::make_unique<nav::GridPlanner>(*costmap_)),
+      planner_(std::make_unique<nav::BackgroundPlanner>(*costmap_)),
       dwa_(std::make_unique<nav::DwaController>(*costmap_, dwa)),
       tracks_(std::make_unique<nav::ObstacleTracks>(options.tracks)) {}
 
@@ -128,7 +127,7 @@ Status Navigator::CheckGoal(double x, double y) const {
 }
 
 Result<nav::Plan> Navigator::Start(const Eigen::Vector2d& start, const Eigen::Vector3d& goal) {
-  nav::Plan plan = planner_->PlanPath(start, goal.head<2>());
+  nav::Plan plan = planner_->PlanNow(start, goal.head<2>());
   // No path with obstacles the map does not have on the floor: they may move; the goal is taken
   // and the robot waits (Step). Without any, the map itself has no way: refused.
   const bool live_may_block = plan.status == nav::PlanStatus::kNoPath ||
@@ -534,7 +533,10 @@ void Navigator::AddMesh(const geometry::TriangleMesh& mesh_in_world,
   layer_->SetSurfaces(points, robot_in_map, radius, now_s);
 }
 
-std::size_t Navigator::UpdateLayer(double now_s) { return layer_->Apply(now_s); }
+std::size_t Navigator::UpdateLayer(double now_s) {
+  planner_->Finish();  // the planner's thread reads the costmap while it searches
+  return layer_->Apply(now_s);
+}
 
 std::vector<Eigen::Vector2d> Navigator::ObstacleCells() const {
   std::vector<Eigen::Vector2d> centres;
@@ -674,12 +676,9 @@ double Navigator::RemainingLength(const Eigen::Vector2d& robot) const {
   return length;
 }
 
-nav::Plan Navigator::Replan(const Eigen::Vector2d& from) {
-  const auto begin = std::chrono::steady_clock::now();
-  nav::Plan plan = planner_->PlanPath(from, goal_.head<2>());
-  last_plan_s_ = std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
-  ++replans_;
-  return plan;
+void Navigator::RequestPlan(const Eigen::Vector2d& from, double now_s) {
+  planner_->Request(from, goal_.head<2>());
+  next_replan_s_ = now_s + options_.replan_period_s;
 }
 
 nav::DwaCommand Navigator::Capped(nav::DwaCommand command, double max_speed_mps) {
@@ -697,6 +696,13 @@ Navigator::Cycle Navigator::Step(const Eigen::Vector3d& pose, const Eigen::Vecto
                                  double now_s, double max_speed_mps) {
   Cycle cycle;
   const Eigen::Vector2d robot = pose.head<2>();
+  // The plan asked for in the previous cycle (on the planner's thread), if any: used below if
+  // the way is still closed, dropped if it opened meanwhile.
+  std::optional<nav::Plan> planned = planner_->Take();
+  if (planned) {
+    ++replans_;
+    last_plan_s_ = 1e-3 * planned->plan_ms;
+  }
   // Is the way open? Something on the rest of the path, DWA finding no admissible velocity, or
   // no path at all (a goal taken while the way was closed: Start) closes it.
   if (!waiting_since_ || gave_way_in_wait_ != waiting_since_) RecordTrail(robot);
@@ -749,7 +755,7 @@ Navigator::Cycle Navigator::Step(const Eigen::Vector3d& pose, const Eigen::Vecto
     }
   }
   // The way is closed (or was): plan again now (a goal Start took without a path: in a
-  // replan period), then every replan_period_s while waiting.
+  // replan period), then every replan_period_s while waiting; each plan is taken a cycle later.
   if (!waiting_since_) {
     waiting_since_ = now_s;
     next_replan_s_ = path_.empty() ? now_s + options_.replan_period_s : now_s;
@@ -766,9 +772,9 @@ Navigator::Cycle Navigator::Step(const Eigen::Vector3d& pose, const Eigen::Vecto
   cycle.command = nav::DwaCommand{};
   cycle.kind = Cycle::Kind::kWait;
   cycle.waiting = true;
-  if (now_s + 1e-9 >= next_replan_s_) {
-    next_replan_s_ = now_s + options_.replan_period_s;
-    const nav::Plan plan = Replan(robot);
+  if (!planned && now_s + 1e-9 >= next_replan_s_) RequestPlan(robot, now_s);
+  if (planned) {
+    const nav::Plan& plan = *planned;
     const double remaining = RemainingLength(robot);
     // Wait as long as the way round would add (the ski-rental rule, NavigatorOptions).
     const double detour_wait_s =
@@ -815,7 +821,7 @@ Navigator::Cycle Navigator::Step(const Eigen::Vector3d& pose, const Eigen::Vecto
         // Too close to something the map does not have (a person stepped up to the robot):
         // back away from it, slowly, so that a plan can start again.
         if (auto away = BackOff(pose, kBackAwayReachM)) {
-          next_replan_s_ = now_s;  // plan again as soon as there is room
+          RequestPlan(robot, now_s);  // plan again as soon as there is room: the next cycle
           return WaitingMove(Velocity(*away),
                              "waiting: backing away from an obstacle next to the robot");
         }

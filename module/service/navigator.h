@@ -7,7 +7,9 @@
 // (a stalled sensor slows the robot); the navigator decides how.
 //
 // Every control cycle the rest of the global path is checked against the costmap; when
-// something now stands on it, the path is planned again from the robot. A way round that is
+// something now stands on it, the path is planned again from the robot, on the planner's own
+// thread (nav/planning/background_planner.h: a search takes up to 15 ms on the warehouse, the
+// rest of a cycle 1-2 ms), and the plan is taken in the next cycle. A way round that is
 // longer is taken once the robot has waited as long as it adds (NavigatorOptions). When no path
 // exists (a person in a doorway, a box across a corridor) the robot waits, replanning every
 // replan_period_s, for up to blocked_wait_s (the person may step aside; counted from when
@@ -19,7 +21,9 @@
 // base off the lasers' latest returns as well as off the costmap (a localized pose some
 // centimetres off moves the map's walls, not what the lasers see).
 // Not thread-safe: its owner serialises calls (the service holds its lock around them), except
-// CheckGoal, which reads only the static layer (never written after construction).
+// CheckGoal, which reads only the static layer (never written after construction). The
+// planner's thread only reads the costmap, and UpdateLayer waits for its search before it
+// writes the costmap.
 
 #include <Eigen/Geometry>
 #include <deque>
@@ -36,7 +40,7 @@
 #include "dwa/dwa_controller.h"
 #include "geometry/triangle_mesh.h"
 #include "map/occupancy_grid.h"
-#include "planning/grid_planner.h"
+#include "planning/background_planner.h"
 #include "sdk/base_sensors.h"
 
 namespace holonav::service {
@@ -230,9 +234,14 @@ class Navigator {
 
   /// The global path in use (map frame).
   const std::vector<Eigen::Vector2d>& Path() const { return path_; }
-  /// Plans made by Step (replans), and the time the last one took (s).
+  /// Plans made for Step (replans), and the time the last one took (s, on the planner's thread).
   int Replans() const { return replans_; }
   double LastPlanSeconds() const { return last_plan_s_; }
+  /// Waits for a replan in flight to finish (UpdateLayer does so before it writes the costmap);
+  /// the seconds waited. Replans run on a thread of their own (nav/planning/
+  /// background_planner.h): Step asks for one and takes its plan in the next cycle, 0.1 s
+  /// later, so that no control cycle waits for a search.
+  double FinishPlanning() { return planner_->Finish(); }
 
  private:
   /// The velocity (robot frame, 0.1 m/s) away from `from` (map frame: the nearest live
@@ -286,7 +295,9 @@ class Navigator {
   PathCheck CheckPath(const Eigen::Vector2d& robot) const;
   /// The command capped at `max_speed_mps` (direction and curvature kept).
   static nav::DwaCommand Capped(nav::DwaCommand command, double max_speed_mps);
-  nav::Plan Replan(const Eigen::Vector2d& from);
+  /// Asks the planner's thread for a plan from `from` to the goal (taken in the next Step), and
+  /// the next one replan_period_s after `now_s`.
+  void RequestPlan(const Eigen::Vector2d& from, double now_s);
   /// Does the floor map explain a sonar echo at `range` from `origin` along `yaw`?
   bool MapExplainsEcho(const Eigen::Vector2d& origin, double yaw, double range) const;
   /// Does a laser return of the same frame, in the sonar's cone, explain the echo (within
@@ -299,7 +310,7 @@ class Navigator {
   sdk::BaseSensorSpec sensor_spec_;
   std::unique_ptr<nav::Costmap> costmap_;
   std::unique_ptr<nav::ObstacleLayer> layer_;
-  std::unique_ptr<nav::GridPlanner> planner_;
+  std::unique_ptr<nav::BackgroundPlanner> planner_;
   std::unique_ptr<nav::DwaController> dwa_;
   Eigen::Vector3d goal_ = Eigen::Vector3d::Zero();
   std::vector<Eigen::Vector2d> path_;

@@ -49,11 +49,13 @@ double FreeRun(const nav::OccupancyGrid& map, const Eigen::Vector2d& p, const Ei
 }
 
 /// What one drive did: each control cycle's work in milliseconds (the simulation's own
-/// stepping left out), split by whether it planned (a new path taken or not: while the way is
-/// closed the robot plans again every second, and a way round is planned to be weighed); how
-/// it ended, when, and the touches.
+/// stepping left out), split by whether it took a plan (a new path taken or not: while the way
+/// is closed the robot plans again every second, and a way round is planned to be weighed);
+/// the searches themselves, which run on the planner's thread between cycles (search_ms; in
+/// the service a cycle waits for one only if it outlasts the 0.1 s control period, here the
+/// bench waits for it before it times the next cycle); how it ended, when, and the touches.
 struct DriveResult {
-  std::vector<double> plan_ms, other_ms;
+  std::vector<double> plan_ms, other_ms, search_ms;
   const char* result = "did not finish";
   double end_s = 0.0;
   int collisions = 0;
@@ -98,6 +100,7 @@ DriveResult Drive(const nav::OccupancyGrid& map, const sim::SiteObstaclesOptions
   while (pepper.Now() < timeout_s && pepper.CollisionCount() == 0) {
     const std::vector<double> v = pepper.getRobotVelocity();
     const Eigen::Vector3d velocity(v[0], v[1], v[2]);
+    navigator.FinishPlanning();  // the control period the search has in the service
     const double t0 = Now();
     auto values = sdk::ReadBaseSensorValues(memory);
     if (values.ok() && *values != last_values) {  // a new frame (the service's test)
@@ -109,7 +112,9 @@ DriveResult Drive(const nav::OccupancyGrid& map, const sim::SiteObstaclesOptions
     const int plans_before = navigator.Replans();
     const auto cycle = navigator.Step(pose(), velocity, pepper.Now(), 0.35);
     const double ms = 1e3 * (Now() - t0);
-    (navigator.Replans() != plans_before ? out.plan_ms : out.other_ms).push_back(ms);
+    const bool took_plan = navigator.Replans() != plans_before;
+    (took_plan ? out.plan_ms : out.other_ms).push_back(ms);
+    if (took_plan) out.search_ms.push_back(1e3 * navigator.LastPlanSeconds());
     if (cycle.kind == service::Navigator::Cycle::Kind::kGoalReached) {
       out.result = "reached";
       break;
@@ -160,17 +165,19 @@ void DriveCycles(const nav::OccupancyGrid& map, const std::vector<Eigen::Vector2
   all.insert(all.end(), r.other_ms.begin(), r.other_ms.end());
   auto stats = [](const std::vector<double>& v) {
     if (v.empty()) return std::string("none");
-    char text[64];
-    std::snprintf(text, sizeof text, "median %.3f p95 %.3f max %.3f ms", Pct(v, 0.5), Pct(v, 0.95),
-                  Pct(v, 1.0));
+    const auto over = std::count_if(v.begin(), v.end(), [](double ms) { return ms > 2.0; });
+    char text[96];
+    std::snprintf(text, sizeof text, "median %.3f p95 %.3f p99 %.3f max %.3f ms, %td over 2 ms",
+                  Pct(v, 0.5), Pct(v, 0.95), Pct(v, 0.99), Pct(v, 1.0), over);
     return std::string(text);
   };
   std::printf(
       "%s whole control cycle (lasers read + layer + path check + DWA), %s after %.0f s, %d "
-      "collisions: all %zu cycles: %s | the %zu that planned (a path taken or not): %s | the "
-      "%zu others: %s\n",
+      "collisions: all %zu cycles: %s | the %zu that took a plan (a path taken or not): %s | "
+      "the %zu others: %s | the searches, on the planner's thread: %s\n",
       name, r.result, r.end_s, r.collisions, all.size(), stats(all).c_str(), r.plan_ms.size(),
-      stats(r.plan_ms).c_str(), r.other_ms.size(), stats(r.other_ms).c_str());
+      stats(r.plan_ms).c_str(), r.other_ms.size(), stats(r.other_ms).c_str(),
+      stats(r.search_ms).c_str());
 }
 
 /// Willow's last-room doorway, where two demo runs of seed 15 touched a person: the robot

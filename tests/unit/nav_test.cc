@@ -12,6 +12,7 @@
 #include "dwa/dwa_controller.h"
 #include "geometry/rigid_transform.h"
 #include "map/map_io.h"
+#include "planning/background_planner.h"
 #include "planning/grid_planner.h"
 #include "planning/ompl_planner.h"
 #include "planning/run_bits.h"
@@ -443,6 +444,75 @@ TEST(GridPlanner, JumpPointsSeeObstaclesAddedAtRunTime) {
   reloaded.Reinflate();
   costmap = reloaded;
   EXPECT_NEAR(jump.PlanCells({2, 15}, {87, 15}).raw_length, 85.0, 1e-12);
+}
+
+// On its own thread the planner finds what it finds on the caller's: the same paths on willow,
+// whether taken at once or after the caller has done other reads of the costmap meanwhile.
+TEST(BackgroundPlanner, FindsTheSamePlansAsTheGridPlannerOnItsOwnThread) {
+  auto grid = LoadMapServerMap(kData + "/maps/willow-2010-02-18-0.10.yaml");
+  ASSERT_TRUE(grid.ok()) << grid.error();
+  const Costmap costmap(*grid, CostmapOptions{});
+  GridPlanner here(costmap);
+  BackgroundPlanner background(costmap);
+  EXPECT_FALSE(background.Pending());
+  EXPECT_FALSE(background.Take().has_value()) << "nothing was asked for";
+  std::vector<Eigen::Vector2d> free_points;
+  for (int y = 0; y < grid->height; y += 7)
+    for (int x = 0; x < grid->width; x += 7)
+      if (costmap.Traversable({x, y})) free_points.push_back(grid->CellCenter({x, y}));
+  std::mt19937_64 rng(5);
+  std::uniform_int_distribution<std::size_t> pick(0, free_points.size() - 1);
+  int found = 0;
+  for (int k = 0; k < 20; ++k) {
+    const Eigen::Vector2d start = free_points[pick(rng)], goal = free_points[pick(rng)];
+    background.Request(start, goal);
+    EXPECT_TRUE(background.Pending());
+    volatile double reads = 0.0;  // the caller reads the costmap while the search runs
+    for (int i = 0; i < 1000; ++i) reads = reads + costmap.ClearanceAt(start.x(), start.y());
+    const auto taken = background.Take();
+    ASSERT_TRUE(taken.has_value());
+    EXPECT_FALSE(background.Pending());
+    const Plan expected = here.PlanPath(start, goal);
+    ASSERT_EQ(taken->status, expected.status) << taken->reason;
+    found += expected.found();
+    EXPECT_EQ(taken->path, expected.path);
+    EXPECT_EQ(taken->length, expected.length);
+  }
+  EXPECT_GT(found, 10);
+}
+
+// A request made while another is pending replaces it; Finish lets the costmap be written, and
+// the plan taken after is the one of the costmap it was asked on; a pending request does not
+// hold up the destructor.
+TEST(BackgroundPlanner, TheLastRequestIsTakenAndFinishLetsTheCostmapBeWritten) {
+  Costmap costmap(Grid(std::vector<std::string>(30, std::string(90, '.'))), NoInflation());
+  BackgroundPlanner planner(costmap, {0.0, 1.0, true, true});
+  planner.Request({2.5, 15.5}, {40.5, 15.5});
+  planner.Request({2.5, 15.5}, {87.5, 15.5});  // replaces the first
+  planner.Finish();
+  costmap.AddObstacleDisc(45.0, 15.0, 6.0);  // written after Finish: not seen by that search
+  costmap.Reinflate();
+  const auto straight = planner.Take();
+  ASSERT_TRUE(straight.has_value());
+  ASSERT_TRUE(straight->found()) << straight->reason;
+  EXPECT_NEAR(straight->length, 85.0, 1e-9) << "the second request, on the costmap before";
+  EXPECT_FALSE(planner.Take().has_value()) << "taken once";
+  planner.Request({2.5, 15.5}, {87.5, 15.5});
+  const auto around = planner.Take();
+  ASSERT_TRUE(around.has_value());
+  ASSERT_TRUE(around->found());
+  EXPECT_GT(around->length, 85.5) << "the disc is seen by the next search";
+  // Blocked start: the status, as on the caller's thread.
+  planner.Request({45.5, 15.5}, {87.5, 15.5});
+  EXPECT_EQ(planner.Take()->status, PlanStatus::kStartOccupied);
+  // PlanNow drops what is pending and plans here.
+  planner.Request({2.5, 2.5}, {87.5, 2.5});
+  EXPECT_NEAR(planner.PlanNow({2.5, 28.5}, {87.5, 28.5}).length, 85.0, 1e-9);
+  EXPECT_FALSE(planner.Pending());
+  for (int k = 0; k < 20; ++k) {  // destroyed with a search pending or running
+    BackgroundPlanner short_lived(costmap, {0.0, 1.0, true, true});
+    short_lived.Request({2.5, 15.5}, {87.5, 15.5});
+  }
 }
 
 TEST(OmplPlanner, EveryPlannerFindsAValidPath) {

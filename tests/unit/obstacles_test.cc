@@ -595,9 +595,10 @@ TEST(Navigator, GoesOnTowardsAPersonInTheCorridorStopsShortAndGoesOnWhenTheyStep
   EXPECT_GT(gap, options.give_way_m) << "did not give way";
   EXPECT_LT(gap, options.give_way_m + 0.4) << "backed off further than giving way needs";
   // The person is out of the way at 21.1 s (y = 0.2 m): the robot goes on within a laser frame
-  // and a control period or two, not at the next replanning.
+  // and a control period or three (a plan is taken in the cycle after the one that asks for it),
+  // not at the next replanning.
   ASSERT_FALSE(std::isnan(moved_again_s));
-  EXPECT_LT(moved_again_s, 21.1 + 0.5);
+  EXPECT_LT(moved_again_s, 21.1 + 0.6);
 }
 
 TEST(Navigator, KeepsOffAPostWhenItsPoseIsOffTowardsIt) {
@@ -1278,7 +1279,13 @@ TEST(Navigator, BacksAwayFromAPersonWhoSteppedUpToTheRobot) {
   }
   navigator.AddBaseScan(scan, pose, Vector3d::Zero(), 1.0);
   navigator.UpdateLayer(1.0);
-  const auto cycle = navigator.Step(pose, Vector3d::Zero(), 1.0, 0.35);
+  // The first cycle asks for a plan (on the planner's thread), the next takes it: the start is
+  // occupied, and the robot backs away.
+  const auto asked = navigator.Step(pose, Vector3d::Zero(), 1.0, 0.35);
+  EXPECT_EQ(asked.kind, service::Navigator::Cycle::Kind::kWait) << asked.reason;
+  EXPECT_EQ(navigator.Replans(), 0);
+  const auto cycle = navigator.Step(pose, Vector3d::Zero(), 1.1, 0.35);
+  EXPECT_EQ(navigator.Replans(), 1);
   ASSERT_EQ(cycle.kind, service::Navigator::Cycle::Kind::kMove) << cycle.reason;
   EXPECT_NE(cycle.reason.find("backing away"), std::string::npos) << cycle.reason;
   EXPECT_LT(cycle.command.vx, -0.05);  // backwards, away from them
@@ -1292,7 +1299,8 @@ TEST(Navigator, BacksAwayFromAPersonWhoSteppedUpToTheRobot) {
   ASSERT_TRUE(cornered.Start(at_wall.head<2>(), Vector3d(4.0, 2.5, 0.0)).ok());
   cornered.AddBaseScan(scan, at_wall, Vector3d::Zero(), 1.0);
   cornered.UpdateLayer(1.0);
-  const auto side = cornered.Step(at_wall, Vector3d::Zero(), 1.0, 0.35);
+  cornered.Step(at_wall, Vector3d::Zero(), 1.0, 0.35);
+  const auto side = cornered.Step(at_wall, Vector3d::Zero(), 1.1, 0.35);
   ASSERT_EQ(side.kind, service::Navigator::Cycle::Kind::kMove) << side.reason;
   EXPECT_NE(side.reason.find("backing away"), std::string::npos) << side.reason;
   EXPECT_GT(std::abs(side.command.vy), 0.05);
