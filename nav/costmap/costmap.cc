@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstring>
 #include <opencv2/imgproc.hpp>
+#include <vector>
 
 namespace holonav::nav {
 
@@ -64,6 +65,72 @@ cv::Mat LatticeDistance(int x0, int y0, int x1, int y1, int map_width, IsObstacl
     }
   }
   return DistanceTransform(free_mask);
+}
+
+/// Euclidean distances (pixels) from the pixels of rows [r0, r1] x columns [c0, c1] of a w x h
+/// obstacle mask (row-major, nonzero: obstacle) to its nearest obstacle pixel, exact where it is
+/// at most `reach` pixels away (the square root of the integer squared distance, as OpenCV's
+/// DIST_MASK_PRECISE gives), and never less than the truth beyond (kFar where no obstacle is
+/// that near a row); row-major, (r1 - r0 + 1) x (c1 - c0 + 1). Separable
+/// (Felzenszwalb and Huttenlocher, "Distance transforms of sampled functions", Theory of
+/// Computing 2012): the distance along each column over the whole mask (`column`), then the
+/// lower envelope of the parabolas (u - x)^2 + g(x)^2 with g(x) <= reach along the wanted rows
+/// only (`apex`: their x, `begins`: where each becomes the lowest, `height`: g^2): for a window
+/// round a change, about half the rows of OpenCV's transform of the whole window, and few
+/// parabolas in the open.
+constexpr float kFar = 1e6f;
+std::vector<float> ExactDistances(const std::vector<std::uint8_t>& obstacle, int w, int h, int r0,
+                                  int r1, int c0, int c1, int reach) {
+  const int none = reach + 1;  // no obstacle within reach along the column
+  // Along the columns: down, then up, row by row (the inner loops run along memory).
+  std::vector<int> column(static_cast<std::size_t>(w) * h);
+  for (int x = 0; x < w; ++x) column[x] = obstacle[x] ? 0 : none;
+  for (int y = 1; y < h; ++y) {
+    const std::uint8_t* o = &obstacle[static_cast<std::size_t>(y) * w];
+    const int* above = &column[static_cast<std::size_t>(y - 1) * w];
+    int* row = &column[static_cast<std::size_t>(y) * w];
+    for (int x = 0; x < w; ++x) row[x] = o[x] ? 0 : std::min(none, above[x] + 1);
+  }
+  for (int y = h - 2; y >= 0; --y) {
+    const int* below = &column[static_cast<std::size_t>(y + 1) * w];
+    int* row = &column[static_cast<std::size_t>(y) * w];
+    for (int x = 0; x < w; ++x) row[x] = std::min(row[x], below[x] + 1);
+  }
+  // Along the wanted rows: the lower envelope of the columns' parabolas, evaluated at the
+  // wanted columns.
+  const int out_w = c1 - c0 + 1;
+  std::vector<float> out(static_cast<std::size_t>(r1 - r0 + 1) * out_w, kFar);
+  std::vector<int> apex(w);
+  std::vector<double> begins(w + 1), height(w);
+  for (int y = r0; y <= r1; ++y) {
+    const int* row = &column[static_cast<std::size_t>(y) * w];
+    int k = -1;
+    for (int q = 0; q < w; ++q) {
+      if (row[q] >= none) continue;
+      const double fq = static_cast<double>(row[q]) * row[q];
+      height[q] = fq;
+      double s = -INFINITY;
+      while (k >= 0) {
+        const int p = apex[k];
+        s = ((fq + double(q) * q) - (height[p] + double(p) * p)) / (2.0 * (q - p));
+        if (s > begins[k]) break;
+        --k;
+      }
+      ++k;
+      apex[k] = q;
+      begins[k] = k == 0 ? -INFINITY : s;
+      begins[k + 1] = INFINITY;
+    }
+    if (k < 0) continue;  // no obstacle within reach of this row: kFar
+    float* o = &out[static_cast<std::size_t>(y - r0) * out_w];
+    int j = 0;
+    for (int u = c0; u <= c1; ++u) {
+      while (begins[j + 1] < u) ++j;
+      const double du = u - apex[j];
+      o[u - c0] = static_cast<float>(std::sqrt(du * du + height[apex[j]]));
+    }
+  }
+  return out;
 }
 
 }  // namespace
@@ -175,37 +242,50 @@ std::size_t Costmap::UpdateLive() {
   const Box core = grow(*dirty_, reach);
   const Box window = grow(core, reach);
   const int ww = window.x1 - window.x0 + 1, wh = window.y1 - window.y0 + 1;
-  cv::Mat free_mask(wh, ww, CV_8UC1);
+  // The window's obstacles, cell by cell and on the half-cell lattice (each cell's square: its
+  // 3 x 3 lattice points).
+  const int lw = 2 * ww + 1, lh = 2 * wh + 1;
+  std::vector<std::uint8_t> cells(static_cast<std::size_t>(ww) * wh);
+  std::vector<std::uint8_t> lattice_points(static_cast<std::size_t>(lw) * lh, 0);
   for (int y = 0; y < wh; ++y) {
-    std::uint8_t* row = free_mask.ptr<std::uint8_t>(y);
     for (int x = 0; x < ww; ++x) {
       const std::size_t i = Index({window.x0 + x, window.y0 + y});
-      row[x] = (static_obstacle_[i] || runtime_obstacle_[i] || live_obstacle_[i]) ? 0 : 255;
+      const bool obstacle = static_obstacle_[i] || runtime_obstacle_[i] || live_obstacle_[i];
+      cells[static_cast<std::size_t>(y) * ww + x] = obstacle;
+      if (!obstacle) continue;
+      for (int dv = 0; dv < 3; ++dv)
+        std::memset(&lattice_points[static_cast<std::size_t>(2 * y + dv) * lw + 2 * x], 1, 3);
     }
   }
-  const cv::Mat distance = DistanceTransform(free_mask);
+  // The cells' distances from every obstacle in the window (as OpenCV's transform of it gave),
+  // the lattice's only up to the cap.
+  const int cw = core.x1 - core.x0 + 1;
+  const std::vector<float> distance =
+      ExactDistances(cells, ww, wh, core.y0 - window.y0, core.y1 - window.y0, core.x0 - window.x0,
+                     core.x1 - window.x0, ww + wh);
   for (int y = core.y0; y <= core.y1; ++y) {
-    const float* row = distance.ptr<float>(y - window.y0);
+    const float* row = &distance[static_cast<std::size_t>(y - core.y0) * cw];
     for (int x = core.x0; x <= core.x1; ++x) {
       const std::size_t i = Index({x, y});
       const double metres =
-          std::min<double>(row[x - window.x0] * map_.resolution, static_distance_m_[i]);
+          std::min<double>(row[x - core.x0] * map_.resolution, static_distance_m_[i]);
       distance_m_[i] = static_cast<float>(metres);
       cost_[i] = live_obstacle_[i] ? kLethalCost : CellCost(i, metres);
     }
   }
   // The clearance at the core's lattice points, from the window's obstacles: exact up to the
   // inflation radius (every obstacle that near is in the window), capped there as everywhere.
-  const cv::Mat lattice =
-      LatticeDistance(window.x0, window.y0, window.x1, window.y1, width_, [&](std::size_t i) {
-        return static_obstacle_[i] || runtime_obstacle_[i] || live_obstacle_[i];
-      });
+  const int lattice_x0 = 2 * (core.x0 - window.x0), lattice_x1 = 2 * (core.x1 - window.x0) + 2;
+  const int lattice_y0 = 2 * (core.y0 - window.y0), lattice_y1 = 2 * (core.y1 - window.y0) + 2;
+  const std::vector<float> lattice = ExactDistances(lattice_points, lw, lh, lattice_y0, lattice_y1,
+                                                    lattice_x0, lattice_x1, 2 * reach);
+  const int lattice_out_w = lattice_x1 - lattice_x0 + 1;
   const double half_cell = 0.5 * map_.resolution, cap = options_.inflation_radius_m;
   for (int j = 2 * core.y0; j <= 2 * core.y1 + 2; ++j) {
-    const float* row = lattice.ptr<float>(j - 2 * window.y0);
+    const float* row = &lattice[static_cast<std::size_t>(j - 2 * core.y0) * lattice_out_w];
     float* out = &clearance_m_[static_cast<std::size_t>(j) * lattice_width_];
     for (int i = 2 * core.x0; i <= 2 * core.x1 + 2; ++i) {
-      out[i] = static_cast<float>(std::min(row[i - 2 * window.x0] * half_cell, cap));
+      out[i] = static_cast<float>(std::min(row[i - 2 * core.x0] * half_cell, cap));
     }
   }
   const std::uint64_t from = revision_;

@@ -61,6 +61,31 @@ sim::SiteObstaclesOptions OneWalker(std::vector<Vector2d> waypoints, double spee
   return options;
 }
 
+/// `live` after its windowed updates against a full re-inflation of the same layers: the same
+/// costs, the same distances up to the inflation radius, and the same clearance at every point
+/// of the half-cell lattice (corners, edge midpoints, centres).
+void ExpectAsReinflated(const nav::Costmap& live, const std::string& when) {
+  const nav::OccupancyGrid& map = live.Map();
+  nav::Costmap full = live;
+  full.Reinflate();
+  for (int y = 0; y < map.height; ++y) {
+    for (int x = 0; x < map.width; ++x) {
+      ASSERT_EQ(live.Cost({x, y}), full.Cost({x, y})) << x << "," << y << " " << when;
+      if (full.ObstacleDistance({x, y}) <= live.Options().inflation_radius_m) {
+        ASSERT_NEAR(live.ObstacleDistance({x, y}), full.ObstacleDistance({x, y}), 1e-6);
+      }
+    }
+  }
+  for (int j = 0; j <= 2 * map.height; ++j) {
+    for (int i = 0; i <= 2 * map.width; ++i) {
+      const double x = std::min(i, 2 * map.width - 1) * 0.5 * map.resolution;
+      const double y = std::min(j, 2 * map.height - 1) * 0.5 * map.resolution;
+      ASSERT_NEAR(live.ClearanceAt(x, y), full.ClearanceAt(x, y), 1e-6)
+          << i << "," << j << " " << when;
+    }
+  }
+}
+
 TEST(LiveCostmap, TheWindowedUpdateEqualsAFullReinflation) {
   nav::OccupancyGrid map = Room(160, 120, 0.05);
   std::mt19937 rng(3);
@@ -81,28 +106,29 @@ TEST(LiveCostmap, TheWindowedUpdateEqualsAFullReinflation) {
       marked.erase(marked.begin() + static_cast<std::ptrdiff_t>(i));
     }
     ASSERT_GT(live.UpdateLive(), 0u);
-    nav::Costmap full = live;
-    full.Reinflate();
-    for (int y = 0; y < map.height; ++y) {
-      for (int x = 0; x < map.width; ++x) {
-        ASSERT_EQ(live.Cost({x, y}), full.Cost({x, y})) << x << "," << y << " round " << round;
-        if (full.ObstacleDistance({x, y}) <= live.Options().inflation_radius_m) {
-          ASSERT_NEAR(live.ObstacleDistance({x, y}), full.ObstacleDistance({x, y}), 1e-6);
-        }
-      }
-    }
-    // The clearance at every point of the half-cell lattice (corners, edge midpoints, centres).
-    for (int j = 0; j <= 2 * map.height; ++j) {
-      for (int i = 0; i <= 2 * map.width; ++i) {
-        const double x = std::min(i, 2 * map.width - 1) * 0.5 * map.resolution;
-        const double y = std::min(j, 2 * map.height - 1) * 0.5 * map.resolution;
-        ASSERT_NEAR(live.ClearanceAt(x, y), full.ClearanceAt(x, y), 1e-6)
-            << i << "," << j << " round " << round;
-      }
-    }
+    ExpectAsReinflated(live, "round " + std::to_string(round));
+    if (::testing::Test::HasFatalFailure()) return;
   }
   EXPECT_EQ(live.StaticRevision(), static_revision);  // the static costs never changed
   EXPECT_EQ(live.UpdateLive(), 0u);                   // nothing new: nothing re-costed
+}
+
+// The same in an empty hall, where the window round a change has rows and columns with no
+// obstacle at all (and none once the one live cell is cleared again), and at the map's edge.
+TEST(LiveCostmap, TheWindowedUpdateEqualsAFullReinflationWhereTheWindowIsEmpty) {
+  const nav::OccupancyGrid map = Room(200, 160, 0.05);
+  nav::Costmap live(map, {});
+  // One cell on and off again (then the window round it has no obstacle at all), on again
+  // beside it with a second, and cells at the map's edge.
+  const std::vector<std::pair<nav::Cell, bool>> changes = {
+      {{100, 80}, true},  {{100, 80}, false}, {{101, 80}, true}, {{103, 84}, true},
+      {{101, 80}, false}, {{1, 1}, true},     {{198, 80}, true}};
+  for (std::size_t k = 0; k < changes.size(); ++k) {
+    live.SetLive(changes[k].first, changes[k].second);
+    ASSERT_GT(live.UpdateLive(), 0u);
+    ExpectAsReinflated(live, "change " + std::to_string(k));
+    if (::testing::Test::HasFatalFailure()) return;
+  }
 }
 
 TEST(LiveCostmap, ClearanceBelowAnswersAsClearanceAtDoes) {
