@@ -345,11 +345,35 @@ int Main(int argc, char** argv) {
                        "login: " + (login ? std::string("no session cookie") : login.error()));
   }
   auto state = [&] { return Call(port, &cookie, bhttp::verb::get, "/api/state"); };
+  // Robot seconds the navigation spent waiting while driving, by why (the page's reason, as
+  // polled: each poll's reason holds until the next, 0.5 robot s at --speed 10).
+  std::map<std::string, double> waited_s;
+  double polled_at = NAN;
+  std::string waiting_for;
+  auto note_waiting = [&](const json& s) {
+    const double now = world.pepper.Now();
+    if (driving && !waiting_for.empty() && !std::isnan(polled_at))
+      waited_s[waiting_for] += now - polled_at;
+    polled_at = now;
+    std::string why;
+    if (const auto n = s.find("navigation"); n != s.end() && n->is_object())
+      if (const auto w = n->find("waiting"); w != n->end() && w->is_string()) why = *w;
+    auto starts = [&](const char* prefix) { return why.rfind(prefix, 0) == 0; };
+    waiting_for = why.empty()                                      ? ""
+                  : starts("looking")                              ? "looking"
+                  : starts("waiting: giving way")                  ? "giving way"
+                  : starts("waiting: backing away")                ? "backing away"
+                  : why.find("the way around is") != why.npos      ? "way round"
+                  : starts("waiting: the base lasers have not up") ? "sensors"
+                                                                   : "way closed";
+  };
   auto wait_for = [&](const std::function<bool(const json&)>& done, double robot_seconds) {
     const double end = world.pepper.Now() + robot_seconds;
     double next_trace = 0;
     while (world.pepper.Now() < end) {
-      if (auto s = state(); s && done(*s)) return true;
+      auto polled = state();
+      if (polled) note_waiting(*polled);
+      if (polled && done(*polled)) return true;
       if (trace && world.pepper.Now() > next_trace) {
         next_trace = world.pepper.Now() + *trace_period_s;
         const auto p = geometry::ToPlanar(world.pepper.TrueMapTFoot());
@@ -528,6 +552,7 @@ int Main(int argc, char** argv) {
       {"alignment_error_m", alignment_m},
       {"alignment_error_deg", alignment_deg},
       {"reanchors", system.Service().GetStatus().alignment.reanchors},
+      {"waited_s", waited_s},
       {"duration_s", world.pepper.Now() - robot_start},
       {"navigation_s", world.pepper.Now() - navigation_start},
       {"wall_s",
