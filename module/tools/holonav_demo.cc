@@ -347,14 +347,19 @@ int Main(int argc, char** argv) {
   auto state = [&] { return Call(port, &cookie, bhttp::verb::get, "/api/state"); };
   // Robot seconds the navigation spent waiting while driving, by why (the page's reason, as
   // polled: each poll's reason holds until the next, 0.5 robot s at --speed 10).
+  // And how far it drove (the true foot's path, from poll to poll).
   std::map<std::string, double> waited_s;
-  double polled_at = NAN;
+  double polled_at = NAN, driven_m = 0.0;
   std::string waiting_for;
+  Vector2d polled_where = Vector2d::Constant(NAN);
   auto note_waiting = [&](const json& s) {
     const double now = world.pepper.Now();
+    const Vector2d where = geometry::ToPlanar(world.pepper.TrueMapTFoot()).head<2>();
     if (driving && !waiting_for.empty() && !std::isnan(polled_at))
       waited_s[waiting_for] += now - polled_at;
+    if (driving && !std::isnan(polled_where.x())) driven_m += (where - polled_where).norm();
     polled_at = now;
+    polled_where = where;
     std::string why;
     if (const auto n = s.find("navigation"); n != s.end() && n->is_object())
       if (const auto w = n->find("waiting"); w != n->end() && w->is_string()) why = *w;
@@ -553,6 +558,7 @@ int Main(int argc, char** argv) {
       {"alignment_error_deg", alignment_deg},
       {"reanchors", system.Service().GetStatus().alignment.reanchors},
       {"waited_s", waited_s},
+      {"driven_m", driven_m},
       {"duration_s", world.pepper.Now() - robot_start},
       {"navigation_s", world.pepper.Now() - navigation_start},
       {"wall_s",

@@ -7,11 +7,12 @@ For each seed: `holonav-demo --seed S` (no obstacles) and `holonav-demo --obstac
 one after the other (each uses both cores' worth of threads). Prints a Markdown table: the
 outcome of each, the navigation time (robot seconds from the first goal to the end; the same
 calibration and alignment come before it in both runs) and its ratio, the goal error, each
-run's largest localization error (the localized foot against the truth), how long the run
-with obstacles waited and why (the page's reason, polled every half robot second: the way
-closed, a longer way round being waited for, giving way, looking into the lasers' gaps,
-backing away from someone at the robot), and a summary against issue 17's targets (every run reaches the room or ends blocked, 0 collisions,
-goal within 0.10 m / 5 deg, navigation time <= 1.5x the obstacle-free run's).
+run's largest localization error (the localized foot against the truth), how far each drove
+(the true foot's path, sampled every half robot second), how long the run with obstacles
+waited and why (the page's reason at each sample: the way closed, a longer way round being
+waited for, giving way, looking into the lasers' gaps, backing away from someone at the robot),
+and a summary against issue 17's targets (every run reaches the room or ends blocked, 0
+collisions, goal within 0.10 m / 5 deg, navigation time <= 1.5x the obstacle-free run's).
 """
 import argparse
 import json
@@ -106,6 +107,8 @@ def main():
             rows[-1] += f" {err} | {obs.get('nearest_obstacle_m') or 0:.2f} m |"
             loc = [r.get("localization_error_max_m") for r in (free, obs)]
             rows[-1] += " " + " / ".join(f"{e:.3f}" if e is not None else "-" for e in loc) + " m |"
+            driven = [r.get("driven_m") for r in (free, obs)]
+            rows[-1] += " " + " / ".join(f"{d:.0f}" if d is not None else "-" for d in driven) + " m |"
             waited = obs.get("waited_s") or {}
             rows[-1] += " " + (", ".join(f"{k} {v:.0f}" for k, v in sorted(
                 waited.items(), key=lambda kv: -kv[1]) if v >= 0.5) or "-") + " |"
@@ -116,8 +119,9 @@ def main():
     print(f"holonav-demo --obstacles {a.obstacles}, seeds {a.seeds}, speed {a.speed:g}: "
           "navigation time (robot s, first goal to end)\n")
     print("| seed | without obstacles | with them | time ratio | goal error | nearest obstacle "
-          "| localization error, max (without / with) | waited, by why (robot s) |")
-    print("|---|---|---|---|---|---|---|---|")
+          "| localization error, max (without / with) | driven (without / with) "
+          "| waited, by why (robot s) |")
+    print("|---|---|---|---|---|---|---|---|---|")
     print("\n".join(rows))
     n = sum(counts.values())
     print()
