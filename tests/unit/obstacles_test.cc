@@ -1182,6 +1182,39 @@ TEST(Navigator, GivesWayTheWayItCameNotAlongTheOthersWay) {
   EXPECT_GE(beside_the_wall.y(), -1e-3) << beside_the_wall.transpose();
 }
 
+// A replan runs on the planner's thread: the cycle that finds the way closed asks for it, the
+// next takes it (a way round a person in an open room, weighed against waiting); when the way
+// has opened by then, the plan is dropped and the robot goes on along the path it had.
+TEST(Navigator, TakesAReplanInTheNextCycleAndDropsItWhenTheWayHasOpened) {
+  const nav::OccupancyGrid map = Room(120, 80, 0.05);  // 6 x 4 m, open
+  nav::CostmapOptions costmap;
+  costmap.inscribed_radius_m = 0.35;
+  const Vector3d pose(1.0, 2.0, 0.0);
+  for (const bool opens : {false, true}) {
+    service::Navigator navigator(map, costmap, {});
+    ASSERT_TRUE(navigator.Start(pose.head<2>(), Vector3d(5.0, 2.0, 0.0)).ok());
+    const std::vector<Vector2d> straight = navigator.Path();
+    double t = 1.0;
+    const auto asked = StandAndStep(navigator, pose, 1.2, t, 0.1).back();
+    EXPECT_TRUE(asked.waiting) << asked.reason;
+    EXPECT_FALSE(asked.replanned);
+    EXPECT_EQ(navigator.Replans(), 0) << "asked for, not taken yet";
+    // The person steps aside (the lasers see through where they stood), or stays.
+    const auto taken =
+        StandAndStep(navigator, pose, opens ? std::nullopt : std::optional<double>(1.2), t, 0.1)
+            .back();
+    EXPECT_EQ(navigator.Replans(), 1) << "taken in the next cycle";
+    if (opens) {
+      EXPECT_FALSE(taken.replanned) << taken.reason;
+      EXPECT_EQ(navigator.Path(), straight) << "the plan round the person was dropped";
+      EXPECT_EQ(taken.kind, service::Navigator::Cycle::Kind::kMove) << taken.reason;
+    } else {  // weighed: the way round is longer, and is waited for as long as it adds
+      EXPECT_NE(taken.reason.find("the way around is"), std::string::npos) << taken.reason;
+      EXPECT_EQ(navigator.Path(), straight);
+    }
+  }
+}
+
 // At one place the robot gives way once in give_way_again_after_s: when the way opens and the
 // same person closes it again there, it is their turn (both stepping back at once, and both
 // coming back, made a dance at one crossing in the demo), for give_way_turn_s. Elsewhere it
