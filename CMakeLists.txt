@@ -44,6 +44,13 @@ if(HOLONAV_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
   add_link_options(-fsanitize=address,undefined)
 endif()
+# ThreadSanitizer (it cannot be combined with AddressSanitizer): ./run sanitize builds the
+# planner's thread and the navigator that calls it with it.
+option(HOLONAV_SANITIZE_THREAD "Build with ThreadSanitizer" OFF)
+if(HOLONAV_SANITIZE_THREAD)
+  add_compile_options(-fsanitize=thread -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=thread)
+endif()
 
 # Warnings for our own code only (dependencies come in as SYSTEM includes).
 add_library(holonav_warnings INTERFACE)
