@@ -8,7 +8,7 @@
 //
 // Every control cycle the rest of the global path is checked against the costmap; when
 // something now stands on it, the path is planned again from the robot, on the planner's own
-// thread (nav/planning/background_planner.h: a search takes up to 15 ms on the warehouse, the
+// thread (nav/planning/background_planner.h: a search takes up to 16 ms on the warehouse, the
 // rest of a cycle 1-2 ms), and the plan is taken in the next cycle. A way round that is
 // longer is taken once the robot has waited as long as it adds (NavigatorOptions). When no path
 // exists (a person in a doorway, a box across a corridor) the robot waits, replanning every

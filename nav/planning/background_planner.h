@@ -1,9 +1,9 @@
 #pragma once
 // A grid planner's searches on a thread of their own, one at a time, so that a control cycle
 // does not wait for them (Nav2 runs its planner server apart from its controller for the same
-// reason). A replan takes up to 8 ms on willow and 15 ms on the warehouse; the rest of a control
-// cycle takes 1-2 ms. Request starts a search; Take, in a later cycle, returns its plan,
-// waiting for it only if it still runs (at 10 Hz it has the cycle's 100 ms, on another core).
+// reason). A replan takes up to 4 ms on willow and 16 ms on the warehouse (docs/benchmarks.md);
+// the rest of a control cycle 1-2 ms. Request starts a search; Take, in a later cycle, returns its
+// plan, waiting for it only if it still runs (at 10 Hz it has the cycle's 100 ms, on another core).
 //
 // Contract: the costmap the planner reads is not written from Request until the search has
 // finished (Finish or Take): its owner calls Finish before it writes the costmap. Reads of the
@@ -13,7 +13,6 @@
 
 #include <Eigen/Core>
 #include <condition_variable>
-#include <memory>
 #include <mutex>
 #include <optional>
 #include <thread>
@@ -26,7 +25,7 @@ namespace holonav::nav {
 class BackgroundPlanner {
  public:
   /// Starts the worker thread. `costmap` outlives this object (see the contract above).
-  BackgroundPlanner(const Costmap& costmap, const GridPlannerOptions& options = {});
+  explicit BackgroundPlanner(const Costmap& costmap, const GridPlannerOptions& options = {});
   /// Waits for a search in flight, then stops the thread.
   ~BackgroundPlanner();
   BackgroundPlanner(const BackgroundPlanner&) = delete;
