@@ -48,6 +48,14 @@ cv::Mat DistanceTransform(const cv::Mat& free_mask) {
   return distance;
 }
 
+/// Sets the half-cell lattice points of cell (x, y)'s square (its corners, edge midpoints and
+/// centre: lattice columns 2x .. 2x + 2, rows likewise) in a lattice mask with `stride` bytes a
+/// row, whose point (0, 0) is the corner of cell (0, 0).
+void SetSquare(std::uint8_t* mask, std::size_t stride, int x, int y, std::uint8_t value) {
+  for (int dv = 0; dv < 3; ++dv)
+    std::memset(mask + static_cast<std::size_t>(2 * y + dv) * stride + 2 * x, value, 3);
+}
+
 /// Distances (half cells) from the points of the half-cell lattice over cells [x0, x1] x [y0, y1]
 /// (lattice columns 2 x0 .. 2 x1 + 2, rows likewise: each cell's corners, edge midpoints and
 /// centre) to the nearest square of a cell where `is_obstacle(cell index)`. Exact: a square's
@@ -59,9 +67,8 @@ cv::Mat LatticeDistance(int x0, int y0, int x1, int y1, int map_width, IsObstacl
   cv::Mat free_mask(h, w, CV_8UC1, cv::Scalar(255));
   for (int y = y0; y <= y1; ++y) {
     for (int x = x0; x <= x1; ++x) {
-      if (!is_obstacle(static_cast<std::size_t>(y) * map_width + x)) continue;
-      const int u = 2 * (x - x0), v = 2 * (y - y0);
-      for (int dv = 0; dv < 3; ++dv) std::memset(free_mask.ptr<std::uint8_t>(v + dv) + u, 0, 3);
+      if (is_obstacle(static_cast<std::size_t>(y) * map_width + x))
+        SetSquare(free_mask.data, free_mask.step, x - x0, y - y0, 0);
     }
   }
   return DistanceTransform(free_mask);
@@ -252,9 +259,7 @@ std::size_t Costmap::UpdateLive() {
       const std::size_t i = Index({window.x0 + x, window.y0 + y});
       const bool obstacle = static_obstacle_[i] || runtime_obstacle_[i] || live_obstacle_[i];
       cells[static_cast<std::size_t>(y) * ww + x] = obstacle;
-      if (!obstacle) continue;
-      for (int dv = 0; dv < 3; ++dv)
-        std::memset(&lattice_points[static_cast<std::size_t>(2 * y + dv) * lw + 2 * x], 1, 3);
+      if (obstacle) SetSquare(lattice_points.data(), lw, x, y, 1);
     }
   }
   // The cells' distances from every obstacle in the window (as OpenCV's transform of it gave),
