@@ -84,7 +84,7 @@ DriveResult Drive(const nav::OccupancyGrid& map, const sim::SiteObstaclesOptions
   pepper.AddStepListener([&](double now) {
     // People wait for the robot and give way, as on the simulated site (sim::SimSite).
     obstacles.StepWalkers(pepper.StepSeconds(), geometry::ToPlanar(pepper.TrueMapTFoot()).head<2>(),
-                          0.8);
+                          0.8, sim::OnFreeFloor(map));
     sensors.OnStep(now);
   });
   pepper.wakeUp();

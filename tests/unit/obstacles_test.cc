@@ -412,6 +412,67 @@ TEST(SiteObstacles, AWalkerWalksPausesAndTurnsBack) {
   EXPECT_NE(bad.Validate().message.find("speed"), std::string::npos);
 }
 
+TEST(SiteObstacles, APersonStepsRoundARobotThatStaysInTheirWay) {
+  const sim::SiteObstaclesOptions options = OneWalker({Vector2d(0, 0), Vector2d(4, 0)}, 1.0, 2.0);
+  // The robot stands on their line at x = 3 m: they wait, give way once, come again, wait, then
+  // step round it (to their left: it stands on their line) and pass it, never nearer than
+  // 0.8 m; once it is behind them they step back onto their line. On their way back it is in
+  // their way again: round it again, and home (0, 0) by t = 24 s.
+  {
+    sim::SiteObstacles stepped(options);
+    const Vector2d robot(3.0, 0.0);
+    double nearest = INFINITY, farthest_x = 0.0, side_when_level = 0.0;
+    for (double t = 0.0; t < 24.0; t += 0.01) {
+      stepped.StepWalkers(0.01, robot, 0.8);
+      const Vector2d at = stepped.BoxesAt(t).back().centre;
+      nearest = std::min(nearest, (at - robot).norm());
+      farthest_x = std::max(farthest_x, at.x());
+      if (std::abs(at.x() - robot.x()) < 0.02) side_when_level = std::max(side_when_level, at.y());
+    }
+    EXPECT_GT(nearest, 0.8 - 0.011);
+    EXPECT_GT(farthest_x, 3.9) << "they should have passed the robot to the end of their way";
+    EXPECT_GT(side_when_level, 0.8 + sim::kWalkerRoundMarginM - 0.02);
+    const Vector2d last = stepped.BoxesAt(24.0).back().centre;
+    EXPECT_NEAR(last.y(), 0.0, 1e-9) << "back on their line once the robot is behind them";
+    EXPECT_LT(last.x(), 0.5);
+  }
+  // Pinned: they stand at the end of their way (4, 0) when the robot steps up 0.61 m from them,
+  // on the way they will walk back. Backing off is towards it too: they step round it at once
+  // after their patience, on the side away from it (-y), and walk on.
+  {
+    sim::SiteObstacles stepped(options);
+    const Vector2d robot(3.4, 0.1);
+    double nearest = INFINITY, side_when_level = INFINITY, t = 0.0;
+    for (; t < 4.2; t += 0.01) stepped.StepWalkers(0.01, Vector2d(20.0, 20.0), 0.8);
+    const double start = (stepped.BoxesAt(t).back().centre - robot).norm();
+    ASSERT_NEAR(start, 0.61, 0.01);
+    for (; t < 14.0; t += 0.01) {
+      stepped.StepWalkers(0.01, robot, 0.8);
+      const Vector2d at = stepped.BoxesAt(t).back().centre;
+      nearest = std::min(nearest, (at - robot).norm());
+      if (std::abs(at.x() - robot.x()) < 0.02) side_when_level = std::min(side_when_level, at.y());
+    }
+    EXPECT_GT(nearest, start - 0.011) << "never nearer the robot than when it stepped up";
+    EXPECT_LT(side_when_level, robot.y() - (0.8 + sim::kWalkerRoundMarginM - 0.02));
+    EXPECT_LT(stepped.BoxesAt(t).back().centre.x(), 2.0) << "they should have walked on";
+    // Pinned on their way back, 0.2 m from its end: backing off takes them only to the end,
+    // 0.9 m from the robot, not clear of it; they step round it (not back and stand).
+    sim::SiteObstacles returning(options);
+    const Vector2d ahead(3.1, 0.0);
+    for (t = 0.0; t < 6.2; t += 0.01) returning.StepWalkers(0.01, Vector2d(20.0, 20.0), 0.8);
+    ASSERT_NEAR(returning.BoxesAt(t).back().centre.x(), 3.8, 0.011);
+    for (; t < 14.0; t += 0.01) returning.StepWalkers(0.01, ahead, 0.8);
+    EXPECT_LT(returning.BoxesAt(t).back().centre.x(), 2.0) << "they should have walked on";
+    // With no floor to either side (a corridor as wide as they are), they stand and wait in it.
+    sim::SiteObstacles narrow(options);
+    const auto corridor = [](const Vector2d& p) { return std::abs(p.y()) < 0.05; };
+    for (t = 0.0; t < 4.2; t += 0.01) narrow.StepWalkers(0.01, Vector2d(20.0, 20.0), 0.8, corridor);
+    for (; t < 14.0; t += 0.01) narrow.StepWalkers(0.01, robot, 0.8, corridor);
+    EXPECT_NEAR(narrow.BoxesAt(t).back().centre.x(), 4.0, 1e-9);
+    EXPECT_LT(std::abs(narrow.BoxesAt(t).back().centre.y()), 0.05);
+  }
+}
+
 TEST(BaseSensors, TheKeysAreNaoqisAndTheSimulatedLasersSeeABoxWhereItStands) {
   ASSERT_EQ(sdk::BaseSensorKeys().size(), 92u);
   EXPECT_EQ(sdk::LaserKeys()[0],
@@ -484,11 +545,13 @@ struct Drive {
     navigator = std::make_unique<service::Navigator>(map_, costmap, nav::DwaOptions{}, options);
   }
   Vector3d Pose() const { return geometry::ToPlanar(pepper->TrueMapTFoot()); }
-  /// People keep 0.8 m from the robot, wait for it and give way, as on the simulated site
-  /// (sim::SiteObstacles::StepWalkers; without it they walk their waypoints whatever it does).
+  /// People keep 0.8 m from the robot, wait for it, give way and step round it, as on the
+  /// simulated site (sim::SiteObstacles::StepWalkers; without it they walk their waypoints
+  /// whatever it does).
   void PeopleKeepClear() {
-    pepper->AddStepListener(
-        [this](double) { obstacles.StepWalkers(pepper->StepSeconds(), Pose().head<2>(), 0.8); });
+    pepper->AddStepListener([this](double) {
+      obstacles.StepWalkers(pepper->StepSeconds(), Pose().head<2>(), 0.8, sim::OnFreeFloor(map_));
+    });
   }
   /// What the navigator is told: the true pose plus `pose_error` (a localization that is off).
   Vector3d Localized() const { return Pose() + pose_error; }

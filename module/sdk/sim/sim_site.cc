@@ -42,10 +42,13 @@ Result<std::unique_ptr<SimSite>> SimSite::Create(const std::string& map_yaml,
   s->sensors_ =
       std::make_unique<SimBaseSensors>(options.sensors, sdk::BaseSensorSpec{}, *s->grid_,
                                        s->obstacles_.get(), s->world_->pepper, s->world_->memory);
-  // People keep 0.8 m from the robot (its 0.25 m radius, their half-width and a step).
-  s->world_->pepper.AddStepListener([site](double now) {
+  // People keep 0.8 m from the robot (its 0.25 m radius, their half-width and a step), and step
+  // round it on the map's free floor.
+  const SiteObstacles::Walkable walkable = OnFreeFloor(*map);
+  s->world_->pepper.AddStepListener([site, walkable](double now) {
     const Eigen::Vector3d robot = site->world_->pepper.TrueMapTFoot().translation();
-    site->obstacles_->StepWalkers(site->world_->pepper.StepSeconds(), robot.head<2>(), 0.8);
+    site->obstacles_->StepWalkers(site->world_->pepper.StepSeconds(), robot.head<2>(), 0.8,
+                                  walkable);
     site->sensors_->OnStep(now);
   });
   s->mesh_period_s_ = options.mesh_period_s;

@@ -95,41 +95,163 @@ Eigen::Vector3d SiteObstacles::WalkerPose(std::size_t index, double t) const {
   return Eigen::Vector3d(w.waypoints[0].x(), w.waypoints[0].y(), heading(0, 1));
 }
 
-double SiteObstacles::WalkerClock(std::size_t i, double t) const {
+std::pair<double, Eigen::Vector2d> SiteObstacles::WalkerClock(std::size_t i, double t) const {
   std::lock_guard<std::mutex> lock(mutex_);
-  return clocks_.empty() ? t : clocks_[i];
+  if (clocks_.empty()) return {t, Eigen::Vector2d::Zero()};
+  return {clocks_[i], sidestep_m_[i]};
 }
 
-void SiteObstacles::StepWalkers(double dt, const Eigen::Vector2d& robot, double keep_clear_m) {
+Eigen::Vector2d SiteObstacles::Position(std::size_t i, double clock) const {
+  return WalkerPose(i, clock).head<2>() + sidestep_m_[i];
+}
+
+double SiteObstacles::FarthestBack(std::size_t i, const Eigen::Vector2d& robot,
+                                   double keep_clear_m) const {
+  const Eigen::Vector2d from = Position(i, clocks_[i]);
+  double clock = clocks_[i], farthest = (from - robot).norm();
+  const double step = 0.05 / options_.walkers[i].speed_mps;  // 5 cm of walking
+  const double reach = 2.0 * (keep_clear_m + kWalkerGiveWayM);
+  for (int k = 0; k < 20000 && clock > 0.0; ++k) {  // pauses skipped (at most 100x the walk)
+    clock = std::max(0.0, clock - step);
+    const Eigen::Vector2d p = Position(i, clock);
+    const double d = (p - robot).norm();
+    if (d < keep_clear_m && d < farthest) break;  // that way leads into the robot
+    farthest = std::max(farthest, d);
+    if ((p - from).norm() >= reach) break;
+  }
+  return farthest;
+}
+
+bool SiteObstacles::MayStand(const Eigen::Vector2d& p, const Walkable& walkable) const {
+  if (walkable && !walkable(p)) return false;
+  for (const BoxObstacle& b : options_.boxes) {
+    const Eigen::Vector2d q = InBox(b, p);
+    if (std::abs(q.x()) <= 0.5 * b.length_m + 0.25 && std::abs(q.y()) <= 0.5 * b.width_m + 0.25)
+      return false;
+  }
+  return true;
+}
+
+bool SiteObstacles::StepRound(std::size_t i, double dt, const Eigen::Vector2d& robot,
+                              double keep_clear_m, const Walkable& walkable) {
+  const double speed = options_.walkers[i].speed_mps;
+  const Eigen::Vector2d lane = WalkerPose(i, clocks_[i]).head<2>();
+  // Their heading: where their way goes next (standing at a waypoint: the leg after the pause).
+  Eigen::Vector2d ahead = lane;
+  const double until = clocks_[i] + options_.walkers[i].pause_s + 1.0;
+  for (double c = clocks_[i]; c < until && (ahead - lane).norm() < 1e-3; c += 0.05)
+    ahead = WalkerPose(i, c).head<2>();
+  if ((ahead - lane).norm() < 1e-3) return false;  // they stand for good
+  const Eigen::Vector2d heading = (ahead - lane).normalized();
+  const Eigen::Vector2d left(-heading.y(), heading.x());
+  const Eigen::Vector2d to_robot = robot - lane;
+  if (to_robot.dot(heading) < -keep_clear_m) {  // it is behind them: back onto their line
+    rounding_[i] = 0;
+    return true;
+  }
+  // The side away from the robot, chosen once in the map frame (their heading turns round at
+  // the end of their way).
+  if (round_away_[i].squaredNorm() == 0.0) round_away_[i] = to_robot.dot(left) > 0.0 ? -left : left;
+  const double away = round_away_[i].dot(left) >= 0.0 ? 1.0 : -1.0;  // +1: to their left
+  const Eigen::Vector2d at = lane + sidestep_m_[i];
+  const double now = (at - robot).norm();
+  const double side = sidestep_m_[i].dot(left);
+  const double target = to_robot.dot(left) + away * (keep_clear_m + kWalkerRoundMarginM);
+  if (away * (target - side) > 1e-6) {  // out to the side first
+    const double step = away * std::min(speed * dt, std::abs(target - side));
+    const Eigen::Vector2d sidestep = (side + step) * left;
+    const double d = (lane + sidestep - robot).norm();
+    if (std::abs(target) <= kWalkerMaxSidestepM && MayStand(lane + sidestep, walkable) &&
+        (d >= keep_clear_m || d >= now)) {
+      sidestep_m_[i] = sidestep;
+      return true;
+    }
+    if (round_flipped_[i]) return false;  // no room to either side
+    round_flipped_[i] = 1;
+    round_away_[i] = -round_away_[i];
+    return true;
+  }
+  // Far enough to the side: on along their way, as long as that keeps clear of the robot.
+  const Eigen::Vector2d next = WalkerPose(i, clocks_[i] + dt).head<2>() + sidestep_m_[i];
+  if (!MayStand(next, walkable)) return false;
+  const double d = (next - robot).norm();
+  if (d >= keep_clear_m || d >= now) clocks_[i] += dt;  // else the robot came at them: wait
+  return true;
+}
+
+void SiteObstacles::StepWalkers(double dt, const Eigen::Vector2d& robot, double keep_clear_m,
+                                const Walkable& walkable) {
   std::lock_guard<std::mutex> lock(mutex_);
   if (clocks_.empty()) {
-    clocks_.assign(options_.walkers.size(), 0.0);
-    waited_s_.assign(options_.walkers.size(), 0.0);
-    giving_way_.assign(options_.walkers.size(), 0);
+    const std::size_t n = options_.walkers.size();
+    clocks_.assign(n, 0.0);
+    waited_s_.assign(n, 0.0);
+    giving_way_.assign(n, 0);
+    gave_way_n_.assign(n, 0);
+    rounding_.assign(n, 0);
+    round_away_.assign(n, Eigen::Vector2d::Zero());
+    round_flipped_.assign(n, 0);
+    sidestep_m_.assign(n, Eigen::Vector2d::Zero());
   }
   for (std::size_t i = 0; i < clocks_.size(); ++i) {
-    const double now = (WalkerPose(i, clocks_[i]).head<2>() - robot).norm();
-    const double back = (WalkerPose(i, std::max(0.0, clocks_[i] - dt)).head<2>() - robot).norm();
+    double now = (Position(i, clocks_[i]) - robot).norm();
+    if (now > keep_clear_m + kWalkerGiveWayM + 1.0) {  // that encounter is over
+      gave_way_n_[i] = 0;
+      rounding_[i] = 0;
+    }
+    if (rounding_[i]) {
+      if (StepRound(i, dt, robot, keep_clear_m, walkable)) continue;
+      rounding_[i] = 0;  // no way round: as if they had not tried
+    }
+    if (sidestep_m_[i].squaredNorm() > 0.0) {  // back onto their line where that keeps clear
+      const double off = sidestep_m_[i].norm();
+      const Eigen::Vector2d sidestep =
+          sidestep_m_[i] * (std::max(0.0, off - options_.walkers[i].speed_mps * dt) / off);
+      const Eigen::Vector2d p = WalkerPose(i, clocks_[i]).head<2>() + sidestep;
+      const double d = (p - robot).norm();
+      if ((d >= keep_clear_m || d >= now) && MayStand(p, walkable)) {
+        sidestep_m_[i] = sidestep;
+        now = d;
+      }
+    }
+    const double back = (Position(i, std::max(0.0, clocks_[i] - dt)) - robot).norm();
     if (giving_way_[i]) {  // back the way they came, until well clear of the robot
       if (now >= keep_clear_m + kWalkerGiveWayM || clocks_[i] <= 0.0) {
         giving_way_[i] = 0;
         waited_s_[i] = 0.0;
       } else if (back >= now || back >= keep_clear_m) {  // never into the robot either
         clocks_[i] = std::max(0.0, clocks_[i] - dt);
+      } else if ((waited_s_[i] += dt) >= kWalkerPatienceS) {  // that way is closed too: round it
+        giving_way_[i] = 0;
+        waited_s_[i] = 0.0;
+        rounding_[i] = 1;
+        round_away_[i].setZero();
+        round_flipped_[i] = 0;
       }
       continue;
     }
-    const double next = (WalkerPose(i, clocks_[i] + dt).head<2>() - robot).norm();
+    const double next = (Position(i, clocks_[i] + dt) - robot).norm();
     if (next >= keep_clear_m || next >= now) {
       clocks_[i] += dt;
       waited_s_[i] = 0.0;
       continue;
     }
     // In the robot's way: wait, and step back the way they came if it comes closer still; after
-    // kWalkerPatienceS, give way.
+    // kWalkerPatienceS, give way (back the way they came) or, pinned or having given way once
+    // already, step round it.
     waited_s_[i] += dt;
     if (waited_s_[i] >= kWalkerPatienceS) {
-      giving_way_[i] = 1;
+      waited_s_[i] = 0.0;
+      // Pinned: the way they came does not take them clear of it (it leads towards it too).
+      const bool pinned = FarthestBack(i, robot, keep_clear_m) < keep_clear_m + kWalkerGiveWayM;
+      if (pinned || gave_way_n_[i] > 0) {
+        rounding_[i] = 1;
+        round_away_[i].setZero();
+        round_flipped_[i] = 0;
+      } else {
+        giving_way_[i] = 1;
+        ++gave_way_n_[i];
+      }
     } else if (now < keep_clear_m && back > now) {
       clocks_[i] = std::max(0.0, clocks_[i] - dt);
     }
@@ -140,9 +262,10 @@ std::vector<BoxObstacle> SiteObstacles::BoxesAt(double t) const {
   std::vector<BoxObstacle> boxes = options_.boxes;
   for (std::size_t i = 0; i < options_.walkers.size(); ++i) {
     const Walker& w = options_.walkers[i];
-    const Eigen::Vector3d pose = WalkerPose(i, WalkerClock(i, t));
+    const auto [clock, sidestep] = WalkerClock(i, t);
+    const Eigen::Vector3d pose = WalkerPose(i, clock);
     BoxObstacle b;
-    b.centre = pose.head<2>();
+    b.centre = pose.head<2>() + sidestep;
     b.yaw_rad = pose.z();
     b.length_m = w.depth_m;  // the way they walk
     b.width_m = w.width_m;
@@ -192,6 +315,18 @@ double SiteObstacles::RayCast(const Eigen::Vector2d& origin, const Eigen::Vector
     if (d <= max_range_m) best = std::min(best, d);
   }
   return best;
+}
+
+SiteObstacles::Walkable OnFreeFloor(const nav::OccupancyGrid& map) {
+  return [&map](const Eigen::Vector2d& p) {
+    for (const double dx : {-0.15, 0.15}) {
+      for (const double dy : {-0.15, 0.15}) {
+        const auto c = map.CellAt(p.x() + dx, p.y() + dy);
+        if (!c || map.At(*c) != nav::kFree) return false;
+      }
+    }
+    return true;
+  };
 }
 
 void AppendBoxMesh(const BoxObstacle& box, const Eigen::Isometry3d& out_T_map,
