@@ -305,6 +305,13 @@ class MountProblem {
     result.transitions = transitions;
     result.height_samples = heights;
     for (const NoiseComponent& c : components_) result.noise_sigma[c.name] = c.sigma;
+    if (information_.rows() == static_cast<Eigen::Index>(components_.size())) {
+      std::vector<bool> estimated;
+      for (const NoiseComponent& c : components_) estimated.push_back(c.estimate);
+      const std::vector<double> bounds = RelativeSigmaBounds(information_, estimated);
+      for (std::size_t k = 0; k < components_.size(); ++k)
+        if (components_[k].estimate) result.noise_sigma_bound[components_[k].name] = bounds[k];
+    }
     if (summary.termination_type == ceres::NO_CONVERGENCE) {
       result.warnings.push_back("the solver stopped at its iteration limit (" +
                                 std::to_string(options_.max_iterations) + ")");
@@ -402,6 +409,7 @@ class MountProblem {
     const Eigen::VectorXd r = Eigen::Map<const Eigen::VectorXd>(residuals.data(), residuals.size());
     const std::vector<NoiseComponentSums> sums =
         ComponentSums(J, r, blocks, static_cast<int>(components_.size()));
+    information_ = ComponentInformation(J, blocks, static_cast<int>(components_.size()));
     bool moved = false;
     for (std::size_t k = 0; k < components_.size(); ++k) {
       NoiseComponent& c = components_[k];
@@ -490,6 +498,8 @@ class MountProblem {
   ceres::Problem problem_;
   std::vector<Term> terms_;
   std::vector<NoiseComponent> components_;
+  /// ComponentInformation at the last noise round (empty without one).
+  Eigen::MatrixXd information_;
   std::vector<std::unique_ptr<StationNoise>> stations_;
   int dead_rows_ = 0;  ///< StationCost's floor rows of stations without a floor sample
   std::size_t outlier_groups_ = 0;

@@ -92,6 +92,11 @@ struct CalibrationResult {
   std::map<std::string, double> residual_rms;  ///< per term, in the term's own unit
   /// The sigma each noise group was weighted with at the end (estimated or the option's).
   std::map<std::string, double> noise_sigma;
+  /// For each sigma estimated from the log: the Cramér-Rao bound of that estimate from the log
+  /// alone, as a fraction of it (noise_estimate.h, RelativeSigmaBounds; the prior not counted).
+  /// Large or +infinity: the log does not determine it and it stays near its prior (five
+  /// stations do not tell the device's rotation noise from the encoders', docs/benchmarks.md).
+  std::map<std::string, double> noise_sigma_bound;
   int noise_rounds = 0;                       ///< solves made (1 without noise estimation)
   std::vector<std::size_t> outliers;          ///< indices of flagged transitions
   std::vector<std::size_t> outlier_stations;  ///< flagged stations (station formulation)

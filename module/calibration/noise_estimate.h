@@ -43,6 +43,22 @@ std::vector<NoiseComponentSums> ComponentSums(const Eigen::MatrixXd& jacobian,
                                               const std::vector<NoiseBlock>& blocks,
                                               int components);
 
+/// The REML Fisher information of the components' log variances at the solution,
+///     I_kl = 1/2 tr(R~ M_k R~ M_l)    (components x components),
+/// with M_k embedded block-diagonally in the m x m whitened residuals (same arguments as
+/// ComponentSums). Its inverse bounds the variance of any unbiased estimate of log sigma_k^2
+/// (Cramér-Rao) from these residuals alone, the prior not counted.
+Eigen::MatrixXd ComponentInformation(const Eigen::MatrixXd& jacobian,
+                                     const std::vector<NoiseBlock>& blocks, int components);
+
+/// From ComponentInformation: per component, the Cramér-Rao bound of an estimate of its sigma
+/// as a fraction of it (1/2 sqrt([I^-1]_kk), the estimated components jointly; the others are
+/// known and left out). +infinity where the data do not determine it (the information of the
+/// components that are estimated is singular, or the component has none); NaN for a component
+/// that is not estimated.
+std::vector<double> RelativeSigmaBounds(const Eigen::MatrixXd& information,
+                                        const std::vector<bool>& estimated);
+
 /// One update of a component's sigma (units of the prior) from its sums at `current_sigma`.
 double UpdatedSigma(const NoiseComponentSums& sums, double current_sigma, double prior_sigma,
                     double prior_dof);

@@ -22,6 +22,9 @@ json CalibrationResultToJson(const calibration::CalibrationResult& result, const
   for (const auto& [name, value] : result.residual_rms) residuals[name] = value;
   json noise = json::object();
   for (const auto& [name, value] : result.noise_sigma) noise[name] = value;
+  json noise_bound = json::object();  // null: not determined by the log
+  for (const auto& [name, value] : result.noise_sigma_bound)
+    noise_bound[name] = std::isfinite(value) ? json(value) : json(nullptr);
   return {{"format", kCalibrationFormat},
           {"method", calibration::MethodName(result.method)},
           {"head_T_device", PoseToJson(result.head_T_device)},
@@ -30,6 +33,7 @@ json CalibrationResultToJson(const calibration::CalibrationResult& result, const
             {"rotation_rad", Finite3(result.stddev_rotation_rad)}}},
           {"residual_rms", residuals},
           {"noise_sigma", noise},
+          {"noise_sigma_bound", noise_bound},
           {"outlier_transitions", result.outliers},
           {"status", "ok"},
           {"warnings", result.warnings},

@@ -61,6 +61,15 @@ void PrintSummary(const calibration::CalibrationResult& r, const std::string& so
     print_terms(r.noise_sigma, "");
     std::printf(" (%d solve%s)", r.noise_rounds, r.noise_rounds == 1 ? "" : "s");
   }
+  if (!r.noise_sigma_bound.empty()) {  // how well the log itself tells each sigma
+    std::printf("\n  noise bound ");
+    for (const auto& [name, bound] : r.noise_sigma_bound) {
+      if (std::isfinite(bound))
+        std::printf(" %s +-%.0f %%;", name.c_str(), 100.0 * bound);
+      else
+        std::printf(" %s not determined by this log;", name.c_str());
+    }
+  }
   std::printf("\n  status       ok (%d iterations, cost %.4g -> %.4g)\n", r.iterations,
               r.initial_cost, r.final_cost);
   for (const std::string& w : r.warnings) std::printf("  warning      %s\n", w.c_str());

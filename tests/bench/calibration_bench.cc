@@ -206,6 +206,17 @@ void RunAccuracy(const std::string& method, int seeds, const Variant& variant = 
              rows, seeds);
 }
 
+/// The median of per-log Cramér-Rao bounds on a sigma (fractions of it), as a percentage;
+/// "not determined" when more than half the logs do not determine it.
+std::string BoundText(std::vector<double> bounds) {
+  if (bounds.empty()) return "-";
+  const double median = Percentile(bounds, 0.5);
+  if (!std::isfinite(median)) return "not determined";
+  char text[32];
+  std::snprintf(text, sizeof text, "+-%.0f %%", 100.0 * median);
+  return text;
+}
+
 /// Issue 16: two-rotation logs from an independent generator (tests/support/hand_eye_log.h:
 /// its own kinematic chain, noise levels unlike the simulator's, a floor plane error that a
 /// station does not average down), over station layouts x device noise x encoder noise x floor
@@ -221,8 +232,9 @@ void RunIndependentTable(int seeds) {
       seeds);
   std::printf(
       "| layout | device (mm, mrad) | encoders (mrad) | floor | HoloNav t / R | told the noise "
-      "t / R | bound t / R | best OpenCV t | best OpenCV R | HoloNav / OpenCV t | R |\n");
-  std::printf("|---|---|---|---|---|---|---|---|---|---|---|\n");
+      "t / R | bound t / R | best OpenCV t | best OpenCV R | HoloNav / OpenCV t | R | the log's "
+      "own bound on its device R / encoder sigma |\n");
+  std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|\n");
   int cells = 0, ahead_t = 0, ahead_r = 0;
   std::vector<double> ratios_t, ratios_r;
   std::mt19937_64 rng(1);
@@ -233,6 +245,7 @@ void RunIndependentTable(int seeds) {
       for (double encoder : {0.5e-3, 1.5e-3, 3e-3}) {
         for (bool floor : {false, true}) {
           std::map<std::string, Row> rows;
+          std::vector<double> device_bound, encoder_bound;  // NoiseSigmaBound, fractions
           calibration::CalibrationOptions told;
           told.estimate_noise = false;
           told.sigma_device_rotation_rad = told.sigma_device_translation_m = device;
@@ -253,6 +266,11 @@ void RunIndependentTable(int seeds) {
             if (!outcome.ok() || !oracle.ok()) {
               rows["HoloNav"].failures++;
               continue;
+            }
+            const auto& bounds = outcome.result->noise_sigma_bound;
+            if (bounds.count("device_rotation_rad") && bounds.count("encoders_rad")) {
+              device_bound.push_back(bounds.at("device_rotation_rad"));
+              encoder_bound.push_back(bounds.at("encoders_rad"));
             }
             for (const auto& [name, result] :
                  {std::pair{"HoloNav", &*outcome.result}, std::pair{"told", &*oracle.result}}) {
@@ -296,12 +314,13 @@ void RunIndependentTable(int seeds) {
           ratios_r.push_back(r / best_r);
           std::printf(
               "| %s | %.1f | %.1f | %s | %.2f / %.2f | %.2f / %.2f | %.2f / %.2f | %.2f (%s) | "
-              "%.2f (%s) | %s%.2fx%s | %s%.2fx%s |%s\n",
+              "%.2f (%s) | %s%.2fx%s | %s%.2fx%s | %s / %s |%s\n",
               testing::StationLayoutName(layout), device * 1e3, encoder * 1e3,
               floor ? "with" : "without", t, r, median("told", false), median("told", true),
               median("bound", false), median("bound", true), best_t, best_t_name.c_str(), best_r,
               best_r_name.c_str(), t < best_t ? "" : "**", t / best_t, t < best_t ? "" : "**",
               r < best_r ? "" : "**", r / best_r, r < best_r ? "" : "**",
+              BoundText(device_bound).c_str(), BoundText(encoder_bound).c_str(),
               rows["HoloNav"].failures
                   ? (" " + std::to_string(rows["HoloNav"].failures) + " failed").c_str()
                   : "");

@@ -395,6 +395,42 @@ TEST(NoiseEstimate, APriorHoldsAComponentWithoutRedundancy) {
   EXPECT_NEAR(UpdatedSigma({32.0, 8.0}, 1.0, 1.0, 0.0), 2.0, 1e-12);
 }
 
+// The bound on a sigma from the residuals alone: a component that owns its r residuals with p
+// unknowns has 1/2 (r - p) of information on log sigma^2, so its sigma is known to
+// 1/sqrt(2 (r - p)) (the textbook chi-square result); two components on disjoint rows each
+// so; two that turn the same residuals alike are not told apart (not determined).
+TEST(NoiseEstimate, TheCramerRaoBoundOfASigmaCountsItsRedundancy) {
+  std::mt19937_64 rng(9);
+  std::normal_distribution<double> n(0.0, 1.0);
+  const int rows = 30, unknowns = 3;
+  Eigen::MatrixXd J(rows, unknowns);
+  for (int r = 0; r < rows; ++r)
+    for (int c = 0; c < unknowns; ++c) J(r, c) = n(rng);
+  const Eigen::MatrixXd I1 = Eigen::MatrixXd::Identity(1, 1);
+  std::vector<NoiseBlock> one, two, confounded;
+  for (int r = 0; r < rows; ++r) {
+    one.push_back({r, 1, {{0, I1}}});
+    two.push_back({r, 1, {{r < 20 ? 0 : 1, I1}}});
+    confounded.push_back({r, 1, {{0, 0.5 * I1}, {1, 0.5 * I1}}});
+  }
+  const Eigen::MatrixXd info_one = ComponentInformation(J, one, 1);
+  EXPECT_NEAR(info_one(0, 0), 0.5 * (rows - unknowns), 1e-9);
+  const std::vector<double> bound_one = RelativeSigmaBounds(info_one, {true});
+  EXPECT_NEAR(bound_one[0], 1.0 / std::sqrt(2.0 * (rows - unknowns)), 1e-9);
+  // Disjoint rows: each near its own share (the unknowns' 3 spread over both), and jointly.
+  const Eigen::MatrixXd info_two = ComponentInformation(J, two, 2);
+  const auto sums = ComponentSums(J, Eigen::VectorXd::Zero(rows), two, 2);
+  const std::vector<double> bound_two = RelativeSigmaBounds(info_two, {true, true});
+  EXPECT_GT(bound_two[0], 1.0 / std::sqrt(2.0 * 20.0));
+  EXPECT_LT(bound_two[0], 1.0 / std::sqrt(2.0 * (20.0 - unknowns)) * 1.1);
+  EXPECT_NEAR(info_two(0, 0), 0.5 * sums[0].redundancy, 0.5);
+  // Known (not estimated): left out, NaN.
+  EXPECT_TRUE(std::isnan(RelativeSigmaBounds(info_two, {true, false})[1]));
+  const std::vector<double> bound_confounded =
+      RelativeSigmaBounds(ComponentInformation(J, confounded, 2), {true, true});
+  EXPECT_TRUE(std::isinf(bound_confounded[0]) && std::isinf(bound_confounded[1]));
+}
+
 double Median(std::vector<double> v) {
   std::sort(v.begin(), v.end());
   return v[v.size() / 2];

@@ -266,6 +266,11 @@ TEST(HolonavCalib, SolvesTheRealRobotArmDataset) {
   // The solver's noise comes from the data: several mrad, not its 1 mrad prior.
   EXPECT_GT((*j)["noise_sigma"]["rotation_rad"].get<double>(), 0.003);
   EXPECT_NE(run.output.find("noise"), std::string::npos);
+  // ~190 transitions determine it well (Cramér-Rao: 1/sqrt(2 x redundancy), some 4 %).
+  const double bound = (*j)["noise_sigma_bound"]["rotation_rad"].get<double>();
+  EXPECT_GT(bound, 0.01);
+  EXPECT_LT(bound, 0.1);
+  EXPECT_NE(run.output.find("noise bound  rotation_rad +-"), std::string::npos) << run.output;
 }
 
 TEST(HolonavLocalize, ReplaysAStreamAndCountsBadLines) {
