@@ -179,6 +179,12 @@ bool SiteObstacles::StepRound(std::size_t i, double dt, const Eigen::Vector2d& r
   return true;
 }
 
+void SiteObstacles::BeginRound(std::size_t i) {
+  rounding_[i] = 1;
+  round_away_[i].setZero();
+  round_flipped_[i] = 0;
+}
+
 void SiteObstacles::StepWalkers(double dt, const Eigen::Vector2d& robot, double keep_clear_m,
                                 const Walkable& walkable) {
   std::lock_guard<std::mutex> lock(mutex_);
@@ -224,9 +230,7 @@ void SiteObstacles::StepWalkers(double dt, const Eigen::Vector2d& robot, double 
       } else if ((waited_s_[i] += dt) >= kWalkerPatienceS) {  // that way is closed too: round it
         giving_way_[i] = 0;
         waited_s_[i] = 0.0;
-        rounding_[i] = 1;
-        round_away_[i].setZero();
-        round_flipped_[i] = 0;
+        BeginRound(i);
       }
       continue;
     }
@@ -245,9 +249,7 @@ void SiteObstacles::StepWalkers(double dt, const Eigen::Vector2d& robot, double 
       // Pinned: the way they came does not take them clear of it (it leads towards it too).
       const bool pinned = FarthestBack(i, robot, keep_clear_m) < keep_clear_m + kWalkerGiveWayM;
       if (pinned || gave_way_n_[i] > 0) {
-        rounding_[i] = 1;
-        round_away_[i].setZero();
-        round_flipped_[i] = 0;
+        BeginRound(i);
       } else {
         giving_way_[i] = 1;
         ++gave_way_n_[i];

@@ -105,6 +105,8 @@ class SiteObstacles {
   /// up to where that way would bring them nearer than keep_clear_m or twice the give-way
   /// distance (lock held).
   double FarthestBack(std::size_t i, const Eigen::Vector2d& robot, double keep_clear_m) const;
+  /// Walker i starts stepping round the robot, the side not chosen yet (lock held).
+  void BeginRound(std::size_t i);
   /// Whether a person may stand at p: walkable floor (none given: any) and in no box.
   bool MayStand(const Eigen::Vector2d& p, const Walkable& walkable) const;
   SiteObstaclesOptions options_;
