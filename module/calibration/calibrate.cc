@@ -289,7 +289,7 @@ class MountProblem {
       }
       iterations += static_cast<int>(summary.iterations.size());
       ++noise_rounds;
-      const bool moved = UpdateNoise();
+      const bool moved = UpdateNoise(noise_rounds >= options_.max_noise_rounds);
       // The stations' whitening follows X even when no sigma is estimated.
       for (auto& station : stations_) station->UpdateWhitening(x_.ToTransform(), components_);
       if (!moved || noise_rounds >= options_.max_noise_rounds) break;
@@ -352,8 +352,9 @@ class MountProblem {
 
   /// One round of variance component estimation (noise_estimate.h) at the current solution:
   /// new sigmas for the estimated components; true when one moved by more than the tolerance
-  /// (the problem is then solved again with the new weights).
-  bool UpdateNoise() {
+  /// (the problem is then solved again with the new weights). The round that ends the loop
+  /// (none moved, or `last_round`) also keeps the components' information (information_).
+  bool UpdateNoise(bool last_round) {
     bool any = false;
     for (const NoiseComponent& c : components_) any |= c.estimate;
     if (!any) return false;
@@ -409,7 +410,6 @@ class MountProblem {
     const Eigen::VectorXd r = Eigen::Map<const Eigen::VectorXd>(residuals.data(), residuals.size());
     const std::vector<NoiseComponentSums> sums =
         ComponentSums(J, r, blocks, static_cast<int>(components_.size()));
-    information_ = ComponentInformation(J, blocks, static_cast<int>(components_.size()));
     bool moved = false;
     for (std::size_t k = 0; k < components_.size(); ++k) {
       NoiseComponent& c = components_[k];
@@ -419,6 +419,9 @@ class MountProblem {
       moved |= std::abs(updated / c.sigma - 1.0) > options_.noise_tolerance;
       c.sigma = updated;
     }
+    // At the sigmas this round weighed with (the last solve's), as the sums above.
+    if (!moved || last_round)
+      information_ = ComponentInformation(J, blocks, static_cast<int>(components_.size()));
     return moved;
   }
 

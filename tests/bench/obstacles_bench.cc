@@ -81,10 +81,12 @@ DriveResult Drive(const nav::OccupancyGrid& map, const sim::SiteObstaclesOptions
   sim::SimPepper pepper(po, memory);
   pepper_ptr = &pepper;
   sim::SimBaseSensors sensors({}, sdk::BaseSensorSpec{}, map, &obstacles, pepper, memory);
+  const sim::SiteObstacles::Walkable walkable = sim::OnFreeFloor(map);
   pepper.AddStepListener([&](double now) {
-    // People wait for the robot and give way, as on the simulated site (sim::SimSite).
+    // People wait for the robot, give way and step round it, as on the simulated site
+    // (sim::SimSite).
     obstacles.StepWalkers(pepper.StepSeconds(), geometry::ToPlanar(pepper.TrueMapTFoot()).head<2>(),
-                          0.8, sim::OnFreeFloor(map));
+                          0.8, walkable);
     sensors.OnStep(now);
   });
   pepper.wakeUp();

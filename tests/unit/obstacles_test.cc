@@ -549,8 +549,8 @@ struct Drive {
   /// simulated site (sim::SiteObstacles::StepWalkers; without it they walk their waypoints
   /// whatever it does).
   void PeopleKeepClear() {
-    pepper->AddStepListener([this](double) {
-      obstacles.StepWalkers(pepper->StepSeconds(), Pose().head<2>(), 0.8, sim::OnFreeFloor(map_));
+    pepper->AddStepListener([this, walkable = sim::OnFreeFloor(map_)](double) {
+      obstacles.StepWalkers(pepper->StepSeconds(), Pose().head<2>(), 0.8, walkable);
     });
   }
   /// What the navigator is told: the true pose plus `pose_error` (a localization that is off).
