@@ -58,6 +58,7 @@ DwaController::DwaController(const Costmap& costmap, const DwaOptions& options)
     : costmap_(costmap),
       options_(options),
       axis_aligned_(costmap.Map().origin.z() == 0.0),
+      cells_per_m_(1.0 / costmap.Map().resolution),
       free_is_clear_(FreeCellClearance(costmap) >= options.robot_radius_m + options.clearance_m) {}
 
 bool DwaController::Touches(double x, double y, std::uint8_t cost, double floor_m,
@@ -99,19 +100,20 @@ void DwaController::BuildSensedGrid(const Eigen::Vector2d& robot) {
   cv::distanceTransform(free_mask, distance, cv::DIST_L2, cv::DIST_MASK_PRECISE, CV_32F);
   g.distance_m.resize(static_cast<std::size_t>(g.size) * g.size);
   const float* d = distance.ptr<float>();
+  const double cell_diagonal_m = std::sqrt(2.0) * g.resolution;
   for (std::size_t k = 0; k < g.distance_m.size(); ++k) {
-    g.distance_m[k] = static_cast<float>(d[k] * g.resolution);
+    g.distance_m[k] = static_cast<float>(d[k] * g.resolution - cell_diagonal_m);
   }
 }
 
 double DwaController::SensedDistance(double x, double y) const {
   const SensedGrid& g = sensed_grid_;
-  const int i = static_cast<int>(std::floor((x - g.corner.x()) / g.resolution));
-  const int j = static_cast<int>(std::floor((y - g.corner.y()) / g.resolution));
+  const int i = static_cast<int>(std::floor((x - g.corner.x()) * g.cells_per_m));
+  const int j = static_cast<int>(std::floor((y - g.corner.y()) * g.cells_per_m));
   if (i < 0 || j < 0 || i >= g.size || j >= g.size) return INFINITY;
   // Between the cells' centres, less half a cell's diagonal at each end (the roll-out's centre
-  // and the point may be anywhere in their cells).
-  return g.distance_m[static_cast<std::size_t>(j) * g.size + i] - std::sqrt(2.0) * g.resolution;
+  // and the point may be anywhere in their cells): distance_m holds it so.
+  return g.distance_m[static_cast<std::size_t>(j) * g.size + i];
 }
 
 void DwaController::SetPath(const std::vector<Eigen::Vector2d>& path, double goal_yaw) {
@@ -123,8 +125,9 @@ void DwaController::SetPath(const std::vector<Eigen::Vector2d>& path, double goa
 std::uint8_t DwaController::CostAt(double x, double y) const {
   if (!axis_aligned_) return costmap_.CostAt(x, y);
   const OccupancyGrid& map = costmap_.Map();
-  const double u = (x - map.origin.x()) / map.resolution;
-  const double v = (y - map.origin.y()) / map.resolution;
+  // A product, not a quotient: this runs at every step of every roll-out.
+  const double u = (x - map.origin.x()) * cells_per_m_;
+  const double v = (y - map.origin.y()) * cells_per_m_;
   if (!(u >= 0.0 && v >= 0.0 && u < map.width && v < map.height)) return kLethalCost;
   return costmap_.Data()[static_cast<std::size_t>(v) * map.width + static_cast<std::size_t>(u)];
 }

@@ -105,17 +105,20 @@ class DwaController {
   double goal_yaw_ = 0.0;
   std::size_t progress_ = 0;  ///< index of the path segment nearest the robot so far
   bool axis_aligned_ = true;  ///< the map's origin has no yaw: cheap cell lookups
+  double cells_per_m_ = 1.0;  ///< 1 / the map's resolution
   /// A free cell (cost 0: its centre beyond the inflation radius) is clear for the robot's
   /// footprint wherever in the cell the centre is: skip ClearanceAt there.
   bool free_is_clear_ = false;
   std::vector<Eigen::Vector2d> sensed_;
   /// This cycle's distances to the sensed points on a square grid about the robot (2 cm cells
   /// of a lattice fixed in the map frame, out to where a roll-out can reach): distance between
-  /// the cell's centre and the nearest point's cell's, in metres.
+  /// the cell's centre and the nearest point's cell's less a cell's diagonal (a lower bound for
+  /// any two points in the two cells), in metres.
   struct SensedGrid {
     Eigen::Vector2d corner = Eigen::Vector2d::Zero();  ///< map frame, lower left
     double resolution = 0.02;
-    int size = 0;  ///< cells per side; 0: no point near
+    double cells_per_m = 50.0;  ///< 1 / resolution
+    int size = 0;               ///< cells per side; 0: no point near
     std::vector<float> distance_m;
   } sensed_grid_;
 };
