@@ -220,7 +220,10 @@ void Navigator::AddBaseScan(const sdk::BaseScan& scan, const Eigen::Vector3d& ma
         continue;
       ray.clears = false;
     }
-    if (r.hit && !r.sonar) {
+    // A return only where it is placed well enough (ray.hit: not one cut short above while
+    // turning, whose end is free floor the ray only cleared to; taken as returns, the cut ends
+    // swept round with the robot as it turned, and went to DWA and the tracker as obstacles).
+    if (ray.hit && !r.sonar) {
       last_returns_.push_back(ray.end);
       // Something at a field's edge may go on beyond it, into the gap: a body's width on.
       const bool left_edge = r.segment == 0, right_edge = r.segment == sdk::kLaserSegments - 1;

@@ -634,6 +634,28 @@ int WaitingCycles(const std::vector<service::Navigator::Cycle>& cycles) {
   return waited;
 }
 
+TEST(Navigator, ATurnInPlaceTakesNoReturnFromBeyondWhereItPlacesThemWell) {
+  // A 5 x 5 m room and nothing in it: the walls 2.45 m from the robot at its middle. Turning
+  // at up to 1 rad/s, the returns are placed well only within turn_tolerance_m / (w latency)
+  // (1 m at 1 rad/s); farther rays clear to there and return nothing. Taken as returns, their
+  // cut ends (free floor 1-2 m out, sweeping round with the robot) went to DWA as points to
+  // keep off and to the tracker as things that move.
+  const nav::OccupancyGrid map = Room(100, 100, 0.05);
+  Drive drive(map, {}, Vector3d(2.5, 2.5, 0.0), service::NavigatorOptions{});
+  int turning_frames = 0;
+  for (int k = 0; k < 40; ++k) {
+    drive.ScanAndMove(Vector3d(0.0, 0.0, 1.0));
+    if (std::abs(drive.pepper->getRobotVelocity()[2]) > 0.2) ++turning_frames;
+    for (const Vector2d& p : drive.navigator->LastReturns()) {
+      const auto cell = map.CellAt(p.x(), p.y());
+      if (!cell) continue;  // just past the border wall
+      ASSERT_LT(drive.navigator->CostmapInUse().StaticObstacleDistance(*cell), 0.25)
+          << "a return at (" << p.x() << ", " << p.y() << "), in the room's middle, at step " << k;
+    }
+  }
+  EXPECT_GT(turning_frames, 20);
+}
+
 TEST(Navigator, WaitsForAPersonInTheDoorwayTheRobotWantsThenGoesThrough) {
   // Two 5 x 6 m rooms, a 1 m doorway; a person walks into the doorway and stands there 12 s.
   const nav::OccupancyGrid map = TwoRooms(200, 120, 0.05, 20);
