@@ -6,7 +6,8 @@
 // (60 frames along the path each; medians and p95 in milliseconds). Then the whole control cycle
 // as the service runs it (the lasers read from ALMemory and decoded, the frame added to the layer,
 // the layer applied, the navigator's step: the path check, a replan when it is closed, DWA),
-// driving the simulated Pepper from start to goal while four people cross the path.
+// driving the simulated Pepper from start to goal while four people cross the path (the first
+// drive's cycles, then each cycle's least time over that drive and two more).
 //   holonav-bench-obstacles --gap-sweep willow.yaml
 // drives past willow's last-room door 49 times, a person stepping by its jamb at another time
 // each (GapSweep): how many drives touch them.
@@ -56,6 +57,7 @@ double FreeRun(const nav::OccupancyGrid& map, const Eigen::Vector2d& p, const Ei
 /// bench waits for it before it times the next cycle); how it ended, when, and the touches.
 struct DriveResult {
   std::vector<double> plan_ms, other_ms, search_ms;
+  std::vector<double> cycle_ms;  ///< every cycle's, in the cycles' order
   const char* result = "did not finish";
   double end_s = 0.0;
   int collisions = 0;
@@ -114,6 +116,7 @@ DriveResult Drive(const nav::OccupancyGrid& map, const sim::SiteObstaclesOptions
     const int plans_before = navigator.Replans();
     const auto cycle = navigator.Step(pose(), velocity, pepper.Now(), 0.35);
     const double ms = 1e3 * (Now() - t0);
+    out.cycle_ms.push_back(ms);
     const bool took_plan = navigator.Replans() != plans_before;
     (took_plan ? out.plan_ms : out.other_ms).push_back(ms);
     if (took_plan) out.search_ms.push_back(1e3 * navigator.LastPlanSeconds());
@@ -161,8 +164,20 @@ void DriveCycles(const nav::OccupancyGrid& map, const std::vector<Eigen::Vector2
     people.walkers.push_back(w);
   }
   const Eigen::Vector2d d0 = path[1] - path[0];
-  const DriveResult r = Drive(map, people, {path[0].x(), path[0].y(), std::atan2(d0.y(), d0.x())},
-                              path.back(), 900.0);
+  const Eigen::Vector3d start(path[0].x(), path[0].y(), std::atan2(d0.y(), d0.x()));
+  const DriveResult r = Drive(map, people, start, path.back(), 900.0);
+  // The same drive twice more (the bench waits for each search, so it makes the same choices
+  // cycle by cycle): each cycle's least time of the three is its work without the host's
+  // one-off interruptions (a cycle 2x its p99 in one run only, on this virtual machine; the
+  // thread's CPU time counts those too).
+  std::vector<double> least = r.cycle_ms;
+  bool same_drive = true;
+  for (int again = 0; again < 2; ++again) {
+    const DriveResult rerun = Drive(map, people, start, path.back(), 900.0);
+    same_drive = same_drive && rerun.cycle_ms.size() == least.size();
+    for (std::size_t k = 0; same_drive && k < least.size(); ++k)
+      least[k] = std::min(least[k], rerun.cycle_ms[k]);
+  }
   std::vector<double> all = r.plan_ms;
   all.insert(all.end(), r.other_ms.begin(), r.other_ms.end());
   auto stats = [](const std::vector<double>& v) {
@@ -176,10 +191,11 @@ void DriveCycles(const nav::OccupancyGrid& map, const std::vector<Eigen::Vector2
   std::printf(
       "%s whole control cycle (lasers read + layer + path check + DWA), %s after %.0f s, %d "
       "collisions: all %zu cycles: %s | the %zu that took a plan (a path taken or not): %s | "
-      "the %zu others: %s | the searches, on the planner's thread: %s\n",
+      "the %zu others: %s | the searches, on the planner's thread: %s | each cycle's least of "
+      "3 drives: %s\n",
       name, r.result, r.end_s, r.collisions, all.size(), stats(all).c_str(), r.plan_ms.size(),
       stats(r.plan_ms).c_str(), r.other_ms.size(), stats(r.other_ms).c_str(),
-      stats(r.search_ms).c_str());
+      stats(r.search_ms).c_str(), same_drive ? stats(least).c_str() : "none (the drives differed)");
 }
 
 /// Willow's last-room doorway, where two demo runs of seed 15 touched a person: the robot
