@@ -174,7 +174,7 @@ void DriveCycles(const nav::OccupancyGrid& map, const std::vector<Eigen::Vector2
   bool same_drive = true;
   for (int again = 0; again < 2; ++again) {
     const DriveResult rerun = Drive(map, people, start, path.back(), 900.0);
-    same_drive = same_drive && rerun.cycle_ms.size() == least.size();
+    same_drive = same_drive && rerun.cycle_ms.size() == least.size() && rerun.end_s == r.end_s;
     for (std::size_t k = 0; same_drive && k < least.size(); ++k)
       least[k] = std::min(least[k], rerun.cycle_ms[k]);
   }
