@@ -93,6 +93,7 @@ Status NavigatorOptions::Validate() const {
                 {"give_way_turn_s", give_way_turn_s, 3600.0, "s"},
                 {"track_wall_margin_m", track_wall_margin_m, 2.0, "m"},
                 {"mover_blocked_wait_s", mover_blocked_wait_s, 3600.0, "s"},
+                {"no_progress_blocked_s", no_progress_blocked_s, 3600.0, "s"},
                 {"mover_near_m", mover_near_m, 5.0, "m"}};
   for (const auto& r : ranges) {
     if (!(non_negative(r.value) && r.value <= r.max)) {
@@ -145,6 +146,8 @@ Result<nav::Plan> Navigator::Start(const Eigen::Vector2d& start, const Eigen::Ve
   stalled_since_.reset();
   looking_since_.reset();
   standing_since_.reset();
+  progressed_s_.reset();
+  nearest_remaining_m_ = INFINITY;
   next_replan_s_ = 0.0;
   closed_at_ = start;
   replans_ = 0;
@@ -711,6 +714,11 @@ Navigator::Cycle Navigator::Step(const Eigen::Vector3d& pose, const Eigen::Vecto
   if (!waiting_since_ || gave_way_in_wait_ != waiting_since_) RecordTrail(robot);
   if (stalled_since_ && RemainingLength(robot) < remaining_when_stalled_ - kStallProgressM)
     stalled_since_.reset();  // it got on (the way open or closed): not standing
+  if (const double remaining = RemainingLength(robot);
+      !progressed_s_ || remaining < nearest_remaining_m_ - kProgressM) {
+    progressed_s_ = now_s;
+    nearest_remaining_m_ = remaining;
+  }
   const PathCheck check = CheckPath(robot);
   bool dwa_blocked = false;
   if (!check.closed_at && !path_.empty()) {
@@ -793,7 +801,8 @@ Navigator::Cycle Navigator::Step(const Eigen::Vector3d& pose, const Eigen::Vecto
       // Both clocks run on until the robot gets on along the new path: it may close as soon
       // (a replan that slips past a person standing in a crossing, who then steps into it,
       // had restarted the wait for the way round: 47 s for one taken after 16 s in a demo run).
-      remaining_when_closed_ = remaining_when_stalled_ = RemainingLength(robot);
+      remaining_when_closed_ = remaining_when_stalled_ = nearest_remaining_m_ =
+          RemainingLength(robot);
       // On along the new path at once (stopping for a cycle would make the base jerk).
       const nav::DwaCommand command = dwa_->Compute(pose, velocity, true);
       // Closed by DWA itself (what the lasers see at the robot, not the costmap): the new path
@@ -832,12 +841,20 @@ Navigator::Cycle Navigator::Step(const Eigen::Vector3d& pose, const Eigen::Vecto
     }
     // Blocked: waited blocked_wait_s since anything moved where it is closed (the option).
     const double still_s = now_s - std::max(*waiting_since_, mover_near_closed_s_);
+    const bool no_progress = now_s - *progressed_s_ >= options_.no_progress_blocked_s;
     if (!detour && (still_s >= options_.blocked_wait_s ||
-                    now_s - *waiting_since_ >= options_.mover_blocked_wait_s)) {
+                    now_s - *waiting_since_ >= options_.mover_blocked_wait_s || no_progress)) {
       cycle.kind = Cycle::Kind::kBlocked;
       cycle.waiting = false;
-      char waited[32];
-      std::snprintf(waited, sizeof waited, "%.0f s", now_s - *waiting_since_);
+      char waited[96];
+      if (no_progress) {
+        std::snprintf(waited, sizeof waited,
+                      "%.0f s (no nearer in that time: it kept opening "
+                      "for a moment and closing again)",
+                      now_s - *progressed_s_);
+      } else {
+        std::snprintf(waited, sizeof waited, "%.0f s", now_s - *waiting_since_);
+      }
       cycle.reason = "blocked: no way to the goal for " + std::string(waited) +
                      "; the way is closed at " + Where(closed_at_) + " (" +
                      (replanned_in_vain ? "the lasers see no way past it" : plan.reason) + ")";

@@ -159,11 +159,13 @@ Result<HoloNavConfig> ConfigFromJson(const json& j, const std::string& base_dir)
   }
   if (top.Has("obstacles")) {
     const Section o(j["obstacles"], "obstacles");
-    HOLONAV_TRY(o.CheckKnown({"blocked_wait_s", "mover_blocked_wait_s", "decay_s", "mesh_radius_m",
-                              "sensor_slow_after_s", "sensor_stop_after_s"}));
+    HOLONAV_TRY(
+        o.CheckKnown({"blocked_wait_s", "mover_blocked_wait_s", "no_progress_blocked_s", "decay_s",
+                      "mesh_radius_m", "sensor_slow_after_s", "sensor_stop_after_s"}));
     auto& n = c.service.navigation;
     HOLONAV_TRY(o.Number("blocked_wait_s", 0.0, 600.0, &n.blocked_wait_s));
     HOLONAV_TRY(o.Number("mover_blocked_wait_s", 0.0, 3600.0, &n.mover_blocked_wait_s));
+    HOLONAV_TRY(o.Number("no_progress_blocked_s", 0.0, 3600.0, &n.no_progress_blocked_s));
     HOLONAV_TRY(o.Number("decay_s", 0.5, 600.0, &n.obstacles.decay_s));
     HOLONAV_TRY(o.Number("mesh_radius_m", 0.0, 10.0, &n.surface_radius_m));
     HOLONAV_TRY(o.Number("sensor_slow_after_s", 0.1, 10.0, &c.service.sensor_slow_after_s));

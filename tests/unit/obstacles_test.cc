@@ -886,6 +886,44 @@ TEST(Navigator, AWayThatOpensForAMomentDoesNotRestartTheWaitForTheWayRound) {
   ExpectWentRoundWhenDue(took_way_round_s, reason);
 }
 
+TEST(Navigator, AWayThatKeepsOpeningForAMomentEndsBlockedWhenTheRobotGetsNoNearer) {
+  // A dead-end corridor (1.6 m wide, no way round); the robot stands at x = 4.5 m, the goal at
+  // x = 9 m. A person across it at x = 6 m for 5 s at a time, then out of the way for one laser
+  // frame, then back. Each moment open restarts the waits for "blocked" (blocked_wait_s,
+  // mover_blocked_wait_s): without the progress clock the goal never ended (a demo run waited
+  // its 400 s). The robot gets no nearer: the goal ends "blocked" after no_progress_blocked_s.
+  const nav::OccupancyGrid map = Room(240, 32, 0.05);
+  nav::CostmapOptions costmap;
+  costmap.inscribed_radius_m = 0.35;
+  service::NavigatorOptions options;
+  service::Navigator navigator(map, costmap, {}, options);
+  const Vector3d pose(4.5, 0.8, 0.0);
+  ASSERT_TRUE(navigator.Start(pose.head<2>(), Vector3d(9.0, 0.8, 0.0)).ok());
+  double blocked_s = NAN;
+  std::string reason;
+  int opened = 0;
+  for (double t = 0.0; t < 1.5 * options.no_progress_blocked_s && std::isnan(blocked_s); t += 0.1) {
+    const bool open = std::fmod(t, 5.0) > 4.85;   // one frame in 5 s
+    std::vector<std::pair<Vector2d, bool>> rays;  // the robot at `pose` faces +x
+    for (double y = -0.7; y <= 0.7 + 1e-9; y += 0.05)
+      rays.emplace_back(Vector2d(open ? 2.5 : 1.5, y), !open);
+    const auto c = StandAndSee(navigator, pose, rays, t);
+    opened += c.kind == service::Navigator::Cycle::Kind::kMove && !c.waiting ? 1 : 0;
+    if (c.kind == service::Navigator::Cycle::Kind::kBlocked) {
+      blocked_s = t;
+      reason = c.reason;
+    }
+  }
+  EXPECT_GT(opened, 10) << "the way opened for a moment, again and again";
+  ASSERT_FALSE(std::isnan(blocked_s)) << "never ended";
+  EXPECT_NEAR(blocked_s, options.no_progress_blocked_s, 2.0) << reason;
+  EXPECT_NE(reason.find("no nearer"), std::string::npos) << reason;
+  const auto at = reason.find("closed at (");
+  ASSERT_NE(at, std::string::npos) << reason;
+  EXPECT_NEAR(std::stod(reason.substr(at + 11)), 5.7, 0.4)
+      << "where: before the person, " << reason;
+}
+
 TEST(Navigator, AReplanThatSlipsPastForAMomentDoesNotRestartTheWaitForTheWayRound) {
   // A 3 m corridor (RoundTheBlock's, widened); the robot stands at x = 4.5 m. People stand
   // across it 1.5 m ahead, wall to wall, for 4 s at a time, then for 1 s leave 1.1 m free at
