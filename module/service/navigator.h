@@ -13,7 +13,8 @@
 // longer is taken once the robot has waited as long as it adds (NavigatorOptions). When no path
 // exists (a person in a doorway, a box across a corridor) the robot waits, replanning every
 // replan_period_s, for up to blocked_wait_s (the person may step aside; counted from when
-// something last moved where the way is closed, up to mover_blocked_wait_s), then the goal
+// something last moved where the way is closed, up to mover_blocked_wait_s; or, however often
+// the way opened meanwhile, until it has got no nearer for no_progress_blocked_s), then the goal
 // ends "blocked: ..." with where the way is closed. While it waits it goes on along the path to
 // approach_stop_m short of where the way is closed, and it goes on at once when the path is
 // free again. When a person stepped up so close that no plan
