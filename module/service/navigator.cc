@@ -146,8 +146,6 @@ Result<nav::Plan> Navigator::Start(const Eigen::Vector2d& start, const Eigen::Ve
   stalled_since_.reset();
   looking_since_.reset();
   standing_since_.reset();
-  progressed_s_.reset();
-  nearest_remaining_m_ = INFINITY;
   next_replan_s_ = 0.0;
   closed_at_ = start;
   replans_ = 0;
@@ -714,11 +712,6 @@ Navigator::Cycle Navigator::Step(const Eigen::Vector3d& pose, const Eigen::Vecto
   if (!waiting_since_ || gave_way_in_wait_ != waiting_since_) RecordTrail(robot);
   if (stalled_since_ && RemainingLength(robot) < remaining_when_stalled_ - kStallProgressM)
     stalled_since_.reset();  // it got on (the way open or closed): not standing
-  if (const double remaining = RemainingLength(robot);
-      !progressed_s_ || remaining < nearest_remaining_m_ - kProgressM) {
-    progressed_s_ = now_s;
-    nearest_remaining_m_ = remaining;
-  }
   const PathCheck check = CheckPath(robot);
   bool dwa_blocked = false;
   if (!check.closed_at && !path_.empty()) {
@@ -801,8 +794,7 @@ Navigator::Cycle Navigator::Step(const Eigen::Vector3d& pose, const Eigen::Vecto
       // Both clocks run on until the robot gets on along the new path: it may close as soon
       // (a replan that slips past a person standing in a crossing, who then steps into it,
       // had restarted the wait for the way round: 47 s for one taken after 16 s in a demo run).
-      remaining_when_closed_ = remaining_when_stalled_ = nearest_remaining_m_ =
-          RemainingLength(robot);
+      remaining_when_closed_ = remaining_when_stalled_ = RemainingLength(robot);
       // On along the new path at once (stopping for a cycle would make the base jerk).
       const nav::DwaCommand command = dwa_->Compute(pose, velocity, true);
       // Closed by DWA itself (what the lasers see at the robot, not the costmap): the new path
@@ -841,7 +833,8 @@ Navigator::Cycle Navigator::Step(const Eigen::Vector3d& pose, const Eigen::Vecto
     }
     // Blocked: waited blocked_wait_s since anything moved where it is closed (the option).
     const double still_s = now_s - std::max(*waiting_since_, mover_near_closed_s_);
-    const bool no_progress = now_s - *progressed_s_ >= options_.no_progress_blocked_s;
+    // On the ski-rental clock: the moments the way opened and the replans are counted in.
+    const bool no_progress = now_s - *closed_since_ >= options_.no_progress_blocked_s;
     if (!detour && (still_s >= options_.blocked_wait_s ||
                     now_s - *waiting_since_ >= options_.mover_blocked_wait_s || no_progress)) {
       cycle.kind = Cycle::Kind::kBlocked;
@@ -851,7 +844,7 @@ Navigator::Cycle Navigator::Step(const Eigen::Vector3d& pose, const Eigen::Vecto
         std::snprintf(waited, sizeof waited,
                       "%.0f s (no nearer in that time: it kept opening "
                       "for a moment and closing again)",
-                      now_s - *progressed_s_);
+                      now_s - *closed_since_);
       } else {
         std::snprintf(waited, sizeof waited, "%.0f s", now_s - *waiting_since_);
       }

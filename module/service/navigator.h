@@ -63,10 +63,11 @@ struct NavigatorOptions {
   /// "blocked" while they milled.)
   double blocked_wait_s = 20.0;
   double mover_blocked_wait_s = 60.0;
-  /// With no way round, a goal the robot has got no nearer to (kProgressM along the path it has
-  /// then) for this long ends "blocked" too, however often the way opened meanwhile: each
-  /// moment it opens (a person stepping out of the way for a laser frame and back) restarts
-  /// the waits above, which then never end. Twice mover_blocked_wait_s.
+  /// With no way round, a goal ends "blocked" too when its way has stayed closed this long on
+  /// the way round's clock (closed_since_: the moments it opened and the replans counted in,
+  /// until the robot has got kProgressM nearer with the way open): each moment it opens (a
+  /// person stepping out of the way for a laser frame and back) restarts the waits above,
+  /// which then never end. Twice mover_blocked_wait_s.
   double no_progress_blocked_s = 120.0;
   double mover_near_m = 1.5;
   double replan_period_s = 1.0;  ///< while waiting, plan again this often
@@ -388,7 +389,7 @@ class Navigator {
   double gave_way_s_ = -INFINITY;                            ///< when it began
   /// The ski-rental clock: since the way closed, kept through moments it opens and through
   /// replans until the robot, with the way open, has got kProgressM nearer the goal (along the
-  /// path it has then) than it was while it was closed.
+  /// path it has then) than it was while it was closed. Also no_progress_blocked_s's.
   std::optional<double> closed_since_;
   double remaining_when_closed_ = INFINITY;  ///< RemainingLength at the last closed cycle
   static constexpr double kProgressM = 1.0;
@@ -401,11 +402,6 @@ class Navigator {
   std::optional<double> stalled_since_;
   double remaining_when_stalled_ = INFINITY;  ///< RemainingLength when stalled_since_ was set
   static constexpr double kStallProgressM = 0.5;
-  /// The progress clock (NavigatorOptions::no_progress_blocked_s): when the robot last got
-  /// kProgressM nearer the goal, and its RemainingLength then (a new path measures from where
-  /// the robot is when it is taken; the clock runs on).
-  std::optional<double> progressed_s_;
-  double nearest_remaining_m_ = INFINITY;
   double next_replan_s_ = 0.0;
   Eigen::Vector2d closed_at_ = Eigen::Vector2d::Zero();  ///< where the way was closed
   std::string wait_reason_;  ///< why it waits, when more is known than where (a long detour)

@@ -890,8 +890,9 @@ TEST(Navigator, AWayThatKeepsOpeningForAMomentEndsBlockedWhenTheRobotGetsNoNeare
   // A dead-end corridor (1.6 m wide, no way round); the robot stands at x = 4.5 m, the goal at
   // x = 9 m. A person across it at x = 6 m for 5 s at a time, then out of the way for one laser
   // frame, then back. Each moment open restarts the waits for "blocked" (blocked_wait_s,
-  // mover_blocked_wait_s): without the progress clock the goal never ended (a demo run waited
-  // its 400 s). The robot gets no nearer: the goal ends "blocked" after no_progress_blocked_s.
+  // mover_blocked_wait_s): without no_progress_blocked_s the goal never ended (one way a demo
+  // run, not traced, could have waited its 400 s). The robot gets no nearer: the goal ends
+  // "blocked" after no_progress_blocked_s.
   const nav::OccupancyGrid map = Room(240, 32, 0.05);
   nav::CostmapOptions costmap;
   costmap.inscribed_radius_m = 0.35;
