@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <boost/asio/ssl.hpp>
+#include <boost/asio/steady_timer.hpp>
 #include <boost/asio/strand.hpp>
 #include <boost/beast/core.hpp>
 #include <boost/beast/http.hpp>
@@ -53,6 +54,8 @@ class BridgeServer::Connection : public std::enable_shared_from_this<Connection>
   virtual void Close() = 0;
   /// Messages waiting to be written (replies and subscriptions), not counting one in flight.
   virtual std::size_t Pending() const = 0;
+  /// The client's IP address ("unknown" when the socket could not tell).
+  virtual const std::string& Address() const = 0;
 };
 
 template <class NextLayer>
@@ -63,16 +66,27 @@ class BasicConnection : public BridgeServer::Connection {
       : server_(server),
         ws_(std::move(socket)),
         address_(RemoteAddress()),
-        session_(MakeAccess(), false) {}
+        session_(MakeAccess(), false),
+        pairing_deadline_(server.io_) {}
   /// TLS: the socket and the server's TLS context.
   BasicConnection(BridgeServer& server, tcp::socket socket, boost::asio::ssl::context& tls)
       : server_(server),
         ws_(std::move(socket), tls),
         address_(RemoteAddress()),
-        session_(MakeAccess(), false) {}
+        session_(MakeAccess(), false),
+        pairing_deadline_(server.io_) {}
 
   void Start() override {
     auto self = Self();
+    // Not paired by auth_timeout_s: closed (the timer holds the connection only weakly).
+    pairing_deadline_.expires_after(std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+        std::chrono::duration<double>(server_.options_.auth_timeout_s)));
+    pairing_deadline_.async_wait(
+        [weak = std::weak_ptr<BasicConnection>(self)](beast::error_code ec) {
+          const auto connection = weak.lock();
+          if (ec || !connection || connection->closed_ || connection->session_.Authorised()) return;
+          connection->Close();
+        });
     if constexpr (kTls) {
       ws_.next_layer().async_handshake(boost::asio::ssl::stream_base::server,
                                        [self](beast::error_code ec) {
@@ -93,9 +107,12 @@ class BasicConnection : public BridgeServer::Connection {
   bool Ros2() const override { return session_.Ros2(); }
 
   std::size_t Pending() const override { return replies_.size() + session_.Pending(); }
+  const std::string& Address() const override { return address_; }
 
   void Close() override {
+    if (closed_) return;
     closed_ = true;
+    pairing_deadline_.cancel();
     beast::error_code ignored;
     beast::get_lowest_layer(ws_).close(ignored);
     if (server_.device_owner_ == &session_) server_.device_owner_ = nullptr;
@@ -242,6 +259,7 @@ class BasicConnection : public BridgeServer::Connection {
   std::string in_flight_;  ///< the message being written (see Pump)
   bool writing_ = false;
   bool closed_ = false;
+  boost::asio::steady_timer pairing_deadline_;  ///< ServerOptions::auth_timeout_s
 };
 
 BridgeServer::BridgeServer(boost::asio::io_context& io, const ServerOptions& options,
@@ -286,6 +304,11 @@ Status BridgeServer::Start() {
 void BridgeServer::Accept() {
   acceptor_.async_accept([this](beast::error_code ec, tcp::socket socket) {
     if (ec) return;  // stopped
+    if (!Admit(socket)) {
+      beast::error_code ignored;
+      socket.close(ignored);  // too many at once: nothing read, nothing answered
+      return Accept();
+    }
     std::shared_ptr<Connection> connection;
     if (tls_) {
       connection = std::make_shared<BasicConnection<beast::ssl_stream<tcp::socket>>>(
@@ -297,6 +320,16 @@ void BridgeServer::Accept() {
     connection->Start();
     Accept();
   });
+}
+
+bool BridgeServer::Admit(const tcp::socket& socket) const {
+  if (connections_.size() >= options_.max_connections) return false;
+  beast::error_code ec;
+  const auto endpoint = socket.remote_endpoint(ec);
+  const std::string address = ec ? "unknown" : endpoint.address().to_string();
+  std::size_t from_address = 0;
+  for (const auto& c : connections_) from_address += c->Address() == address;
+  return from_address < options_.max_connections_per_address;
 }
 
 void BridgeServer::Broadcast(const std::string& topic, const nlohmann::json& msg) {

@@ -12,6 +12,12 @@
 //     max_outgoing_queue.
 //   - With a certificate and a private key (PEM files) every connection is TLS (wss://),
 //     TLS 1.2 or newer; a plain ws:// client is then dropped at the handshake.
+//   - Strangers hold no sockets: a connection not paired (token or pairing code) within
+//     auth_timeout_s of its accept is closed, and one address may hold at most
+//     max_connections_per_address connections (max_connections in all); a connection beyond
+//     either is closed at its accept, before anything is read. (Without them, idle
+//     connections from one laptop on the Wi-Fi stayed open without end: enough of them would
+//     use up the process's file descriptors, the web page's and its Stop included.)
 // Messages a session accepts are handed to `on_inbound` on the io_context's thread.
 
 #include <boost/asio/io_context.hpp>
@@ -40,6 +46,14 @@ struct ServerOptions {
   std::size_t max_outgoing_queue = 256;      ///< replies (status, auth) waiting per connection
   std::string tls_certificate;  ///< PEM certificate chain: with tls_private_key, wss://
   std::string tls_private_key;  ///< PEM private key
+  /// Seconds from a connection's accept to its pairing (TLS handshake, upgrade request and
+  /// token or auth op all counted); then it is closed. 10 s: a companion app pairs in well
+  /// under a second on a LAN, a person typing a pairing code types it before connecting.
+  double auth_timeout_s = 10.0;
+  /// Connections one client address may hold at once (a companion app holds one, a laptop
+  /// with Foxglove and a viewer a few), and all addresses together.
+  std::size_t max_connections_per_address = 8;
+  std::size_t max_connections = 64;
 };
 
 class BridgeServer {
@@ -68,6 +82,9 @@ class BridgeServer {
 
  private:
   void Accept();
+  /// Whether a just-accepted socket may stay: under max_connections, and its address under
+  /// max_connections_per_address.
+  bool Admit(const boost::asio::ip::tcp::socket& socket) const;
   friend class Connection;
   template <class NextLayer>
   friend class BasicConnection;

@@ -1,7 +1,9 @@
 // The bridge over a real loopback websocket: pairing in the URL or by message, ROS#-style
-// fragmented binary frames, the converted pose back to a subscriber, refusals.
+// fragmented binary frames, the converted pose back to a subscriber, refusals, and strangers'
+// connections (closed when they do not pair; a few per address).
 #include <gtest/gtest.h>
 
+#include <array>
 #include <atomic>
 #include <boost/asio/connect.hpp>
 #include <boost/asio/ssl.hpp>
@@ -12,6 +14,7 @@
 #include <chrono>
 #include <cstdlib>
 #include <filesystem>
+#include <functional>
 #include <future>
 #include <mutex>
 #include <thread>
@@ -37,6 +40,8 @@ class BridgeServerTest : public ::testing::Test {
     options.address = "127.0.0.1";
     options.port = 0;
     options.allowed_origins = {"http://127.0.0.1:8080"};
+    // The crowds below all come from 127.0.0.1 (the limits' own tests set them lower).
+    options.max_connections_per_address = options.max_connections = 512;
     Configure(options);
     server_ = std::make_unique<BridgeServer>(
         io_, options, *pairing_, [] { return Now(); },
@@ -58,14 +63,20 @@ class BridgeServerTest : public ::testing::Test {
     return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch())
         .count();
   }
-  /// A connected client; the handshake's error is returned in `error`.
+  /// A connected client; the handshake's error is returned in `error`. From `local` (a
+  /// loopback address, 127.0.0.x: each a client address of its own to the server) if given.
   std::unique_ptr<websocket::stream<tcp::socket>> Connect(const std::string& target,
                                                           beast::error_code& error,
-                                                          const std::string& origin = "") {
+                                                          const std::string& origin = "",
+                                                          const std::string& local = "") {
     auto ws = std::make_unique<websocket::stream<tcp::socket>>(client_io_);
-    tcp::resolver resolver(client_io_);
-    boost::asio::connect(ws->next_layer(),
-                         resolver.resolve("127.0.0.1", std::to_string(server_->Port())));
+    if (local.empty()) {
+      tcp::resolver resolver(client_io_);
+      boost::asio::connect(ws->next_layer(),
+                           resolver.resolve("127.0.0.1", std::to_string(server_->Port())));
+    } else {
+      ws->next_layer() = RawFrom(local);
+    }
     ws->set_option(websocket::stream_base::decorator([origin](websocket::request_type& req) {
       if (!origin.empty()) req.set(beast::http::field::origin, origin);
     }));
@@ -84,6 +95,41 @@ class BridgeServerTest : public ::testing::Test {
     if (padding) j["msg"]["padding"] = std::string(padding, 'p');  // extra keys are tolerated
     return j.dump();
   }
+  /// A TCP connection to the server from the loopback address `local` that sends nothing.
+  tcp::socket RawFrom(const std::string& local) {
+    tcp::socket socket(client_io_);
+    socket.open(tcp::v4());
+    socket.bind(tcp::endpoint(boost::asio::ip::make_address(local), 0));
+    socket.connect(tcp::endpoint(boost::asio::ip::make_address("127.0.0.1"), server_->Port()));
+    return socket;
+  }
+  /// Whether the server closes `socket` (what it sends first is read and dropped); a guard of
+  /// 60 s against a test that would hang, not a time the test measures.
+  bool ClosedByServer(tcp::socket& socket) {
+    beast::error_code result = boost::asio::error::would_block;
+    auto buffer = std::make_shared<std::array<char, 4096>>();
+    std::function<void()> read = [&] {
+      socket.async_read_some(boost::asio::buffer(*buffer), [&](beast::error_code ec, std::size_t) {
+        if (ec)
+          result = ec;
+        else
+          read();
+      });
+    };
+    read();
+    client_io_.restart();
+    client_io_.run_for(std::chrono::seconds(60));
+    if (result == boost::asio::error::would_block) {
+      socket.cancel();
+      client_io_.restart();
+      client_io_.run();
+      return false;
+    }
+    return result == boost::asio::error::eof || result == boost::asio::error::connection_reset;
+  }
+  /// Waits until the server holds `n` connections (the server notices accepts and closes on
+  /// its own thread); false after 60 s.
+  bool WaitForConnections(std::size_t n);
   static json Read(websocket::stream<tcp::socket>& ws) {
     beast::flat_buffer buffer;
     ws.read(buffer);
@@ -143,6 +189,71 @@ auto OnServer(boost::asio::io_context& io, F f) {
   std::promise<decltype(f())> result;
   boost::asio::post(io, [&] { result.set_value(f()); });
   return result.get_future().get();
+}
+
+bool BridgeServerTest::WaitForConnections(std::size_t n) {
+  for (int tries = 0; tries < 6000; ++tries) {
+    if (OnServer(io_, [&] { return server_->Connections(); }) == n) return true;
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  return false;
+}
+
+// Someone on the Wi-Fi opens connections and says nothing, or upgrades and never pairs: each
+// is closed after auth_timeout_s (before, they stayed open without end, a socket each). A
+// client that paired stays, idle or not.
+class BridgeServerPairingDeadlineTest : public BridgeServerTest {
+ protected:
+  void Configure(ServerOptions& options) override { options.auth_timeout_s = 3.0; }
+};
+
+TEST_F(BridgeServerPairingDeadlineTest, AStrangerWhoDoesNotPairIsClosedAndAPairedClientStays) {
+  beast::error_code ec;
+  auto paired = Connect("/?token=" + pairing_->Token(), ec);
+  ASSERT_FALSE(ec) << ec.message();
+  auto upgraded = Connect("/", ec);  // upgraded, never sends auth
+  ASSERT_FALSE(ec) << ec.message();
+  tcp::socket silent = RawFrom("127.0.0.1");  // not even an upgrade request
+  EXPECT_TRUE(ClosedByServer(silent));
+  EXPECT_TRUE(ClosedByServer(upgraded->next_layer()));
+  ASSERT_TRUE(WaitForConnections(1));
+  paired->write(boost::asio::buffer(std::string(R"({"op":"ping"})")));
+  EXPECT_EQ(Read(*paired)["level"], "error") << "the paired client is served still";
+}
+
+// One address may hold max_connections_per_address sockets, all addresses max_connections: a
+// stranger's flood from one laptop leaves room for the companion app on another address, and
+// theirs is closed at its accept.
+class BridgeServerPerAddressTest : public BridgeServerTest {
+ protected:
+  void Configure(ServerOptions& options) override {
+    options.auth_timeout_s = 600.0;  // the strangers hold their sockets for the whole test
+    options.max_connections_per_address = 3;
+    options.max_connections = 5;
+  }
+};
+
+TEST_F(BridgeServerPerAddressTest, OneAddressCannotTakeEverySocket) {
+  std::vector<tcp::socket> strangers;
+  for (int i = 0; i < 3; ++i) strangers.push_back(RawFrom("127.0.0.1"));
+  ASSERT_TRUE(WaitForConnections(3));
+  tcp::socket fourth = RawFrom("127.0.0.1");
+  EXPECT_TRUE(ClosedByServer(fourth)) << "a fourth from the same address";
+  beast::error_code ec;
+  Connect("/?token=" + pairing_->Token(), ec, "", "127.0.0.1");
+  EXPECT_TRUE(ec) << "even with the token: that address has its three";
+  auto app = Connect("/?token=" + pairing_->Token(), ec, "", "127.0.0.2");
+  ASSERT_FALSE(ec) << "another address is served: " << ec.message();
+  app->write(boost::asio::buffer(std::string(R"({"op":"ping"})")));
+  EXPECT_EQ(Read(*app)["level"], "error");
+  tcp::socket fifth = RawFrom("127.0.0.3");
+  ASSERT_TRUE(WaitForConnections(5));
+  tcp::socket sixth = RawFrom("127.0.0.4");
+  EXPECT_TRUE(ClosedByServer(sixth)) << "beyond max_connections in all";
+  strangers.clear();  // they leave: their address may connect again
+  ASSERT_TRUE(WaitForConnections(2));
+  Connect("/?token=" + pairing_->Token(), ec, "", "127.0.0.1");
+  EXPECT_FALSE(ec) << ec.message();
 }
 
 // A subscriber that never reads, beside 20 that do: the server keeps at most its queue_length
