@@ -59,11 +59,41 @@ std::string RemoteAddress(const tcp::socket& socket) {
 
 }  // namespace
 
+// ------------------------------------------------------------------------ connection limits
+
+/// One open connection, counted against HttpServer's limits while it lives (it moves from a
+/// Session to the EventClient the Session becomes).
+class HttpServer::Slot {
+ public:
+  Slot(std::shared_ptr<OpenCounts> counts, std::string address)
+      : counts_(std::move(counts)), address_(std::move(address)) {
+    ++counts_->all;
+    ++counts_->by_address[address_];
+  }
+  Slot(const Slot&) = delete;
+  Slot& operator=(const Slot&) = delete;
+  ~Slot() {
+    --counts_->all;
+    if (--counts_->by_address[address_] == 0) counts_->by_address.erase(address_);
+  }
+
+ private:
+  std::shared_ptr<OpenCounts> counts_;
+  std::string address_;
+};
+
+bool HttpServer::Admit(const std::string& address) const {
+  if (open_->all >= options_.max_connections) return false;
+  const auto it = open_->by_address.find(address);
+  return it == open_->by_address.end() || it->second < options_.max_connections_per_address;
+}
+
 // ------------------------------------------------------------------------ /api/events
 
 class HttpServer::EventClient : public std::enable_shared_from_this<EventClient> {
  public:
-  EventClient(HttpServer& server, tcp::socket socket) : server_(server), ws_(std::move(socket)) {}
+  EventClient(HttpServer& server, tcp::socket socket, std::unique_ptr<Slot> slot)
+      : server_(server), ws_(std::move(socket)), slot_(std::move(slot)) {}
 
   void Start(bhttp::request<bhttp::string_body> request) {
     auto self = shared_from_this();
@@ -112,6 +142,7 @@ class HttpServer::EventClient : public std::enable_shared_from_this<EventClient>
 
   HttpServer& server_;
   websocket::stream<tcp::socket> ws_;
+  std::unique_ptr<Slot> slot_;
   beast::flat_buffer buffer_;
   std::deque<std::string> queue_;
   bool writing_ = false;
@@ -121,18 +152,37 @@ class HttpServer::EventClient : public std::enable_shared_from_this<EventClient>
 
 class HttpServer::Session : public std::enable_shared_from_this<Session> {
  public:
-  Session(HttpServer& server, tcp::socket socket)
-      : server_(server), socket_(std::move(socket)), address_(RemoteAddress(socket_)) {}
+  Session(HttpServer& server, tcp::socket socket, std::string address)
+      : server_(server),
+        socket_(std::move(socket)),
+        address_(std::move(address)),
+        slot_(std::make_unique<Slot>(server.open_, address_)),
+        deadline_(socket_.get_executor()) {}
 
   void Start() { Read(); }
 
  private:
+  /// The request being read, or the reply being written, has request_timeout_s from now; then
+  /// the socket is closed (which ends the read or write with an error). The timer holds the
+  /// session only weakly.
+  void ArmDeadline() {
+    deadline_.expires_after(std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+        std::chrono::duration<double>(server_.options_.request_timeout_s)));
+    deadline_.async_wait([weak = weak_from_this()](beast::error_code ec) {
+      const auto self = weak.lock();
+      if (ec || !self) return;  // re-armed, cancelled, or the session is gone
+      self->Close();
+    });
+  }
+
   void Read() {
+    ArmDeadline();
     parser_.emplace();
     parser_->body_limit(server_.options_.max_body_bytes);
     parser_->header_limit(16 * 1024);
     auto self = shared_from_this();
     bhttp::async_read(socket_, buffer_, *parser_, [self](beast::error_code ec, std::size_t) {
+      if (!self->socket_.is_open()) return;  // closed meanwhile (the deadline)
       if (ec == bhttp::error::end_of_stream || ec == boost::asio::error::eof) return self->Close();
       if (ec == bhttp::error::body_limit)
         return self->Reply(413, "text/plain", "body too large\n", false);
@@ -181,7 +231,9 @@ class HttpServer::Session : public std::enable_shared_from_this<Session> {
         return Reply(verdict.kind == AccessKind::kRateLimited ? 429 : 401, "application/json",
                      "{\"error\": \"log in with the operator key first\"}", false);
       }
-      std::make_shared<EventClient>(server_, std::move(socket_))->Start(std::move(request));
+      deadline_.cancel();  // the operator's live view: not timed
+      std::make_shared<EventClient>(server_, std::move(socket_), std::move(slot_))
+          ->Start(std::move(request));
       return;
     }
     // A cross-site form may not change anything, except stop the robot (anyone may).
@@ -238,6 +290,7 @@ class HttpServer::Session : public std::enable_shared_from_this<Session> {
     response->keep_alive(keep_alive);
     response->body() = std::move(body);
     response->prepare_payload();
+    ArmDeadline();
     auto self = shared_from_this();
     bhttp::async_write(socket_, *response, [self, response](beast::error_code ec, std::size_t) {
       if (ec || !response->keep_alive()) return self->Close();
@@ -246,6 +299,7 @@ class HttpServer::Session : public std::enable_shared_from_this<Session> {
   }
 
   void Close() {
+    deadline_.cancel();
     beast::error_code ignored;
     socket_.shutdown(tcp::socket::shutdown_send, ignored);
     socket_.close(ignored);
@@ -256,6 +310,8 @@ class HttpServer::Session : public std::enable_shared_from_this<Session> {
   beast::flat_buffer buffer_;
   std::optional<bhttp::request_parser<bhttp::string_body>> parser_;
   std::string address_;
+  std::unique_ptr<Slot> slot_;          ///< this connection, counted (moves to its EventClient)
+  boost::asio::steady_timer deadline_;  ///< HttpServerOptions::request_timeout_s
   bool keep_alive_ = false;
   unsigned version_ = 11;
 };
@@ -284,7 +340,13 @@ Status HttpServer::Start() {
 void HttpServer::Accept() {
   acceptor_.async_accept([this](beast::error_code ec, tcp::socket socket) {
     if (ec) return;  // stopped
-    std::make_shared<Session>(*this, std::move(socket))->Start();
+    std::string address = RemoteAddress(socket);
+    if (!Admit(address)) {
+      beast::error_code ignored;
+      socket.close(ignored);  // too many at once: nothing read, nothing answered
+      return Accept();
+    }
+    std::make_shared<Session>(*this, std::move(socket), std::move(address))->Start();
     Accept();
   });
 }

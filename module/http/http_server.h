@@ -13,10 +13,19 @@
 //     is taken from anywhere.
 //   - Bodies are limited to max_body_bytes (413); a malformed request gets 400 and the server
 //     goes on.
+//   - A connection holds a socket only while it is used: each request must arrive whole, and
+//     its reply be taken, within request_timeout_s of when the server began to wait for it
+//     (a kept-alive connection's wait for its next request included), or the connection is
+//     closed; one address may hold max_connections_per_address connections at once
+//     (max_connections in all), and one beyond is closed at its accept. /api/events clients
+//     (the operator's, authenticated) are not timed. So a stranger's idle or trickling
+//     connections cannot use up the process's file descriptors, and POST /api/stop always
+//     finds a socket.
 
 #include <boost/asio/io_context.hpp>
 #include <boost/asio/ip/tcp.hpp>
 #include <boost/asio/steady_timer.hpp>
+#include <map>
 #include <memory>
 #include <optional>
 #include <set>
@@ -33,6 +42,12 @@ struct HttpServerOptions {
   std::string web_root = "web";
   std::size_t max_body_bytes = 64 * 1024;
   double events_period_s = 0.2;  ///< live state to /api/events clients (5 Hz)
+  /// Seconds for a request to arrive whole (from the accept, or from the reply before it on a
+  /// kept-alive connection) and for its reply to be written; then the connection is closed.
+  double request_timeout_s = 10.0;
+  /// Connections one client address may hold at once (a browser opens up to 6), and all.
+  std::size_t max_connections_per_address = 16;
+  std::size_t max_connections = 256;
 };
 
 class HttpServer {
@@ -52,6 +67,16 @@ class HttpServer {
  private:
   void Accept();
   void Tick();
+  /// Whether a connection from `address` may be taken now (the limits above; EventClients
+  /// are counted while they last, as their Sessions were).
+  bool Admit(const std::string& address) const;
+  /// Open connections, in all and per address: shared with each connection's Slot, which
+  /// may outlive the server in an io_context's queue.
+  struct OpenCounts {
+    std::map<std::string, std::size_t> by_address;
+    std::size_t all = 0;
+  };
+  class Slot;
   friend class Session;
   friend class EventClient;
 
@@ -63,6 +88,7 @@ class HttpServer {
   unsigned short port_ = 0;
   std::string canonical_root_;
   std::set<std::shared_ptr<EventClient>> events_;
+  std::shared_ptr<OpenCounts> open_ = std::make_shared<OpenCounts>();
   bool stopped_ = false;
 };
 

@@ -5,12 +5,14 @@
 // (docs/api.md): every request but Stop needs the operator key or its session cookie.
 #include <gtest/gtest.h>
 
+#include <array>
 #include <boost/asio/connect.hpp>
 #include <boost/beast/core.hpp>
 #include <boost/beast/http.hpp>
 #include <boost/beast/websocket.hpp>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <thread>
 
 #include "http/api.h"
@@ -120,10 +122,12 @@ class HttpServerTest : public ::testing::Test {
     options.address = "127.0.0.1";
     options.port = 0;
     options.web_root = root_ + "/web";
+    Configure(options);
     server_ = std::make_unique<HttpServer>(io_, options, *api_);
     ASSERT_TRUE(server_->Start().ok);
     thread_ = std::thread([this] { io_.run(); });
   }
+  virtual void Configure(HttpServerOptions&) {}
   void TearDown() override {
     boost::asio::post(io_, [this] { server_->Stop(); });
     thread_.join();
@@ -167,6 +171,64 @@ class HttpServerTest : public ::testing::Test {
     return reply;
   }
   std::string Own() const { return "http://127.0.0.1:" + std::to_string(server_->Port()); }
+  /// A TCP connection to the server from the loopback address `local` (127.0.0.x: each a
+  /// client address of its own to the server), on `io`.
+  tcp::socket From(boost::asio::io_context& io, const std::string& local) {
+    tcp::socket socket(io);
+    socket.open(tcp::v4());
+    socket.bind(tcp::endpoint(boost::asio::ip::make_address(local), 0));
+    socket.connect(tcp::endpoint(boost::asio::ip::make_address("127.0.0.1"), server_->Port()));
+    return socket;
+  }
+  /// Whether the server closes `socket` (what it sends is read and dropped); a guard of 60 s
+  /// against a test that would hang, not a time the test measures.
+  static bool ClosedByServer(boost::asio::io_context& io, tcp::socket& socket) {
+    beast::error_code result = boost::asio::error::would_block;
+    std::array<char, 4096> buffer;
+    std::function<void()> read = [&] {
+      socket.async_read_some(boost::asio::buffer(buffer), [&](beast::error_code ec, std::size_t) {
+        if (ec)
+          result = ec;
+        else
+          read();
+      });
+    };
+    read();
+    io.restart();
+    io.run_for(std::chrono::seconds(60));
+    if (result == boost::asio::error::would_block) {
+      socket.cancel();
+      io.restart();
+      io.run();
+      return false;
+    }
+    return result == boost::asio::error::eof || result == boost::asio::error::connection_reset;
+  }
+  /// StopFrom(local) until it is answered 200 (connections closed by clients free their slots
+  /// once the server has seen them close; one refused at accept is closed, and asked again).
+  bool StopFromAsSoonAsAdmitted(const std::string& local) {
+    for (int tries = 0; tries < 6000; ++tries) {
+      try {
+        if (StopFrom(local) == 200) return true;
+      } catch (const boost::system::system_error&) {
+        std::this_thread::sleep_for(std::chrono::milliseconds(10));
+      }
+    }
+    return false;
+  }
+  /// POST /api/stop from `local`, with nothing but the request line and Host: its status.
+  int StopFrom(const std::string& local) {
+    boost::asio::io_context io;
+    beast::tcp_stream stream(From(io, local));
+    bhttp::request<bhttp::string_body> req(bhttp::verb::post, "/api/stop", 11);
+    req.set(bhttp::field::host, "127.0.0.1:" + std::to_string(server_->Port()));
+    req.prepare_payload();
+    bhttp::write(stream, req);
+    beast::flat_buffer buffer;
+    bhttp::response<bhttp::string_body> res;
+    bhttp::read(stream, buffer, res);
+    return res.result_int();
+  }
 
   std::string root_;
   std::unique_ptr<service::SimService> sim_;
@@ -301,6 +363,73 @@ TEST_F(HttpServerTest, OversizedAndMalformedRequestsAreAnsweredAndTheServerGoesO
   EXPECT_NE(json::parse(bad.body())["error"].get<std::string>().find("not JSON"),
             std::string::npos);
   EXPECT_EQ(Request(bhttp::verb::get, "/api/state").result_int(), 200) << "still serving";
+}
+
+// Someone on the Wi-Fi opens connections and sends nothing, or a request a byte at a time that
+// never ends, or keeps a connection open after a reply: each is closed request_timeout_s after
+// the server began to wait (before, they stayed open without end, a socket each), and Stop
+// answers meanwhile.
+class HttpServerDeadlineTest : public HttpServerTest {
+ protected:
+  void Configure(HttpServerOptions& options) override { options.request_timeout_s = 2.0; }
+};
+
+TEST_F(HttpServerDeadlineTest, SilentTricklingAndIdleConnectionsAreClosed) {
+  boost::asio::io_context io;
+  tcp::socket silent = From(io, "127.0.0.1");
+  tcp::socket trickling = From(io, "127.0.0.1");
+  boost::asio::write(trickling, boost::asio::buffer(std::string("GET / HTTP/1.1\r\nHost: x\r\n")));
+  tcp::socket kept_alive = From(io, "127.0.0.1");  // one request, then nothing more
+  boost::asio::write(kept_alive,
+                     boost::asio::buffer(std::string(
+                         "POST /api/stop HTTP/1.1\r\nHost: x\r\nContent-Length: 0\r\n\r\n")));
+  EXPECT_EQ(StopFrom("127.0.0.2"), 200) << "meanwhile, Stop answers";
+  EXPECT_TRUE(ClosedByServer(io, silent));
+  EXPECT_TRUE(ClosedByServer(io, trickling));
+  EXPECT_TRUE(ClosedByServer(io, kept_alive));  // after its 200
+  EXPECT_EQ(StopFrom("127.0.0.1"), 200);
+}
+
+// One address may hold max_connections_per_address connections: a stranger's flood from one
+// laptop leaves Stop (and the page) to everyone else, and theirs beyond the limit is closed at
+// its accept.
+class HttpServerPerAddressTest : public HttpServerTest {
+ protected:
+  void Configure(HttpServerOptions& options) override {
+    options.request_timeout_s = 600.0;  // the strangers hold their sockets for the whole test
+    options.max_connections_per_address = 3;
+  }
+};
+
+TEST_F(HttpServerPerAddressTest, OneAddressCannotTakeEverySocket) {
+  boost::asio::io_context io;
+  std::vector<tcp::socket> strangers;
+  for (int i = 0; i < 3; ++i) strangers.push_back(From(io, "127.0.0.1"));
+  tcp::socket fourth = From(io, "127.0.0.1");  // accepted after the three (one queue, in order)
+  EXPECT_TRUE(ClosedByServer(io, fourth)) << "a fourth from the same address";
+  EXPECT_EQ(StopFrom("127.0.0.2"), 200) << "another address is served";
+  strangers.clear();
+  EXPECT_TRUE(StopFromAsSoonAsAdmitted("127.0.0.1"));
+}
+
+// And max_connections in all: a last guard for the process's file descriptors (then everyone
+// waits, Stop too, until a connection closes: each is closed in request_timeout_s).
+class HttpServerTotalTest : public HttpServerTest {
+ protected:
+  void Configure(HttpServerOptions& options) override {
+    options.request_timeout_s = 600.0;
+    options.max_connections = 3;
+  }
+};
+
+TEST_F(HttpServerTotalTest, NoMoreThanMaxConnectionsAreHeld) {
+  boost::asio::io_context io;
+  std::vector<tcp::socket> held;
+  for (const char* local : {"127.0.0.3", "127.0.0.4", "127.0.0.5"}) held.push_back(From(io, local));
+  tcp::socket beyond = From(io, "127.0.0.6");
+  EXPECT_TRUE(ClosedByServer(io, beyond)) << "beyond max_connections in all";
+  held.clear();
+  EXPECT_TRUE(StopFromAsSoonAsAdmitted("127.0.0.6"));
 }
 
 TEST_F(HttpServerTest, EventsStreamTheStateToThePageOnly) {
