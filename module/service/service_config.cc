@@ -120,7 +120,12 @@ Result<HoloNavConfig> ConfigFromJson(const json& j, const std::string& base_dir)
   if (top.Has("bridge")) {
     const Section b(j["bridge"], "bridge");
     HOLONAV_TRY(
-        b.CheckKnown({"address", "port", "allowed_origins", "tls_certificate", "tls_private_key"}));
+        b.CheckKnown({"address", "port", "allowed_origins", "tls_certificate", "tls_private_key",
+                      "auth_timeout_s", "max_connections_per_address", "max_connections"}));
+    HOLONAV_TRY(b.Number("auth_timeout_s", 1.0, 600.0, &c.bridge.auth_timeout_s));
+    HOLONAV_TRY(
+        b.Integer("max_connections_per_address", 1, 1024, &c.bridge.max_connections_per_address));
+    HOLONAV_TRY(b.Integer("max_connections", 1, 4096, &c.bridge.max_connections));
     HOLONAV_TRY(b.String("address", &c.bridge.address));
     HOLONAV_TRY(b.Integer("port", 0, 65535, &c.bridge.port));
     HOLONAV_TRY(b.Strings("allowed_origins", &c.bridge.allowed_origins));
@@ -133,7 +138,12 @@ Result<HoloNavConfig> ConfigFromJson(const json& j, const std::string& base_dir)
   }
   if (top.Has("http")) {
     const Section h(j["http"], "http");
-    HOLONAV_TRY(h.CheckKnown({"address", "port", "web_root", "public_url"}));
+    HOLONAV_TRY(h.CheckKnown({"address", "port", "web_root", "public_url", "request_timeout_s",
+                              "max_connections_per_address", "max_connections"}));
+    HOLONAV_TRY(h.Number("request_timeout_s", 1.0, 600.0, &c.http.request_timeout_s));
+    HOLONAV_TRY(
+        h.Integer("max_connections_per_address", 1, 1024, &c.http.max_connections_per_address));
+    HOLONAV_TRY(h.Integer("max_connections", 1, 4096, &c.http.max_connections));
     HOLONAV_TRY(h.String("public_url", &c.http.public_url));
     HOLONAV_TRY(h.String("address", &c.http.address));
     HOLONAV_TRY(h.Integer("port", 0, 65535, &c.http.port));

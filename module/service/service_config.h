@@ -19,6 +19,11 @@ struct BridgeConfig {
   std::vector<std::string> allowed_origins;  ///< browser origins besides the web page's own
   std::string tls_certificate;               ///< PEM; with tls_private_key: wss:// instead of ws://
   std::string tls_private_key;
+  /// Strangers' sockets (bridge::ServerOptions): a connection not paired this long after its
+  /// accept is closed; connections per client address, and in all.
+  double auth_timeout_s = 10.0;
+  int max_connections_per_address = 8;
+  int max_connections = 64;
 };
 
 struct HttpConfig {
@@ -28,6 +33,12 @@ struct HttpConfig {
   /// Where other devices reach the page, for login links ("http://192.168.1.20:8080"); empty:
   /// the address a request came to.
   std::string public_url;
+  /// Idle and trickling sockets (http::HttpServerOptions): a request must arrive, and its reply
+  /// be taken, this long after the server began to wait for it; connections per client
+  /// address, and in all.
+  double request_timeout_s = 10.0;
+  int max_connections_per_address = 16;
+  int max_connections = 256;
 };
 
 struct HoloNavConfig {

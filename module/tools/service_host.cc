@@ -32,6 +32,10 @@ Result<std::unique_ptr<ServiceHost>> ServiceHost::Start(service::HoloNavService&
   options.allowed_origins = config.bridge.allowed_origins;
   options.tls_certificate = config.bridge.tls_certificate;
   options.tls_private_key = config.bridge.tls_private_key;
+  options.auth_timeout_s = config.bridge.auth_timeout_s;
+  options.max_connections_per_address =
+      static_cast<std::size_t>(config.bridge.max_connections_per_address);
+  options.max_connections = static_cast<std::size_t>(config.bridge.max_connections);
   // The pairing code's 5 minutes are wall-clock minutes, whatever the robot clock does.
   h->bridge_ = std::make_unique<bridge::BridgeServer>(
       h->io_, options, *h->pairing_, common::SteadySeconds,
@@ -116,6 +120,10 @@ Result<std::unique_ptr<ServiceHost>> ServiceHost::Start(service::HoloNavService&
   http_options.address = config.http.address;
   http_options.port = static_cast<unsigned short>(config.http.port);
   http_options.web_root = config.http.web_root;
+  http_options.request_timeout_s = config.http.request_timeout_s;
+  http_options.max_connections_per_address =
+      static_cast<std::size_t>(config.http.max_connections_per_address);
+  http_options.max_connections = static_cast<std::size_t>(config.http.max_connections);
   h->http_ = std::make_unique<http::HttpServer>(h->io_, http_options, *h->api_);
   if (Status st = h->http_->Start(); !st.ok) return Error{st.message};
   h->http_port_ = h->http_->Port();

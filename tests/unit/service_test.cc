@@ -461,6 +461,23 @@ TEST(ServiceConfig, DefaultsUnknownKeysAndBadValues) {
             std::string::npos);
   EXPECT_NE(error({{"map", "m.yaml"}, {"bridge", {{"tls_certificate", "c.pem"}}}}).find("together"),
             std::string::npos);
+  EXPECT_NE(
+      error({{"map", "m.yaml"}, {"bridge", {{"auth_timeout_s", 0}}}}).find("bridge.auth_timeout_s"),
+      std::string::npos);
+  EXPECT_NE(
+      error({{"map", "m.yaml"}, {"http", {{"max_connections", 0}}}}).find("http.max_connections"),
+      std::string::npos);
+  auto limits =
+      ConfigFromJson({{"map", "m.yaml"},
+                      {"bridge", {{"auth_timeout_s", 30}, {"max_connections", 16}}},
+                      {"http", {{"request_timeout_s", 5}, {"max_connections_per_address", 4}}}},
+                     "");
+  ASSERT_TRUE(limits.ok()) << limits.error();
+  EXPECT_EQ(limits->bridge.auth_timeout_s, 30.0);
+  EXPECT_EQ(limits->bridge.max_connections, 16);
+  EXPECT_EQ(limits->bridge.max_connections_per_address, 8) << "the default";
+  EXPECT_EQ(limits->http.request_timeout_s, 5.0);
+  EXPECT_EQ(limits->http.max_connections_per_address, 4);
   EXPECT_NE(LoadConfig("/nonexistent/holonav.json").error().find("/nonexistent/holonav.json"),
             std::string::npos);
 }
