@@ -19,6 +19,7 @@
 #include <mutex>
 #include <thread>
 
+#include "loopback_client.h"
 #include "server/server.h"
 #include "test_dir.h"
 
@@ -97,35 +98,10 @@ class BridgeServerTest : public ::testing::Test {
   }
   /// A TCP connection to the server from the loopback address `local` that sends nothing.
   tcp::socket RawFrom(const std::string& local) {
-    tcp::socket socket(client_io_);
-    socket.open(tcp::v4());
-    socket.bind(tcp::endpoint(boost::asio::ip::make_address(local), 0));
-    socket.connect(tcp::endpoint(boost::asio::ip::make_address("127.0.0.1"), server_->Port()));
-    return socket;
+    return holonav::testing::ConnectFrom(client_io_, local, server_->Port());
   }
-  /// Whether the server closes `socket` (what it sends first is read and dropped); a guard of
-  /// 60 s against a test that would hang, not a time the test measures.
   bool ClosedByServer(tcp::socket& socket) {
-    beast::error_code result = boost::asio::error::would_block;
-    auto buffer = std::make_shared<std::array<char, 4096>>();
-    std::function<void()> read = [&] {
-      socket.async_read_some(boost::asio::buffer(*buffer), [&](beast::error_code ec, std::size_t) {
-        if (ec)
-          result = ec;
-        else
-          read();
-      });
-    };
-    read();
-    client_io_.restart();
-    client_io_.run_for(std::chrono::seconds(60));
-    if (result == boost::asio::error::would_block) {
-      socket.cancel();
-      client_io_.restart();
-      client_io_.run();
-      return false;
-    }
-    return result == boost::asio::error::eof || result == boost::asio::error::connection_reset;
+    return holonav::testing::ClosedByServer(client_io_, socket);
   }
   /// Waits until the server holds `n` connections (the server notices accepts and closes on
   /// its own thread); false after 60 s.

@@ -17,6 +17,7 @@
 
 #include "http/api.h"
 #include "http/http_server.h"
+#include "loopback_client.h"
 #include "service/sim_service.h"
 #include "test_dir.h"
 
@@ -171,38 +172,12 @@ class HttpServerTest : public ::testing::Test {
     return reply;
   }
   std::string Own() const { return "http://127.0.0.1:" + std::to_string(server_->Port()); }
-  /// A TCP connection to the server from the loopback address `local` (127.0.0.x: each a
-  /// client address of its own to the server), on `io`.
+  /// A TCP connection to the server from the loopback address `local` (loopback_client.h).
   tcp::socket From(boost::asio::io_context& io, const std::string& local) {
-    tcp::socket socket(io);
-    socket.open(tcp::v4());
-    socket.bind(tcp::endpoint(boost::asio::ip::make_address(local), 0));
-    socket.connect(tcp::endpoint(boost::asio::ip::make_address("127.0.0.1"), server_->Port()));
-    return socket;
+    return holonav::testing::ConnectFrom(io, local, server_->Port());
   }
-  /// Whether the server closes `socket` (what it sends is read and dropped); a guard of 60 s
-  /// against a test that would hang, not a time the test measures.
   static bool ClosedByServer(boost::asio::io_context& io, tcp::socket& socket) {
-    beast::error_code result = boost::asio::error::would_block;
-    std::array<char, 4096> buffer;
-    std::function<void()> read = [&] {
-      socket.async_read_some(boost::asio::buffer(buffer), [&](beast::error_code ec, std::size_t) {
-        if (ec)
-          result = ec;
-        else
-          read();
-      });
-    };
-    read();
-    io.restart();
-    io.run_for(std::chrono::seconds(60));
-    if (result == boost::asio::error::would_block) {
-      socket.cancel();
-      io.restart();
-      io.run();
-      return false;
-    }
-    return result == boost::asio::error::eof || result == boost::asio::error::connection_reset;
+    return holonav::testing::ClosedByServer(io, socket);
   }
   /// StopFrom(local) until it is answered 200 (connections closed by clients free their slots
   /// once the server has seen them close; one refused at accept is closed, and asked again).
