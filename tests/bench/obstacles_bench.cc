@@ -7,14 +7,18 @@
 // as the service runs it (the lasers read from ALMemory and decoded, the frame added to the layer,
 // the layer applied, the navigator's step: the path check, a replan when it is closed, DWA),
 // driving the simulated Pepper from start to goal while four people cross the path (the first
-// drive's cycles, then each cycle's least time over that drive and two more).
+// drive's cycles, then each cycle's least time over that drive and two more). With
+// HOLONAV_BENCH_SLOWEST set, also the ten cycles of the largest least time: when, and the first
+// drive's parts (the frame read and added, UpdateLayer, Step).
 //   holonav-bench-obstacles --gap-sweep willow.yaml
 // drives past willow's last-room door 49 times, a person stepping by its jamb at another time
 // each (GapSweep): how many drives touch them.
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <random>
 #include <string>
 #include <vector>
@@ -58,6 +62,9 @@ double FreeRun(const nav::OccupancyGrid& map, const Eigen::Vector2d& p, const Ei
 struct DriveResult {
   std::vector<double> plan_ms, other_ms, search_ms;
   std::vector<double> cycle_ms;  ///< every cycle's, in the cycles' order
+  /// Every cycle's parts (ms): the frame read and added to the layer, UpdateLayer, Step.
+  std::vector<std::array<double, 3>> part_ms;
+  std::vector<double> cycle_s;  ///< every cycle's robot time
   const char* result = "did not finish";
   double end_s = 0.0;
   int collisions = 0;
@@ -112,11 +119,16 @@ DriveResult Drive(const nav::OccupancyGrid& map, const sim::SiteObstaclesOptions
       auto scan = sdk::DecodeBaseScan(*values, {});
       if (scan.ok()) navigator.AddBaseScan(*scan, pose(), velocity, pepper.Now());
     }
+    const double t1 = Now();
     navigator.UpdateLayer(pepper.Now());
+    const double t2 = Now();
     const int plans_before = navigator.Replans();
     const auto cycle = navigator.Step(pose(), velocity, pepper.Now(), 0.35);
-    const double ms = 1e3 * (Now() - t0);
+    const double t3 = Now();
+    const double ms = 1e3 * (t3 - t0);
     out.cycle_ms.push_back(ms);
+    out.part_ms.push_back({1e3 * (t1 - t0), 1e3 * (t2 - t1), 1e3 * (t3 - t2)});
+    out.cycle_s.push_back(pepper.Now());
     const bool took_plan = navigator.Replans() != plans_before;
     (took_plan ? out.plan_ms : out.other_ms).push_back(ms);
     if (took_plan) out.search_ms.push_back(1e3 * navigator.LastPlanSeconds());
@@ -177,6 +189,18 @@ void DriveCycles(const nav::OccupancyGrid& map, const std::vector<Eigen::Vector2
     same_drive = same_drive && rerun.cycle_ms.size() == least.size() && rerun.end_s == r.end_s;
     for (std::size_t k = 0; same_drive && k < least.size(); ++k)
       least[k] = std::min(least[k], rerun.cycle_ms[k]);
+  }
+  if (std::getenv("HOLONAV_BENCH_SLOWEST") && same_drive) {  // where the slowest cycles go
+    std::vector<std::size_t> order(least.size());
+    for (std::size_t k = 0; k < order.size(); ++k) order[k] = k;
+    std::sort(order.begin(), order.end(), [&](auto a, auto b) { return least[a] > least[b]; });
+    for (std::size_t j = 0; j < std::min<std::size_t>(10, order.size()); ++j) {
+      const std::size_t k = order[j];
+      std::printf(
+          "%s slow cycle %zu at %.1f s: least %.3f ms; first drive: frame %.3f, layer "
+          "%.3f, step %.3f ms\n",
+          name, k, r.cycle_s[k], least[k], r.part_ms[k][0], r.part_ms[k][1], r.part_ms[k][2]);
+    }
   }
   std::vector<double> all = r.plan_ms;
   all.insert(all.end(), r.other_ms.begin(), r.other_ms.end());
